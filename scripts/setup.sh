@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs what a fresh machine lacks for Walker Lab, and skips what is present.
+# Idempotent: safe to run before every command. See ../shared/TOOLCHAIN.md for why each pin.
+set -euo pipefail
+
+WASM_BINDGEN_VERSION=0.2.130
+WASM_PACK_VERSION=0.15.1
+
+log() { printf '[setup] %s\n' "$*" >&2; }
+
+export PATH="$HOME/.cargo/bin:$PATH"
+
+if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+  log "adding rustup target wasm32-unknown-unknown"
+  rustup target add wasm32-unknown-unknown
+fi
+
+if ! rustup component list --installed 2>/dev/null | grep -q '^clippy'; then
+  log "adding clippy"; rustup component add clippy
+fi
+if ! rustup component list --installed 2>/dev/null | grep -q '^rustfmt'; then
+  log "adding rustfmt"; rustup component add rustfmt
+fi
+
+if ! command -v wasm-bindgen >/dev/null 2>&1 \
+   || ! wasm-bindgen --version | grep -q " $WASM_BINDGEN_VERSION\$"; then
+  log "installing wasm-bindgen-cli $WASM_BINDGEN_VERSION (~4 min)"
+  # Without --locked: with it a locked sub-dependency is missing from the registry here.
+  cargo install wasm-bindgen-cli --version "=$WASM_BINDGEN_VERSION"
+fi
+
+if ! command -v wasm-pack >/dev/null 2>&1 \
+   || ! wasm-pack --version | grep -q " $WASM_PACK_VERSION\$"; then
+  log "installing wasm-pack $WASM_PACK_VERSION (~2 min)"
+  cargo install wasm-pack --version "=$WASM_PACK_VERSION" --locked
+fi
+
+command -v node >/dev/null 2>&1 || { log "node is required (Node.js 20)"; exit 1; }

@@ -1,0 +1,164 @@
+//! Whole episodes and the fidelity checks built on them: heuristic runs and their summary,
+//! the zero-action and random baselines, the motor check, and the open-loop replay of
+//! Gymnasium's recorded trace. Shared by the tests, the CLI and the wasm API.
+
+use serde::Serialize;
+
+use super::bipedal_walker::{Action, BipedalWalker, EnvConfig, Observation, FINISH_X};
+use super::heuristic::{Heuristic, HeuristicParams};
+use super::rng::{Draws, RecordedDraws, Rng};
+
+/// What one episode did.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct EpisodeReport {
+    pub seed: u64,
+    #[serde(rename = "return")]
+    pub ret: f64,
+    pub length: u32,
+    pub final_x: f32,
+    pub fell: bool,
+    pub finished: bool,
+}
+
+/// Runs one episode with `policy(obs) -> action` from `reset(seed)` to its end.
+pub fn run_episode(env: &mut BipedalWalker, seed: u64, mut policy: impl FnMut(&Observation) -> Action) -> EpisodeReport {
+    let mut obs = env.reset(seed);
+    let mut ret = 0.0;
+    loop {
+        let action = policy(&obs);
+        let step = env.step(&action).expect("policies produce finite actions");
+        ret += step.reward;
+        obs = step.obs;
+        if step.terminated || step.truncated {
+            let final_x = env.hull_position()[0];
+            return EpisodeReport {
+                seed,
+                ret,
+                length: env.steps(),
+                final_x,
+                fell: step.terminated && step.reward == super::bipedal_walker::FALL_REWARD,
+                finished: final_x as f64 > FINISH_X,
+            };
+        }
+    }
+}
+
+/// One heuristic episode (a fresh controller per episode).
+pub fn heuristic_episode(env: &mut BipedalWalker, params: &HeuristicParams, seed: u64) -> EpisodeReport {
+    let mut h = Heuristic::new(*params);
+    run_episode(env, seed, |obs| h.act(obs))
+}
+
+/// Uniform random actions in [−1, 1]^4, drawn from a stream seeded by the episode seed.
+pub fn random_episode(env: &mut BipedalWalker, seed: u64) -> EpisodeReport {
+    let mut rng = Rng::new(seed ^ 0x5EED_0F_AC71_0115);
+    run_episode(env, seed, |_| std::array::from_fn(|_| rng.uniform(-1.0, 1.0) as f32))
+}
+
+pub fn zero_episode(env: &mut BipedalWalker, seed: u64) -> EpisodeReport {
+    run_episode(env, seed, |_| [0.0; 4])
+}
+
+/// Mean, median and shares over a set of episodes.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Summary {
+    pub episodes: usize,
+    pub mean: f64,
+    pub median: f64,
+    pub std: f64,
+    pub min: f64,
+    pub max: f64,
+    /// Share of episodes with a return ≥ 300.
+    pub share_300: f64,
+    pub share_fell: f64,
+    pub share_finished: f64,
+    pub mean_length: f64,
+    pub mean_final_x: f64,
+}
+
+impl Summary {
+    pub fn of(reports: &[EpisodeReport]) -> Self {
+        let n = reports.len().max(1) as f64;
+        let mut rets: Vec<f64> = reports.iter().map(|r| r.ret).collect();
+        rets.sort_by(|a, b| a.total_cmp(b));
+        let mean = rets.iter().sum::<f64>() / n;
+        let median = match rets.len() {
+            0 => 0.0,
+            k if k % 2 == 1 => rets[k / 2],
+            k => 0.5 * (rets[k / 2 - 1] + rets[k / 2]),
+        };
+        let share = |f: &dyn Fn(&EpisodeReport) -> bool| reports.iter().filter(|r| f(r)).count() as f64 / n;
+        Summary {
+            episodes: reports.len(),
+            mean,
+            median,
+            std: (rets.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / n).sqrt(),
+            min: rets.first().copied().unwrap_or(0.0),
+            max: rets.last().copied().unwrap_or(0.0),
+            share_300: share(&|r| r.ret >= 300.0),
+            share_fell: share(&|r| r.fell),
+            share_finished: share(&|r| r.finished),
+            mean_length: reports.iter().map(|r| r.length as f64).sum::<f64>() / n,
+            mean_final_x: reports.iter().map(|r| r.final_x as f64).sum::<f64>() / n,
+        }
+    }
+}
+
+/// Joint speeds one step after a full action from the spawn pose (spec §18):
+/// `(hip speed after a = (1,0,0,0), knee speed after a = (0,−1,0,0))`, in rad/s.
+pub fn motor_check(config: &EnvConfig) -> (f32, f32) {
+    let mut env = BipedalWalker::new(config.clone());
+    env.reset(0);
+    let hip = env.step(&[1.0, 0.0, 0.0, 0.0]).expect("finite").obs[5] * 4.0;
+    env.reset(0);
+    let knee = env.step(&[0.0, -1.0, 0.0, 0.0]).expect("finite").obs[7] * 6.0;
+    (hip, knee)
+}
+
+/// One step of the replay: our observation beside Gymnasium's.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReplayStep {
+    pub t: usize,
+    /// max |Δ| over the four joint angles (obs 4, 6, 9, 11).
+    pub joint_angle: f32,
+    /// |Δ| of the hull angle (obs 0).
+    pub hull_angle: f32,
+    /// max |Δ| over hull velocities and joint speeds in observation units (obs 1–3, 5, 7, 10, 12).
+    pub velocity: f32,
+    /// |Δ| of the lidar's ray 0 fraction (hull height).
+    pub height: f32,
+}
+
+/// Replays the actions of a fixture's `heuristic_trace_first_200` open-loop from the fixture's
+/// start: its terrain and push through the recorded draws. Our reset corresponds to the trace's
+/// t = 1 (see [`super::bipedal_walker`]), so our step k is compared with trace step k + 1.
+pub fn replay_fixture(config: &EnvConfig, draws: &RecordedDraws, trace: &[(Action, Observation)]) -> Vec<ReplayStep> {
+    let mut env = BipedalWalker::new(config.clone());
+    let mut draws = draws.clone();
+    let mut obs = env.reset_with(&mut draws);
+    let mut out = Vec::with_capacity(trace.len());
+    for (t, (action, want)) in trace.iter().enumerate() {
+        if t > 0 {
+            let step = env.step(action).expect("recorded actions are finite");
+            obs = step.obs;
+            if step.terminated {
+                break;
+            }
+        }
+        let d = |i: usize| (obs[i] - want[i]).abs();
+        out.push(ReplayStep {
+            t: t + 1,
+            joint_angle: [4, 6, 9, 11].map(d).into_iter().fold(0.0, f32::max),
+            hull_angle: d(0),
+            velocity: [1, 2, 3, 5, 7, 10, 12].map(d).into_iter().fold(0.0, f32::max),
+            height: d(14),
+        });
+    }
+    out
+}
+
+/// How many leading replay steps keep every deviation within the given tolerances.
+pub fn steps_within(replay: &[ReplayStep], joint: f32, hull: f32, velocity: f32) -> usize {
+    replay.iter().take_while(|s| s.joint_angle <= joint && s.hull_angle <= hull && s.velocity <= velocity).count()
+}
+

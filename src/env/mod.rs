@@ -1,0 +1,16 @@
+//! The environment: BipedalWalker-v3 on rapier2d (see [`bipedal_walker`] for its spaces,
+//! rewards and termination), its terrain generator, lidar, the scripted heuristic controller.
+
+pub mod bipedal_walker;
+pub mod episodes;
+pub mod heuristic;
+pub mod lidar;
+pub mod physics;
+pub mod rng;
+pub mod terrain;
+
+pub use bipedal_walker::{Action, BipedalWalker, EnvConfig, EnvError, Observation, Step};
+pub use heuristic::{Heuristic, HeuristicParams};
+pub use physics::PhysicsSettings;
+pub use rng::{Draws, RecordedDraws, Rng};
+pub use terrain::Terrain;

@@ -1,0 +1,333 @@
+//! The walker's rapier2d world: settings, bodies, joints, motors and contacts.
+//!
+//! One [`PhysicsWorld`] holds the terrain (one fixed body: the ground as a single two-sided
+//! polyline plus the hardcore obstacles) and the robot (hull, two thighs, two shins, four
+//! revolute joints). Box2D → rapier choices are explained in `docs/PHYSICS.md`; every one of
+//! them is a field of [`PhysicsSettings`] so that the choice can be measured.
+
+use rapier2d::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::terrain::{Terrain, FRICTION, SCALE};
+
+pub const MOTORS_TORQUE: f32 = 80.0;
+pub const SPEED_HIP: f32 = 4.0;
+pub const SPEED_KNEE: f32 = 6.0;
+pub const LEG_DOWN: f32 = -8.0 / SCALE as f32;
+pub const LEG_W: f32 = 8.0 / SCALE as f32;
+pub const LEG_H: f32 = 34.0 / SCALE as f32;
+/// Hull pentagon in pixels (divide by SCALE), as `HULL_POLY` in Gymnasium.
+pub const HULL_POLY: [[f32; 2]; 5] = [[-30.0, 9.0], [6.0, 9.0], [34.0, 1.0], [34.0, -8.0], [-30.0, -8.0]];
+pub const HULL_DENSITY: f32 = 5.0;
+pub const HULL_FRICTION: f32 = 0.1;
+pub const LEG_DENSITY: f32 = 1.0;
+/// Box2D's default fixture friction; the legs never set theirs.
+pub const LEG_FRICTION: f32 = 0.2;
+pub const GRAVITY: f32 = -10.0;
+pub const FPS: f32 = 50.0;
+/// Box2D's reference angles of the four joints (pybox2d fills in `bodyB.angle − bodyA.angle`).
+pub const JOINT_REF: [f32; 4] = [-0.05, 0.0, 0.05, 0.0];
+pub const HIP_LIMITS: [f32; 2] = [-0.8, 1.1];
+pub const KNEE_LIMITS: [f32; 2] = [-1.6, -0.1];
+
+const TERRAIN_GROUP: Group = Group::GROUP_1;
+const ROBOT_GROUP: Group = Group::GROUP_6;
+
+/// How the physics is stepped and how Box2D's contact rules are imitated.
+///
+/// Defaults are the settings chosen in `docs/PHYSICS.md`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhysicsSettings {
+    /// rapier substeps per 20 ms env step (`num_solver_iterations`), 1..=64.
+    pub substeps: usize,
+    /// PGS iterations per substep (`num_internal_pgs_iterations`), 1..=32.
+    pub pgs_iterations: usize,
+    /// Warm-start joint impulses across steps (Box2D does; rapier's default is off).
+    pub warmstart_joints: bool,
+    /// Damping factor of the velocity motor; large makes it a rigid speed servo like Box2D's.
+    pub motor_factor: f32,
+    /// Contact skin on every collider, metres (Box2D's polygon radius is 0.01), 0..=0.05.
+    pub contact_skin: f32,
+    /// A manifold point closer than this (geometric distance, metres) counts as touching.
+    pub touch_distance: f32,
+    /// Extra room beyond each joint limit, radians (Box2D's angular slop is 0.0349), 0..=0.1.
+    pub limit_slop: f32,
+    /// Ground as one polyline (true) or 199 separate segments (false; ghost collisions).
+    pub terrain_polyline: bool,
+    /// Mix friction as Box2D does, sqrt(f1·f2) (true), or with rapier's default average (false).
+    pub geometric_mean_friction: bool,
+}
+
+impl Default for PhysicsSettings {
+    fn default() -> Self {
+        Self {
+            substeps: 16,
+            pgs_iterations: 4,
+            warmstart_joints: true,
+            motor_factor: 1.0e5,
+            contact_skin: 0.01,
+            touch_distance: 0.021,
+            limit_slop: 0.0349,
+            terrain_polyline: true,
+            geometric_mean_friction: true,
+        }
+    }
+}
+
+impl PhysicsSettings {
+    /// Checks every field against its documented range.
+    pub fn validate(&self) -> Result<(), String> {
+        let check = |ok: bool, what: &str| if ok { Ok(()) } else { Err(format!("physics: {what}")) };
+        check((1..=64).contains(&self.substeps), "substeps must be in 1..=64")?;
+        check((1..=32).contains(&self.pgs_iterations), "pgs_iterations must be in 1..=32")?;
+        check(self.motor_factor.is_finite() && self.motor_factor > 0.0, "motor_factor must be > 0")?;
+        check((0.0..=0.05).contains(&self.contact_skin), "contact_skin must be in [0, 0.05]")?;
+        check((0.0..=0.1).contains(&self.touch_distance), "touch_distance must be in [0, 0.1]")?;
+        check((0.0..=0.1).contains(&self.limit_slop), "limit_slop must be in [0, 0.1]")?;
+        Ok(())
+    }
+
+    fn integration_parameters(&self) -> IntegrationParameters {
+        IntegrationParameters {
+            dt: 1.0 / FPS,
+            num_solver_iterations: self.substeps,
+            num_internal_pgs_iterations: self.pgs_iterations,
+            warmstart_joints: self.warmstart_joints,
+            ..IntegrationParameters::default()
+        }
+    }
+
+    fn friction_rule(&self) -> CoefficientCombineRule {
+        if self.geometric_mean_friction {
+            CoefficientCombineRule::GeometricMean
+        } else {
+            CoefficientCombineRule::Average
+        }
+    }
+}
+
+/// Planar pose of a body origin.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyPose {
+    pub x: f32,
+    pub y: f32,
+    pub angle: f32,
+}
+
+/// A starting state of the robot: the hull's pose and CoM velocity, and the four joints.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotState {
+    pub hull: BodyPose,
+    pub hull_linvel: [f32; 2],
+    pub hull_angvel: f32,
+    /// Box2D joint angles (relative to the reference angles): hip −1, knee −1, hip +1, knee +1.
+    pub joint_angles: [f32; 4],
+    pub joint_speeds: [f32; 4],
+}
+
+/// Handles of the robot's bodies and colliders. Leg −1 is `legs[0..2]`, leg +1 is `legs[2..4]`;
+/// in each pair the thigh comes first.
+#[derive(Clone, Debug)]
+pub struct Robot {
+    pub hull: RigidBodyHandle,
+    pub legs: [RigidBodyHandle; 4],
+    pub joints: [ImpulseJointHandle; 4],
+    pub hull_collider: ColliderHandle,
+    pub leg_colliders: [ColliderHandle; 4],
+}
+
+/// The rapier world of one episode.
+pub struct WalkerWorld {
+    pub world: PhysicsWorld,
+    pub robot: Robot,
+    settings: PhysicsSettings,
+}
+
+fn rot(angle: f32, v: [f32; 2]) -> [f32; 2] {
+    let (s, c) = (libm::sinf(angle), libm::cosf(angle));
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+fn add(a: [f32; 2], b: [f32; 2]) -> [f32; 2] {
+    [a[0] + b[0], a[1] + b[1]]
+}
+
+fn sub(a: [f32; 2], b: [f32; 2]) -> [f32; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+/// Velocity of a point at offset `r` from a point moving with `v`, on a body spinning at `w`.
+fn carry(v: [f32; 2], w: f32, r: [f32; 2]) -> [f32; 2] {
+    [v[0] - w * r[1], v[1] + w * r[0]]
+}
+
+impl WalkerWorld {
+    /// Builds terrain and robot. The robot is placed by forward kinematics from `state`, so the
+    /// joints start consistent (no joint error for rapier to fix with velocity bias).
+    pub fn new(settings: &PhysicsSettings, terrain: &Terrain, state: &RobotState) -> Self {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, GRAVITY);
+        world.integration_parameters = settings.integration_parameters();
+        let rule = settings.friction_rule();
+        let terrain_groups = InteractionGroups::new(TERRAIN_GROUP, Group::ALL, InteractionTestMode::And);
+        let robot_groups = InteractionGroups::new(ROBOT_GROUP, TERRAIN_GROUP, InteractionTestMode::And);
+        let skin = settings.contact_skin;
+
+        // Terrain: one fixed body; the ground is one un-oriented polyline (two-sided, no ghost
+        // collisions at vertices), obstacles are convex quads.
+        let ground = world.bodies.insert(RigidBodyBuilder::fixed());
+        let terrain_collider = |b: ColliderBuilder| {
+            b.friction(FRICTION).friction_combine_rule(rule).restitution(0.0).contact_skin(skin).collision_groups(terrain_groups)
+        };
+        let vertices: Vec<Vector> =
+            terrain.x.iter().zip(&terrain.y).map(|(&x, &y)| Vector::new(x as f32, y as f32)).collect();
+        if settings.terrain_polyline {
+            let c = terrain_collider(ColliderBuilder::polyline(vertices, None));
+            world.colliders.insert_with_parent(c, ground, &mut world.bodies);
+        } else {
+            for w in vertices.windows(2) {
+                let c = terrain_collider(ColliderBuilder::segment(w[0], w[1]));
+                world.colliders.insert_with_parent(c, ground, &mut world.bodies);
+            }
+        }
+        for quad in &terrain.obstacles {
+            let pts: Vec<Vector> = quad.iter().map(|p| Vector::new(p[0] as f32, p[1] as f32)).collect();
+            let c = terrain_collider(ColliderBuilder::convex_hull(&pts).expect("obstacle quads are convex"));
+            world.colliders.insert_with_parent(c, ground, &mut world.bodies);
+        }
+
+        // Robot: poses by forward kinematics from the hull (spec §6.1).
+        let robot_collider = |b: ColliderBuilder, density: f32, friction: f32| {
+            b.density(density)
+                .friction(friction)
+                .friction_combine_rule(rule)
+                .restitution(0.0)
+                .contact_skin(skin)
+                .collision_groups(robot_groups)
+        };
+        let body = |pose: BodyPose| {
+            RigidBodyBuilder::dynamic().translation(Vector::new(pose.x, pose.y)).rotation(pose.angle).can_sleep(false)
+        };
+        let hull_pts: Vec<Vector> =
+            HULL_POLY.iter().map(|p| Vector::new(p[0] / SCALE as f32, p[1] / SCALE as f32)).collect();
+        let hull = world.bodies.insert(body(state.hull));
+        let hull_shape = ColliderBuilder::convex_hull(&hull_pts).expect("hull polygon is valid");
+        let hull_collider =
+            world.colliders.insert_with_parent(robot_collider(hull_shape, HULL_DENSITY, HULL_FRICTION), hull, &mut world.bodies);
+
+        let hull_pos = [state.hull.x, state.hull.y];
+        let hull_com_local = {
+            let lc = world.bodies[hull].local_center_of_mass();
+            [lc.x, lc.y]
+        };
+        let hull_com = add(hull_pos, rot(state.hull.angle, hull_com_local));
+        world.bodies[hull].set_linvel(Vector::new(state.hull_linvel[0], state.hull_linvel[1]), true);
+        world.bodies[hull].set_angvel(state.hull_angvel, true);
+
+        let mut legs = Vec::with_capacity(4);
+        let mut leg_colliders = Vec::with_capacity(4);
+        let mut joints = Vec::with_capacity(4);
+        let hip = add(hull_pos, rot(state.hull.angle, [0.0, LEG_DOWN]));
+        let v_hip = carry(state.hull_linvel, state.hull_angvel, sub(hip, hull_com));
+        for side in 0..2 {
+            let (jh, jk) = (2 * side, 2 * side + 1);
+            let thigh_angle = state.hull.angle + JOINT_REF[jh] + state.joint_angles[jh];
+            let thigh_c = add(hip, rot(thigh_angle, [0.0, -LEG_H / 2.0]));
+            let knee = add(hip, rot(thigh_angle, [0.0, -LEG_H]));
+            let shin_angle = thigh_angle + JOINT_REF[jk] + state.joint_angles[jk];
+            let shin_c = add(knee, rot(shin_angle, [0.0, -LEG_H / 2.0]));
+            let w_thigh = state.hull_angvel + state.joint_speeds[jh];
+            let w_shin = w_thigh + state.joint_speeds[jk];
+            let v_thigh = carry(v_hip, w_thigh, sub(thigh_c, hip));
+            let v_knee = carry(v_hip, w_thigh, sub(knee, hip));
+            let v_shin = carry(v_knee, w_shin, sub(shin_c, knee));
+
+            let parts = [
+                (thigh_c, thigh_angle, v_thigh, w_thigh, LEG_W / 2.0),
+                (shin_c, shin_angle, v_shin, w_shin, 0.8 * LEG_W / 2.0),
+            ];
+            for (c, angle, v, w, half_w) in parts {
+                let h = world.bodies.insert(body(BodyPose { x: c[0], y: c[1], angle }).linvel(Vector::new(v[0], v[1])).angvel(w));
+                let col = robot_collider(ColliderBuilder::cuboid(half_w, LEG_H / 2.0), LEG_DENSITY, LEG_FRICTION);
+                leg_colliders.push(world.colliders.insert_with_parent(col, h, &mut world.bodies));
+                legs.push(h);
+            }
+            let (thigh, shin) = (legs[jh], legs[jk]);
+            joints.push(world.impulse_joints.insert(hull, thigh, revolute(settings, jh, [0.0, LEG_DOWN]), true));
+            joints.push(world.impulse_joints.insert(thigh, shin, revolute(settings, jk, [0.0, -LEG_H / 2.0]), true));
+        }
+
+        let robot = Robot {
+            hull,
+            legs: legs.try_into().expect("four legs"),
+            joints: joints.try_into().expect("four joints"),
+            hull_collider,
+            leg_colliders: leg_colliders.try_into().expect("four leg colliders"),
+        };
+        Self { world, robot, settings: settings.clone() }
+    }
+
+    /// Sets the four motors from an action (spec §6.2): the sign picks the target speed, |a|
+    /// clipped to 1 scales the torque cap.
+    pub fn set_motors(&mut self, action: &[f32; 4]) {
+        for (j, &a) in action.iter().enumerate() {
+            let speed = if j % 2 == 0 { SPEED_HIP } else { SPEED_KNEE };
+            let target = if a > 0.0 {
+                speed
+            } else if a < 0.0 {
+                -speed
+            } else {
+                0.0
+            };
+            let joint = self.world.impulse_joints.get_mut(self.robot.joints[j], true).expect("joint exists");
+            joint.data.set_motor_velocity(JointAxis::AngX, target, self.settings.motor_factor);
+            joint.data.set_motor_max_force(JointAxis::AngX, MOTORS_TORQUE * a.abs().min(1.0));
+        }
+    }
+
+    pub fn step(&mut self) {
+        self.world.step();
+    }
+
+    /// Box2D joint angle (child − parent − reference) and speed of joint `j`.
+    pub fn joint(&self, j: usize) -> (f32, f32) {
+        let (a, b) = if j % 2 == 0 { (self.robot.hull, self.robot.legs[j]) } else { (self.robot.legs[j - 1], self.robot.legs[j]) };
+        let (ba, bb) = (&self.world.bodies[a], &self.world.bodies[b]);
+        let angle = ba.rotation().angle_between(bb.rotation()) - JOINT_REF[j];
+        (angle, bb.angvel() - ba.angvel())
+    }
+
+    /// Is any manifold point between this collider and the terrain within the touch distance?
+    /// Contacts are those rapier computed at the start of the last step (pre-integration poses),
+    /// which is also when Box2D's `Collide()` fires its callbacks.
+    pub fn touching(&self, collider: ColliderHandle) -> bool {
+        let limit = self.settings.touch_distance;
+        self.world
+            .narrow_phase
+            .contact_pairs_with(collider)
+            .any(|pair| pair.manifolds().iter().any(|m| m.points.iter().any(|p| p.dist <= limit)))
+    }
+
+    pub fn body_pose(&self, h: RigidBodyHandle) -> BodyPose {
+        let b = &self.world.bodies[h];
+        let t = b.translation();
+        BodyPose { x: t.x, y: t.y, angle: b.rotation().angle() }
+    }
+}
+
+fn revolute(settings: &PhysicsSettings, j: usize, anchor1: [f32; 2]) -> RevoluteJoint {
+    // Identity joint frames: rapier's angle is θ_child − θ_parent, so the limits are shifted by
+    // the Box2D reference angle, and widened by Box2D's slop.
+    let [lo, hi] = if j % 2 == 0 { HIP_LIMITS } else { KNEE_LIMITS };
+    let (r, slop) = (JOINT_REF[j], settings.limit_slop);
+    RevoluteJointBuilder::new()
+        .local_anchor1(Vector::new(anchor1[0], anchor1[1]))
+        .local_anchor2(Vector::new(0.0, LEG_H / 2.0))
+        .limits([lo + r - slop, hi + r + slop])
+        .motor_model(MotorModel::AccelerationBased)
+        .motor_velocity(0.0, settings.motor_factor)
+        .motor_max_force(0.0)
+        .contacts_enabled(false)
+        .build()
+}
