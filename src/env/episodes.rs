@@ -162,3 +162,32 @@ pub fn steps_within(replay: &[ReplayStep], joint: f32, hull: f32, velocity: f32)
     replay.iter().take_while(|s| s.joint_angle <= joint && s.hull_angle <= hull && s.velocity <= velocity).count()
 }
 
+
+/// A fingerprint of a whole trajectory: FNV-1a over the bits of every observation and reward
+/// of `steps` steps driven by the tuned heuristic from `reset(seed)` (resetting at episode
+/// ends). Native and wasm builds must give the same value (tests assert one golden number).
+pub fn trajectory_checksum(config: &EnvConfig, seed: u64, steps: u32) -> u64 {
+    let mut env = BipedalWalker::new(config.clone());
+    let mut h = Heuristic::new(HeuristicParams::tuned());
+    let mut obs = env.reset(seed);
+    let mut hash = 0xcbf2_9ce4_8422_2325u64;
+    let mut mix = |bits: u64| {
+        for byte in bits.to_le_bytes() {
+            hash ^= byte as u64;
+            hash = hash.wrapping_mul(0x0000_0100_0000_01B3);
+        }
+    };
+    for i in 0..steps {
+        let step = env.step(&h.act(&obs)).expect("finite");
+        for v in step.obs {
+            mix(v.to_bits() as u64);
+        }
+        mix(step.reward.to_bits());
+        obs = step.obs;
+        if step.terminated || step.truncated {
+            h.reset();
+            obs = env.reset(seed + 1 + i as u64);
+        }
+    }
+    hash
+}
