@@ -3,7 +3,8 @@
 use walker_lab::env::{BipedalWalker, EnvConfig, PhysicsSettings, RecordedDraws};
 
 fn main() {
-    let physics: PhysicsSettings = std::env::args().nth(1).map(|s| serde_json::from_str(&s).expect("physics JSON")).unwrap_or_default();
+    let physics: PhysicsSettings =
+        std::env::args().nth(1).map(|s| serde_json::from_str(&s).expect("physics JSON")).unwrap_or_default();
     let steps: usize = std::env::args().nth(2).and_then(|s| s.parse().ok()).unwrap_or(12);
     let all: serde_json::Value = serde_json::from_str(include_str!("../tests/fixtures/bipedal_fixtures.json")).unwrap();
     let entry = &all[0];
@@ -11,7 +12,9 @@ fn main() {
     let mut env = BipedalWalker::new(EnvConfig { physics, ..EnvConfig::default() });
     let mut obs = env.reset_with(&mut draws);
     let trace = entry["heuristic_trace_first_200"].as_array().unwrap();
-    let f = |v: &serde_json::Value| -> Vec<f32> { v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect() };
+    let f = |v: &serde_json::Value| -> Vec<f32> {
+        v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect()
+    };
     for (t, s) in trace.iter().enumerate().take(steps) {
         if t > 0 {
             let a = f(&s["action"]);

@@ -10,4 +10,4 @@ pub mod env;
 pub mod tune;
 
 #[cfg(target_arch = "wasm32")]
-mod wasm;
+pub mod wasm;

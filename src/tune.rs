@@ -66,6 +66,7 @@ impl SepCmaEs {
     }
 
     /// Updates the distribution from a generation and its fitness (higher is better).
+    #[allow(clippy::needless_range_loop)] // per-coordinate updates of five parallel vectors read best indexed
     pub fn tell(&mut self, samples: &[(Vec<f64>, Vec<f64>)], fitness: &[f64]) {
         let n = self.mean.len() as f64;
         let mut order: Vec<usize> = (0..samples.len()).collect();
@@ -90,8 +91,12 @@ impl SepCmaEs {
             self.mean[i] += self.sigma * self.scale[i] * sd * zw[i];
             self.p_sigma[i] = (1.0 - c_sigma) * self.p_sigma[i] + (c_sigma * (2.0 - c_sigma) * mu_eff).sqrt() * zw[i];
             self.p_c[i] = (1.0 - c_c) * self.p_c[i] + (c_c * (2.0 - c_c) * mu_eff).sqrt() * sd * zw[i];
-            let rank_mu: f64 =
-                order.iter().take(self.mu).enumerate().map(|(k, &idx)| self.weights[k] * samples[idx].0[i].powi(2)).sum();
+            let rank_mu: f64 = order
+                .iter()
+                .take(self.mu)
+                .enumerate()
+                .map(|(k, &idx)| self.weights[k] * samples[idx].0[i].powi(2))
+                .sum();
             self.c[i] = (1.0 - c_1 - c_mu) * self.c[i] + c_1 * self.p_c[i].powi(2) + c_mu * self.c[i] * rank_mu;
         }
         let norm = self.p_sigma.iter().map(|p| p * p).sum::<f64>().sqrt();
@@ -112,7 +117,9 @@ mod tests {
     #[test]
     fn finds_the_maximum_of_a_scaled_quadratic() {
         let target = [1.0, -2.0, 0.5, 3.0];
-        let f = |x: &[f64]| -x.iter().zip(&target).enumerate().map(|(i, (a, b))| (i + 1) as f64 * (a - b).powi(2)).sum::<f64>();
+        let f = |x: &[f64]| {
+            -x.iter().zip(&target).enumerate().map(|(i, (a, b))| (i + 1) as f64 * (a - b).powi(2)).sum::<f64>()
+        };
         let mut es = SepCmaEs::new(vec![0.0; 4], vec![1.0; 4], 12, 1);
         for _ in 0..150 {
             let gen = es.ask();

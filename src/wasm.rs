@@ -84,8 +84,9 @@ impl HeuristicController {
 
     /// The action for a 24-float observation.
     pub fn act(&mut self, obs: &[f32]) -> Result<Float32Array, JsError> {
-        let obs: [f32; 24] =
-            obs.try_into().map_err(|_| JsError::new(&format!("observation must have 24 numbers, got {}", obs.len())))?;
+        let obs: [f32; 24] = obs
+            .try_into()
+            .map_err(|_| JsError::new(&format!("observation must have 24 numbers, got {}", obs.len())))?;
         Ok(Float32Array::from(&self.inner.act(&obs)[..]))
     }
 
@@ -101,4 +102,13 @@ impl HeuristicController {
 pub fn trajectory_checksum(hardcore: bool, seed_value: f64, steps: u32) -> Result<String, JsError> {
     let config = if hardcore { EnvConfig::hardcore() } else { EnvConfig::default() };
     Ok(format!("{:016x}", episodes::trajectory_checksum(&config, seed(seed_value)?, steps)))
+}
+
+/// Runs `steps` env steps with uniform random actions (resets included) inside wasm, for the
+/// throughput benchmark (`scripts/bench_wasm.mjs` times the call). Returns the episodes begun.
+#[wasm_bindgen(js_name = benchRandomSteps)]
+pub fn bench_random_steps(hardcore: bool, steps: u32) -> u32 {
+    let config = if hardcore { EnvConfig::hardcore() } else { EnvConfig::default() };
+    let mut env = BipedalWalker::new(config);
+    episodes::random_steps(&mut env, steps, 12345)
 }

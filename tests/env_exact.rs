@@ -42,7 +42,9 @@ fn masses_centres_of_mass_and_inertia_match_box2d_within_1e_4() {
     close(c.y, -0.005647, 1e-4, "hull com y");
     let inertia = |b: &rapier2d::prelude::RigidBody| 1.0 / b.mass_properties().local_mprops.inv_principal_inertia;
     close(inertia(hull), 1.999395, 1e-4, "hull inertia about com");
-    for (i, (m, inert)) in [(0.302222, 0.034140), (0.241778, 0.026796), (0.302222, 0.034140), (0.241778, 0.026796)].iter().enumerate() {
+    for (i, (m, inert)) in
+        [(0.302222, 0.034140), (0.241778, 0.026796), (0.302222, 0.034140), (0.241778, 0.026796)].iter().enumerate()
+    {
         let b = &w.world.bodies[w.robot.legs[i]];
         close(b.mass(), *m, 1e-4, "leg mass");
         close(inertia(b), *inert, 1e-4, "leg inertia");

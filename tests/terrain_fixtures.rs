@@ -1,4 +1,5 @@
 //! The terrain generator, fed Gymnasium's recorded draws, reproduces Gymnasium's terrain.
+#![cfg(not(target_arch = "wasm32"))]
 mod common;
 
 use walker_lab::env::terrain::Terrain;
@@ -28,10 +29,15 @@ fn both_fixtures_terrain_and_obstacles_match_to_1e_6() {
         assert_eq!(t.obstacles.len(), want.len());
         for (k, (quad, poly)) in t.obstacles.iter().rev().zip(want).enumerate() {
             let mut ours: Vec<[f64; 2]> = quad.iter().map(|p| [p[0] as f32 as f64, p[1] as f32 as f64]).collect();
-            let mut theirs: Vec<[f64; 2]> = poly.as_array().unwrap().iter().map(|p| {
-                let p = common::floats(p);
-                [p[0], p[1]]
-            }).collect();
+            let mut theirs: Vec<[f64; 2]> = poly
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| {
+                    let p = common::floats(p);
+                    [p[0], p[1]]
+                })
+                .collect();
             let key = |p: &[f64; 2]| (p[0] * 1e4).round() as i64 * 1_000_000_000 + (p[1] * 1e4).round() as i64;
             ours.sort_by_key(key);
             theirs.sort_by_key(key);

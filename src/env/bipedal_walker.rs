@@ -36,7 +36,7 @@ use std::fmt;
 use super::lidar::{LidarScene, LIDAR_RAYS};
 use super::physics::{BodyPose, PhysicsSettings, RobotState, WalkerWorld, FPS, SPEED_HIP, SPEED_KNEE};
 use super::rng::{Draws, Rng};
-use super::terrain::{Terrain, SCALE, TERRAIN_GRASS, TERRAIN_HEIGHT, TERRAIN_LENGTH, TERRAIN_STARTPAD, TERRAIN_STEP};
+use super::terrain::{Terrain, SCALE, TERRAIN_GRASS, TERRAIN_LENGTH, TERRAIN_STARTPAD, TERRAIN_STEP};
 use serde::{Deserialize, Serialize};
 
 pub type Observation = [f32; 24];
@@ -66,7 +66,7 @@ pub const SPAWN: RobotState = RobotState {
 };
 
 /// Environment configuration.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EnvConfig {
     /// Hardcore terrain: stumps, stairs and pits.
@@ -75,12 +75,6 @@ pub struct EnvConfig {
     pub max_episode_steps: Option<u32>,
     /// How the physics is stepped (see `docs/PHYSICS.md`).
     pub physics: PhysicsSettings,
-}
-
-impl Default for EnvConfig {
-    fn default() -> Self {
-        Self { hardcore: false, max_episode_steps: None, physics: PhysicsSettings::default() }
-    }
 }
 
 impl EnvConfig {
@@ -309,6 +303,3 @@ impl BipedalWalker {
         self.game_over
     }
 }
-
-/// The nominal ground height, for tests and tools.
-pub const GROUND_Y: f64 = TERRAIN_HEIGHT;

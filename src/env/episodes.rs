@@ -21,7 +21,11 @@ pub struct EpisodeReport {
 }
 
 /// Runs one episode with `policy(obs) -> action` from `reset(seed)` to its end.
-pub fn run_episode(env: &mut BipedalWalker, seed: u64, mut policy: impl FnMut(&Observation) -> Action) -> EpisodeReport {
+pub fn run_episode(
+    env: &mut BipedalWalker,
+    seed: u64,
+    mut policy: impl FnMut(&Observation) -> Action,
+) -> EpisodeReport {
     let mut obs = env.reset(seed);
     let mut ret = 0.0;
     loop {
@@ -51,7 +55,7 @@ pub fn heuristic_episode(env: &mut BipedalWalker, params: &HeuristicParams, seed
 
 /// Uniform random actions in [−1, 1]^4, drawn from a stream seeded by the episode seed.
 pub fn random_episode(env: &mut BipedalWalker, seed: u64) -> EpisodeReport {
-    let mut rng = Rng::new(seed ^ 0x5EED_0F_AC71_0115);
+    let mut rng = Rng::new(seed ^ 0x005E_ED0F_AC71_0115);
     run_episode(env, seed, |_| std::array::from_fn(|_| rng.uniform(-1.0, 1.0) as f32))
 }
 
@@ -162,7 +166,6 @@ pub fn steps_within(replay: &[ReplayStep], joint: f32, hull: f32, velocity: f32)
     replay.iter().take_while(|s| s.joint_angle <= joint && s.hull_angle <= hull && s.velocity <= velocity).count()
 }
 
-
 /// A fingerprint of a whole trajectory: FNV-1a over the bits of every observation and reward
 /// of `steps` steps driven by the tuned heuristic from `reset(seed)` (resetting at episode
 /// ends). Native and wasm builds must give the same value (tests assert one golden number).
@@ -190,4 +193,22 @@ pub fn trajectory_checksum(config: &EnvConfig, seed: u64, steps: u32) -> u64 {
         }
     }
     hash
+}
+
+/// `steps` steps of uniform random actions from `reset(0)`, resetting (seed + 1) at episode
+/// ends: the throughput benchmark's workload, shared by the native and wasm benchmarks.
+/// Returns the number of episodes begun.
+pub fn random_steps(env: &mut BipedalWalker, steps: u32, action_seed: u64) -> u32 {
+    let mut rng = Rng::new(action_seed);
+    let mut episodes = 1;
+    env.reset(0);
+    for _ in 0..steps {
+        let action: Action = std::array::from_fn(|_| rng.uniform(-1.0, 1.0) as f32);
+        let step = env.step(&action).expect("finite");
+        if step.terminated || step.truncated {
+            env.reset(episodes as u64);
+            episodes += 1;
+        }
+    }
+    episodes
 }

@@ -62,13 +62,13 @@ pub struct PhysicsSettings {
 impl Default for PhysicsSettings {
     fn default() -> Self {
         Self {
-            substeps: 16,
-            pgs_iterations: 4,
+            substeps: 4,
+            pgs_iterations: 12,
             warmstart_joints: true,
             motor_factor: 1.0e5,
             contact_skin: 0.01,
             touch_distance: 0.021,
-            limit_slop: 0.0349,
+            limit_slop: 0.0,
             terrain_polyline: true,
             geometric_mean_friction: true,
         }
@@ -178,7 +178,11 @@ impl WalkerWorld {
         // collisions at vertices), obstacles are convex quads.
         let ground = world.bodies.insert(RigidBodyBuilder::fixed());
         let terrain_collider = |b: ColliderBuilder| {
-            b.friction(FRICTION).friction_combine_rule(rule).restitution(0.0).contact_skin(skin).collision_groups(terrain_groups)
+            b.friction(FRICTION)
+                .friction_combine_rule(rule)
+                .restitution(0.0)
+                .contact_skin(skin)
+                .collision_groups(terrain_groups)
         };
         let vertices: Vec<Vector> =
             terrain.x.iter().zip(&terrain.y).map(|(&x, &y)| Vector::new(x as f32, y as f32)).collect();
@@ -213,8 +217,11 @@ impl WalkerWorld {
             HULL_POLY.iter().map(|p| Vector::new(p[0] / SCALE as f32, p[1] / SCALE as f32)).collect();
         let hull = world.bodies.insert(body(state.hull));
         let hull_shape = ColliderBuilder::convex_hull(&hull_pts).expect("hull polygon is valid");
-        let hull_collider =
-            world.colliders.insert_with_parent(robot_collider(hull_shape, HULL_DENSITY, HULL_FRICTION), hull, &mut world.bodies);
+        let hull_collider = world.colliders.insert_with_parent(
+            robot_collider(hull_shape, HULL_DENSITY, HULL_FRICTION),
+            hull,
+            &mut world.bodies,
+        );
 
         let hull_pos = [state.hull.x, state.hull.y];
         let hull_com_local = {
@@ -248,7 +255,9 @@ impl WalkerWorld {
                 (shin_c, shin_angle, v_shin, w_shin, 0.8 * LEG_W / 2.0),
             ];
             for (c, angle, v, w, half_w) in parts {
-                let h = world.bodies.insert(body(BodyPose { x: c[0], y: c[1], angle }).linvel(Vector::new(v[0], v[1])).angvel(w));
+                let h = world
+                    .bodies
+                    .insert(body(BodyPose { x: c[0], y: c[1], angle }).linvel(Vector::new(v[0], v[1])).angvel(w));
                 let col = robot_collider(ColliderBuilder::cuboid(half_w, LEG_H / 2.0), LEG_DENSITY, LEG_FRICTION);
                 leg_colliders.push(world.colliders.insert_with_parent(col, h, &mut world.bodies));
                 legs.push(h);
@@ -292,7 +301,11 @@ impl WalkerWorld {
 
     /// Box2D joint angle (child − parent − reference) and speed of joint `j`.
     pub fn joint(&self, j: usize) -> (f32, f32) {
-        let (a, b) = if j % 2 == 0 { (self.robot.hull, self.robot.legs[j]) } else { (self.robot.legs[j - 1], self.robot.legs[j]) };
+        let (a, b) = if j % 2 == 0 {
+            (self.robot.hull, self.robot.legs[j])
+        } else {
+            (self.robot.legs[j - 1], self.robot.legs[j])
+        };
         let (ba, bb) = (&self.world.bodies[a], &self.world.bodies[b]);
         let angle = ba.rotation().angle_between(bb.rotation()) - JOINT_REF[j];
         (angle, bb.angvel() - ba.angvel())

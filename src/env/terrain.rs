@@ -155,7 +155,8 @@ impl Terrain {
             let cx = rng.uniform(0.0, TERRAIN_LENGTH as f64) * TERRAIN_STEP;
             let mut poly = [[0.0; 2]; 5];
             for (a, v) in poly.iter_mut().enumerate() {
-                // The source writes 3.14, not π.
+                // The source writes 3.14, not π; keep its clouds.
+                #[allow(clippy::approx_constant)] // Gymnasium's literal, reproduced on purpose
                 let phi = 3.14 * 2.0 * a as f64 / 5.0;
                 let px = cx + 15.0 * TERRAIN_STEP * libm::sin(phi) + rng.uniform(0.0, 5.0 * TERRAIN_STEP);
                 let py = cy + 5.0 * TERRAIN_STEP * libm::cos(phi) + rng.uniform(0.0, 5.0 * TERRAIN_STEP);

@@ -1,0 +1,11 @@
+// Golden trajectory checksums, asserted natively (tests/determinism.rs) and in wasm
+// (tests/wasm.rs): `trajectory_checksum(config, 3, steps)` with the tuned heuristic.
+// Regenerate with `cargo test --test determinism -- --ignored --nocapture print_golden`
+// only when the physics or the tuned constants change on purpose.
+#[allow(dead_code)]
+const GOLDEN_CHECKSUM_NORMAL: u64 = 0;
+#[allow(dead_code)]
+const GOLDEN_CHECKSUM_HARDCORE: u64 = 0;
+/// A seed on which the tuned heuristic reaches the finish line.
+#[allow(dead_code)]
+const WALK_SEED: u64 = 7;
