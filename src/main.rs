@@ -403,12 +403,13 @@ fn tune(a: TuneArgs) -> Result<(), String> {
     let mut es = SepCmaEs::new(x0, scale, a.population, a.seed);
     let train: Vec<u64> = (10_000..10_000 + a.train_seeds).collect();
     let threads = a.threads.max(1);
-    // Score: mean return capped at 330 (no credit for exploiting beyond a clean finish), plus a
-    // bonus for each episode ≥ 300 and a penalty for each fall, so both goals pull together.
+    // Score: mean return capped at 330 (no credit for exploiting beyond a clean finish), plus
+    // bonuses for episodes ≥ 300 and for reaching the finish, and a penalty for falls, so that
+    // both goals (finish nearly always, score ≥ 300 often) pull together.
     let score = |reports: &[EpisodeReport]| {
         let s = Summary::of(reports);
-        reports.iter().map(|r| r.ret.min(330.0)).sum::<f64>() / reports.len() as f64 + 100.0 * s.share_300
-            - 50.0 * s.share_fell
+        let capped = reports.iter().map(|r| r.ret.min(330.0)).sum::<f64>() / reports.len() as f64;
+        capped + 100.0 * s.share_300 + 100.0 * s.share_finished - 50.0 * s.share_fell
     };
     let mut best = (f64::NEG_INFINITY, start);
     let t0 = Instant::now();

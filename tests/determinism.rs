@@ -5,7 +5,7 @@
 use walker_lab::env::episodes::trajectory_checksum;
 use walker_lab::env::EnvConfig;
 
-include!("golden.rs");
+include!("common/golden.rs");
 
 #[test]
 fn native_trajectory_checksum_matches_the_golden_value() {

@@ -6,7 +6,7 @@ use walker_lab::env::episodes::{heuristic_episode, trajectory_checksum};
 use walker_lab::env::{BipedalWalker, EnvConfig, HeuristicParams};
 use wasm_bindgen_test::*;
 
-include!("golden.rs");
+include!("common/golden.rs");
 
 #[wasm_bindgen_test]
 fn reset_and_step() {

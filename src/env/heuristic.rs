@@ -8,12 +8,15 @@
 //! of Box2D's coarse single 20 ms step (see `docs/PHYSICS.md`); [`HeuristicParams::tuned`] is the
 //! same controller with constants found by a documented search for this physics.
 
+use std::sync::OnceLock;
+
 use serde::{Deserialize, Serialize};
 
 use super::bipedal_walker::{Action, Observation};
 
 /// The heuristic's constants, named after their role in Gymnasium's source.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct HeuristicParams {
     /// Target forward speed in observation units (0.12·vx).
     pub speed: f64,
@@ -77,9 +80,12 @@ impl HeuristicParams {
         Self::PUBLISHED
     }
 
-    /// Constants re-tuned for this physics (`walker-lab tune-heuristic`; `docs/PHYSICS.md`).
+    /// Constants re-tuned for the default physics: `src/env/heuristic_tuned.json`, written by
+    /// `walker-lab tune-heuristic --out` (the search and its figures are in `docs/PHYSICS.md`).
     pub fn tuned() -> Self {
-        TUNED
+        static TUNED: OnceLock<HeuristicParams> = OnceLock::new();
+        *TUNED
+            .get_or_init(|| serde_json::from_str(include_str!("heuristic_tuned.json")).expect("valid tuned constants"))
     }
 
     pub fn to_vec(&self) -> Vec<f64> {
@@ -131,8 +137,6 @@ impl HeuristicParams {
         }
     }
 }
-
-include!("heuristic_tuned.rs");
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Phase {
