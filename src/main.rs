@@ -7,7 +7,7 @@ use clap::{Args, Parser, Subcommand};
 use serde_json::json;
 use walker_lab::env::bipedal_walker::{Action, Observation};
 use walker_lab::env::episodes::{self, EpisodeReport, Summary};
-use walker_lab::env::rng::{Draws, RecordedDraws, Rng};
+use walker_lab::env::rng::RecordedDraws;
 use walker_lab::env::{BipedalWalker, EnvConfig, HeuristicParams, PhysicsSettings};
 use walker_lab::tune::SepCmaEs;
 
@@ -357,16 +357,9 @@ fn check(a: CheckArgs) -> Result<(), String> {
         })
         .collect();
     let mut env = BipedalWalker::new(config.clone());
-    let n = 20_000u64;
-    let mut rng = Rng::new(1);
+    let n = 20_000u32;
     let t = Instant::now();
-    for i in 0..n {
-        let action: Action = std::array::from_fn(|_| rng.uniform(-1.0, 1.0) as f32);
-        let s = env.step(&action).expect("finite");
-        if s.terminated || s.truncated {
-            env.reset(i);
-        }
-    }
+    episodes::random_steps(&mut env, n, 1);
     let sps = n as f64 / t.elapsed().as_secs_f64();
     if a.json {
         println!(
