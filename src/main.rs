@@ -147,6 +147,13 @@ struct TuneArgs {
 }
 
 fn main() {
+    // Rust ignores SIGPIPE, so println! into a closed pipe (`walker-lab heuristic | head`) panics;
+    // restore the default action: the process ends quietly, like any Unix filter.
+    #[cfg(unix)]
+    // SAFETY: called first thing, before any other thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Heuristic(a) => heuristic(a),
