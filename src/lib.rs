@@ -8,6 +8,7 @@
 
 pub mod detmath;
 pub mod env;
+pub mod nn;
 pub mod tune;
 
 #[cfg(target_arch = "wasm32")]

@@ -1,0 +1,95 @@
+//! Deterministic maths for the network: `exp` and `tanh` built from `+ − × ÷` and bit
+//! operations only, so the native and wasm builds give the same bits (no call into a platform
+//! maths library), and so that a loop over them vectorises. Normal draws for initialisation and
+//! exploration use `libm` (pure Rust, the same everywhere).
+
+use crate::env::Rng;
+
+const LOG2_E: f32 = std::f32::consts::LOG2_E;
+/// ln 2 split in two (Cody–Waite): `LN2_HI` has trailing zero bits, so `k · LN2_HI` is exact.
+const LN2_HI: f32 = 0.693_145_75;
+const LN2_LO: f32 = 1.428_606_8e-6;
+/// 1.5 · 2²³: adding and subtracting it rounds an f32 of magnitude < 2²² to the nearest integer.
+const ROUND_MAGIC: f32 = 12_582_912.0;
+
+/// e^x to within about 2 ulp for x in [−87, 88]; saturates outside (0 below, 2¹²⁷·e^0.7 above).
+#[inline]
+pub fn exp(x: f32) -> f32 {
+    let x = x.clamp(-87.0, 88.0);
+    // x = k·ln2 + r with |r| ≤ ln2 / 2.
+    let k = (x * LOG2_E + ROUND_MAGIC) - ROUND_MAGIC;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    // e^r by its Taylor series to r⁷/7! (error < 2e-8 for |r| ≤ 0.347), in Horner form.
+    let p = 1.0
+        + r * (1.0
+            + r * (0.5
+                + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
+    // 2^k by building the exponent bits; k ∈ [−126, 127] after the clamp.
+    let scale = f32::from_bits(((k as i32 + 127) as u32) << 23);
+    p * scale
+}
+
+/// tanh x = 1 − 2 / (e^{2|x|} + 1), with the sign of x; exactly ±1 beyond |x| = 9.
+/// Absolute error ≤ 1.2e-7 (relative error grows only for |x| < 1e-3, where tanh x ≈ x).
+#[inline]
+pub fn tanh(x: f32) -> f32 {
+    let a = x.abs().min(9.0);
+    let t = 1.0 - 2.0 / (exp(2.0 * a) + 1.0);
+    // tanh 9 = 1 − 3e-8, which is 1 in f32; make it exact rather than leave it to rounding.
+    let t = if a >= 9.0 { 1.0 } else { t };
+    t.copysign(x)
+}
+
+/// One draw from N(0, 1) (Box–Muller; one of the pair is discarded so each call is independent
+/// of call parity — simpler to reason about, and exploration noise is not the bottleneck).
+pub fn standard_normal(rng: &mut Rng) -> f32 {
+    // u1 in (0, 1]: never 0, so ln is finite.
+    let u1 = ((rng.next_u64() >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64);
+    let u2 = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+    (libm::sqrt(-2.0 * libm::log(u1)) * libm::cos(std::f64::consts::TAU * u2)) as f32
+}
+
+/// A float in [0, 1).
+pub fn uniform01(rng: &mut Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exp_matches_f64_exp_to_a_few_ulp() {
+        let mut worst = 0.0f64;
+        for i in -8700..=8800 {
+            let x = i as f32 * 0.01;
+            let want = (x as f64).exp();
+            let got = exp(x) as f64;
+            worst = worst.max(((got - want) / want).abs());
+        }
+        assert!(worst < 4.0 * f32::EPSILON as f64, "worst relative error {worst:e}");
+    }
+
+    #[test]
+    fn tanh_matches_f64_tanh() {
+        let mut worst = 0.0f64;
+        for i in -2000..=2000 {
+            let x = i as f32 * 0.005;
+            worst = worst.max((tanh(x) as f64 - (x as f64).tanh()).abs());
+        }
+        assert!(worst < 2.5e-7, "worst absolute error {worst:e}");
+        assert_eq!(tanh(0.0), 0.0);
+        assert_eq!(tanh(20.0), 1.0);
+        assert_eq!(tanh(-20.0), -1.0);
+    }
+
+    #[test]
+    fn standard_normal_has_unit_moments() {
+        let mut rng = Rng::new(7);
+        let n = 200_000;
+        let xs: Vec<f64> = (0..n).map(|_| standard_normal(&mut rng) as f64).collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.01, "mean {mean}, var {var}");
+    }
+}
