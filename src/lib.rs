@@ -6,6 +6,7 @@
 //! The core has no wasm-bindgen, no rendering and no `cfg(target_arch)`; the edges (the wasm
 //! API in `wasm.rs`, the CLI in `main.rs`) wrap it.
 
+pub mod algo;
 pub mod detmath;
 pub mod env;
 pub mod nn;

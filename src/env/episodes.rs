@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::bipedal_walker::{Action, BipedalWalker, EnvConfig, Observation, FINISH_X};
+use super::bipedal_walker::{Action, BipedalWalker, EnvConfig, EnvError, Observation, FINISH_X};
 use super::heuristic::{Heuristic, HeuristicParams};
 use super::rng::{Draws, RecordedDraws, Rng};
 
@@ -21,28 +21,34 @@ pub struct EpisodeReport {
 }
 
 /// Runs one episode with `policy(obs) -> action` from `reset(seed)` to its end.
-pub fn run_episode(
+/// Panics on a non-finite action: for the scripted controllers, which never produce one.
+pub fn run_episode(env: &mut BipedalWalker, seed: u64, policy: impl FnMut(&Observation) -> Action) -> EpisodeReport {
+    try_run_episode(env, seed, policy).expect("the scripted controllers produce finite actions")
+}
+
+/// As [`run_episode`], but a non-finite action ends it with an error (learned policies).
+pub fn try_run_episode(
     env: &mut BipedalWalker,
     seed: u64,
     mut policy: impl FnMut(&Observation) -> Action,
-) -> EpisodeReport {
+) -> Result<EpisodeReport, EnvError> {
     let mut obs = env.reset(seed);
     let mut ret = 0.0;
     loop {
         let action = policy(&obs);
-        let step = env.step(&action).expect("policies produce finite actions");
+        let step = env.step(&action)?;
         ret += step.reward;
         obs = step.obs;
         if step.terminated || step.truncated {
             let final_x = env.hull_position()[0];
-            return EpisodeReport {
+            return Ok(EpisodeReport {
                 seed,
                 ret,
                 length: env.steps(),
                 final_x,
                 fell: step.terminated && step.reward == super::bipedal_walker::FALL_REWARD,
                 finished: final_x as f64 > FINISH_X,
-            };
+            });
         }
     }
 }

@@ -246,6 +246,47 @@ impl Mlp {
         &cache.acts[self.layers.len()]
     }
 
+    /// Inference without touching the cache (so `&self`): batch norm uses its running statistics.
+    /// For acting in evaluation and in the viewer.
+    pub fn infer(&self, x: &[f32], batch: usize) -> Vec<f32> {
+        assert_eq!(x.len(), batch * self.inputs, "infer: input is not batch × inputs");
+        let (mut a, mut b) = (x.to_vec(), Vec::new());
+        let (mut xhat, mut inv_std) = (Vec::new(), Vec::new());
+        for l in 0..self.layers.len() {
+            let p = &self.params[self.param_at[l]..];
+            match self.layers[l] {
+                LayerSpec::Linear { inputs, outputs } => linear_forward(p, inputs, outputs, &a, batch, &mut b),
+                LayerSpec::Tanh => {
+                    b.clear();
+                    b.extend(a.iter().map(|&v| math::tanh(v)));
+                }
+                LayerSpec::Relu => {
+                    b.clear();
+                    b.extend(a.iter().map(|&v| v.max(0.0)));
+                }
+                LayerSpec::Affine { features } => affine_forward(p, features, &a, &mut b),
+                LayerSpec::BatchNorm { features, momentum, eps } => {
+                    let mut running = self.buffers[self.buffer_at[l]..self.buffer_at[l] + 2 * features].to_vec();
+                    batch_norm_forward(
+                        p,
+                        &mut running,
+                        features,
+                        momentum,
+                        eps,
+                        false,
+                        &a,
+                        batch,
+                        &mut b,
+                        &mut xhat,
+                        &mut inv_std,
+                    );
+                }
+            }
+            std::mem::swap(&mut a, &mut b);
+        }
+        a
+    }
+
     /// Backward pass for the last `forward`: `grad_out` is ∂loss/∂output (`batch × outputs`).
     /// Adds ∂loss/∂params into `grads` (call [`Mlp::zero_grad`] first) and returns ∂loss/∂input.
     pub fn backward(&mut self, grad_out: &[f32]) -> &[f32] {

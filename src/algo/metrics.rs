@@ -1,0 +1,87 @@
+//! What training reports: one record per finished episode and one per iteration, with
+//! CleanRL's metric names (`episodic_return`, `policy_loss`, `value_loss`, `entropy`,
+//! `approx_kl`, `clipfrac`, `explained_variance`, `sps`).
+
+use serde::{Deserialize, Serialize};
+
+/// One finished training episode (stochastic policy, exploration on).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeRecord {
+    /// 0-based index over the whole run.
+    pub episode: u64,
+    /// Env steps taken by the run when this episode ended.
+    pub global_step: u64,
+    /// The iteration this episode was collected in (0-based).
+    pub iteration: u64,
+    pub episodic_return: f64,
+    pub episodic_length: u32,
+    /// Ended by a fall or leaving the map (not by the time limit).
+    pub terminated: bool,
+}
+
+/// One iteration: a rollout and the update that followed (for Q-learning, one episode).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct IterationMetrics {
+    /// 0-based.
+    pub iteration: u64,
+    /// Env steps taken by the run at the end of this iteration.
+    pub global_step: u64,
+    /// Episodes that ended during this iteration, and their returns (the study plots the max).
+    pub episodes: u32,
+    pub episodic_return_mean: Option<f64>,
+    pub episodic_return_max: Option<f64>,
+    pub episodic_length_mean: Option<f64>,
+    pub policy_loss: Option<f64>,
+    pub value_loss: Option<f64>,
+    pub entropy: Option<f64>,
+    pub approx_kl: Option<f64>,
+    pub clipfrac: Option<f64>,
+    pub explained_variance: Option<f64>,
+    pub learning_rate: f64,
+    /// Q-learning: exploration rate and states in the table.
+    pub epsilon: Option<f64>,
+    pub states: Option<u64>,
+    /// Env steps per second of this iteration (collection + update), by the run's clock.
+    pub sps: f64,
+    /// Seconds since the run started, by the run's clock (0 without one).
+    pub wall_time: f64,
+}
+
+/// What one call of `train(env_steps)` produced.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainReport {
+    pub episodes: Vec<EpisodeRecord>,
+    pub iterations: Vec<IterationMetrics>,
+    /// Env steps taken in this call (a slice can overshoot its budget by less than one step of
+    /// every env).
+    pub env_steps: u64,
+}
+
+impl TrainReport {
+    pub fn append(&mut self, other: TrainReport) {
+        self.episodes.extend(other.episodes);
+        self.iterations.extend(other.iterations);
+        self.env_steps += other.env_steps;
+    }
+}
+
+/// Summary statistics over a finished iteration's episode records.
+pub(crate) fn episode_stats(records: &[EpisodeRecord]) -> (Option<f64>, Option<f64>, Option<f64>) {
+    if records.is_empty() {
+        return (None, None, None);
+    }
+    let n = records.len() as f64;
+    let mean = records.iter().map(|r| r.episodic_return).sum::<f64>() / n;
+    let max = records.iter().map(|r| r.episodic_return).fold(f64::NEG_INFINITY, f64::max);
+    let len = records.iter().map(|r| r.episodic_length as f64).sum::<f64>() / n;
+    (Some(mean), Some(max), Some(len))
+}
+
+/// A wall clock in seconds, supplied by the edge (`Instant` natively, `performance.now()` in
+/// the browser): the core never reads the time itself, and timing never changes a result.
+pub type Clock = Box<dyn Fn() -> f64 + Send>;
+
+/// The clock of a run that does not measure time.
+pub fn no_clock() -> Clock {
+    Box::new(|| 0.0)
+}

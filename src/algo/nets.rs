@@ -1,0 +1,134 @@
+//! The actor and critic networks of A2C and PPO, described by a serde config.
+
+use serde::{Deserialize, Serialize};
+
+use crate::env::Rng;
+use crate::nn::adam::{add_l2, l2_penalty};
+use crate::nn::{init_mlp, GaussianPolicy, Init, LayerSpec, Mlp};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Activation {
+    Tanh,
+    Relu,
+}
+
+/// Normalisation after each hidden linear layer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Norm {
+    None,
+    /// The study's `BatchNorm1d` as it ran (eval mode): a learned per-feature affine map.
+    Affine,
+    /// A real batch norm (momentum 0.5 as in the study, ε 1e-5).
+    BatchNorm,
+}
+
+/// A multi-layer perceptron: linear → [norm] → activation per hidden layer, then a linear head.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NetConfig {
+    /// Hidden widths: 1 to 4 layers of 1 to 1024 units.
+    pub hidden: Vec<usize>,
+    pub activation: Activation,
+    pub norm: Norm,
+    pub init: Init,
+    /// The head's initial weights are scaled by this (0 < gain ≤ 10).
+    pub head_gain: f32,
+}
+
+impl Default for NetConfig {
+    /// CleanRL's PPO networks: 64-64 tanh, orthogonal (head gain set per network).
+    fn default() -> Self {
+        Self {
+            hidden: vec![64, 64],
+            activation: Activation::Tanh,
+            norm: Norm::None,
+            init: Init::Orthogonal,
+            head_gain: 1.0,
+        }
+    }
+}
+
+impl NetConfig {
+    pub fn validate(&self, what: &str) -> Result<(), String> {
+        if self.hidden.is_empty() || self.hidden.len() > 4 {
+            return Err(format!("{what}.hidden: need 1 to 4 hidden layers, got {}", self.hidden.len()));
+        }
+        if let Some(w) = self.hidden.iter().find(|&&w| w == 0 || w > 1024) {
+            return Err(format!("{what}.hidden: widths must be 1 to 1024, got {w}"));
+        }
+        if !(self.head_gain > 0.0 && self.head_gain <= 10.0) {
+            return Err(format!("{what}.head_gain must be in (0, 10], got {}", self.head_gain));
+        }
+        Ok(())
+    }
+
+    /// The layer list for `inputs → outputs`, with a tanh after the head if `tanh_head`.
+    pub fn layers(&self, inputs: usize, outputs: usize, tanh_head: bool) -> Vec<LayerSpec> {
+        let mut layers = Vec::new();
+        let mut width = inputs;
+        for &h in &self.hidden {
+            layers.push(LayerSpec::Linear { inputs: width, outputs: h });
+            match self.norm {
+                Norm::None => {}
+                Norm::Affine => layers.push(LayerSpec::Affine { features: h }),
+                Norm::BatchNorm => layers.push(LayerSpec::BatchNorm { features: h, momentum: 0.5, eps: 1e-5 }),
+            }
+            layers.push(match self.activation {
+                Activation::Tanh => LayerSpec::Tanh,
+                Activation::Relu => LayerSpec::Relu,
+            });
+            width = h;
+        }
+        layers.push(LayerSpec::Linear { inputs: width, outputs });
+        if tanh_head {
+            layers.push(LayerSpec::Tanh);
+        }
+        layers
+    }
+
+    pub fn build(&self, inputs: usize, outputs: usize, tanh_head: bool, rng: &mut Rng) -> Result<Mlp, String> {
+        let mut net = Mlp::new(inputs, self.layers(inputs, outputs, tanh_head))?;
+        init_mlp(&mut net, self.init, self.head_gain, rng);
+        Ok(net)
+    }
+
+    pub fn build_policy(
+        &self,
+        inputs: usize,
+        outputs: usize,
+        tanh_head: bool,
+        init_log_std: f32,
+        rng: &mut Rng,
+    ) -> Result<GaussianPolicy, String> {
+        let mut policy = GaussianPolicy::new(inputs, self.layers(inputs, outputs, tanh_head), init_log_std)?;
+        init_mlp(&mut policy.net, self.init, self.head_gain, rng);
+        Ok(policy)
+    }
+}
+
+/// The critic's regression loss on a batch: mean (V(s) − R)² + l2 · Σθ² (the study puts the L2
+/// penalty in the loss). Adds its gradient into `critic.grads` (zero them first) and returns
+/// the mean squared error.
+pub fn value_loss(critic: &mut Mlp, obs: &[f32], returns: &[f32], l2: f32) -> f64 {
+    value_loss_parts(critic, obs, returns, l2).0
+}
+
+/// As [`value_loss`], returning (mean squared error, mean squared error + L2 penalty).
+pub fn value_loss_parts(critic: &mut Mlp, obs: &[f32], returns: &[f32], l2: f32) -> (f64, f64) {
+    let b = returns.len();
+    let v = critic.forward(obs, b).to_vec();
+    let mut dv = vec![0.0f32; b];
+    let mut mse = 0.0f64;
+    for k in 0..b {
+        let err = v[k] - returns[k];
+        mse += (err as f64).powi(2) / b as f64;
+        dv[k] = 2.0 * err / b as f32;
+    }
+    critic.backward_params(&dv);
+    if l2 > 0.0 {
+        add_l2(&mut critic.grads, &critic.params, l2);
+    }
+    (mse, mse + l2_penalty(&critic.params, l2) as f64)
+}

@@ -1,0 +1,419 @@
+//! Tabular Q-learning on a discretised state (Watkins 1989), read top to bottom: config and
+//! presets, the table, the agent, `train` (one ε-greedy step, one update, an iteration per
+//! episode).
+//!
+//! `paper` is the study's code (seed notes §2): observation indices 0–13 (the lidar dropped),
+//! 20 bins each over its bounds — (0, π) for every angle, which does not match the signed
+//! values the env produces — 10 levels per joint (10⁴ joint actions, no zero level),
+//! ε = 0.004 / episode, γ 0.99. Its bugs are fixed: the action is drawn once per step (the study
+//! drew it twice, so exploring steps updated an action it never took), terminal states are not
+//! bootstrapped (a time-limit truncation still is), and bin indices are clipped into range.
+//!
+//! `tuned` is ours: nine features with bounds that match the real observation ranges, 2–3 bins
+//! each (8,748 states), three levels per joint (−1, 0, 1: 81 actions), ε decaying from 1 to
+//! 0.05, α 0.1.
+//!
+//! The table is sparse: a state's row holds only the actions that were ever updated, sorted;
+//! the rest are 0, exactly as in the study's dense zero-initialised rows. Greedy ties go to the
+//! lowest action index (numpy's argmax), so the sparse table acts exactly as the dense one would.
+//! Values are f32 (the study: float64; returns are O(100), so 7 digits are plenty).
+
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+use serde::{Deserialize, Serialize};
+
+use super::envs::EnvPool;
+use super::metrics::{no_clock, Clock, IterationMetrics, TrainReport};
+use super::{check_range, Policy};
+use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
+use crate::env::{Action, EnvConfig, Observation, Rng};
+use crate::nn::math::uniform01;
+
+/// One observation feature and how it is binned.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Feature {
+    /// Observation index, 0 to 23.
+    pub index: usize,
+    /// Values ≤ `low` fall in bin 0, values ≥ `high` in the last bin.
+    pub low: f64,
+    pub high: f64,
+    /// 1 to 255.
+    pub bins: usize,
+}
+
+/// The exploration schedule (episodes count from 1).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Epsilon {
+    /// ε = c / episode (the study: c = 0.004).
+    Inverse { c: f64 },
+    /// ε = max(end, start · decay^(episode − 1)).
+    Exponential { start: f64, end: f64, decay: f64 },
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct QLearningConfig {
+    /// Learning rate α, in (0, 1] (the study calls it λ in its plots).
+    pub alpha: f64,
+    /// Discount γ, in (0, 1].
+    pub gamma: f64,
+    /// The discretised state: 1 to 16 features whose bin counts multiply to at most 2¹²⁸.
+    pub features: Vec<Feature>,
+    /// Action levels per joint, 2 to 16 (level k of L is −1 + 2k/(L − 1)).
+    pub levels: usize,
+    pub epsilon: Epsilon,
+}
+
+impl Default for QLearningConfig {
+    fn default() -> Self {
+        Self::tuned()
+    }
+}
+
+/// The study's bounds per observation index 0–13.
+const PAPER_BOUNDS: [(f64, f64); 14] = [
+    (0.0, std::f64::consts::PI),
+    (-2.0, 2.0),
+    (-1.0, 1.0),
+    (-1.0, 1.0),
+    (0.0, std::f64::consts::PI),
+    (-2.0, 2.0),
+    (0.0, std::f64::consts::PI),
+    (-2.0, 2.0),
+    (0.0, 1.0),
+    (0.0, std::f64::consts::PI),
+    (-2.0, 2.0),
+    (0.0, std::f64::consts::PI),
+    (-2.0, 2.0),
+    (0.0, 1.0),
+];
+
+impl QLearningConfig {
+    /// The study's settings (bugs fixed; see the module docs).
+    pub fn paper() -> Self {
+        // The study's index is int((x − lo)/(hi − lo) · 19): 20 bins whose last one only holds
+        // x = hi exactly. Bins of width (hi − lo)/19 starting at lo, with the last clipped, are
+        // the same map once indices are clipped into 0..=19.
+        let features = PAPER_BOUNDS
+            .iter()
+            .enumerate()
+            .map(|(index, &(low, high))| Feature { index, low, high: high + (high - low) / 19.0, bins: 20 })
+            .collect();
+        Self { alpha: 0.1, gamma: 0.99, features, levels: 10, epsilon: Epsilon::Inverse { c: 0.004 } }
+    }
+
+    /// Our preset (see the module docs).
+    pub fn tuned() -> Self {
+        let f = |index, low, high, bins| Feature { index, low, high, bins };
+        Self {
+            alpha: 0.1,
+            gamma: 0.99,
+            features: vec![
+                f(0, -0.3, 0.3, 3),  // hull angle
+                f(1, -0.3, 0.3, 3),  // hull angular velocity
+                f(2, 0.0, 0.5, 3),   // horizontal speed
+                f(4, -0.4, 0.6, 3),  // hip 1 angle
+                f(6, -0.2, 0.6, 3),  // knee 1 angle (+1)
+                f(8, 0.0, 1.0, 2),   // leg 1 contact
+                f(9, -0.4, 0.6, 3),  // hip 2 angle
+                f(11, -0.2, 0.6, 3), // knee 2 angle (+1)
+                f(13, 0.0, 1.0, 2),  // leg 2 contact
+            ],
+            levels: 3,
+            epsilon: Epsilon::Exponential { start: 1.0, end: 0.05, decay: 0.995 },
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        check_range("alpha", self.alpha, 0.0, 1.0, false, true)?;
+        check_range("gamma", self.gamma, 0.0, 1.0, false, true)?;
+        check_range("levels", self.levels as f64, 2.0, 16.0, true, true)?;
+        if self.features.is_empty() || self.features.len() > 16 {
+            return Err(format!("features: need 1 to 16, got {}", self.features.len()));
+        }
+        let mut bits = 0u32;
+        for (i, f) in self.features.iter().enumerate() {
+            if f.index >= OBS_DIM {
+                return Err(format!("features[{i}].index must be 0 to 23, got {}", f.index));
+            }
+            if !(f.low.is_finite() && f.high.is_finite() && f.low < f.high) {
+                return Err(format!("features[{i}]: need finite low < high, got {} and {}", f.low, f.high));
+            }
+            check_range(&format!("features[{i}].bins"), f.bins as f64, 1.0, 255.0, true, true)?;
+            bits += usize::BITS - (f.bins - 1).leading_zeros();
+        }
+        if bits > 128 {
+            return Err(format!("features: the state needs {bits} bits, more than the 128 a key holds"));
+        }
+        match self.epsilon {
+            Epsilon::Inverse { c } => check_range("epsilon.c", c, 0.0, 1.0, true, true)?,
+            Epsilon::Exponential { start, end, decay } => {
+                check_range("epsilon.start", start, 0.0, 1.0, true, true)?;
+                check_range("epsilon.end", end, 0.0, 1.0, true, true)?;
+                check_range("epsilon.decay", decay, 0.0, 1.0, false, true)?;
+            }
+        }
+        Ok(())
+    }
+
+    pub fn actions(&self) -> usize {
+        self.levels.pow(ACT_DIM as u32)
+    }
+
+    /// ε for a 1-based episode number.
+    pub fn epsilon_at(&self, episode: u64) -> f64 {
+        match self.epsilon {
+            Epsilon::Inverse { c } => (c / episode.max(1) as f64).min(1.0),
+            Epsilon::Exponential { start, end, decay } => end.max(start * decay.powf((episode.max(1) - 1) as f64)),
+        }
+    }
+}
+
+/// Maps observations to table keys and action indices to actions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Discretizer {
+    pub features: Vec<Feature>,
+    pub levels: usize,
+}
+
+impl Discretizer {
+    /// Bin indices packed into one integer, each feature in as many bits as its bins need.
+    pub fn key(&self, obs: &Observation) -> u128 {
+        let mut key = 0u128;
+        for f in &self.features {
+            let bits = usize::BITS - (f.bins - 1).leading_zeros();
+            let x = (obs[f.index] as f64 - f.low) / (f.high - f.low) * f.bins as f64;
+            let bin = if x.is_nan() { 0 } else { (x.floor().max(0.0) as usize).min(f.bins - 1) };
+            key = (key << bits) | bin as u128;
+        }
+        key
+    }
+
+    /// Action index → action, joint 0 most significant (numpy's C-order unravel).
+    pub fn action(&self, mut index: usize) -> Action {
+        let mut a = [0.0f32; ACT_DIM];
+        for j in (0..ACT_DIM).rev() {
+            let k = index % self.levels;
+            index /= self.levels;
+            a[j] = (-1.0 + 2.0 * k as f64 / (self.levels - 1) as f64) as f32;
+        }
+        a
+    }
+}
+
+/// FNV-1a over the key's bytes: deterministic, unlike std's randomly seeded hasher.
+#[derive(Default)]
+pub struct FnvHasher(u64);
+
+impl Hasher for FnvHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        let mut h = if self.0 == 0 { 0xcbf2_9ce4_8422_2325 } else { self.0 };
+        for &b in bytes {
+            h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        self.0 = h;
+    }
+}
+
+/// A sparse Q-table: per state, the updated actions (sorted) and their values; the rest are 0.
+#[derive(Clone, Debug, Default)]
+pub struct QTable {
+    pub actions: usize,
+    pub rows: HashMap<u128, Vec<(u16, f32)>, BuildHasherDefault<FnvHasher>>,
+}
+
+impl QTable {
+    pub fn new(actions: usize) -> Self {
+        Self { actions, rows: HashMap::default() }
+    }
+
+    /// (argmax, max) over a row, ties to the lowest index, unset actions counting as 0.
+    pub fn best(&self, key: u128) -> (usize, f32) {
+        let Some(row) = self.rows.get(&key) else { return (0, 0.0) };
+        let mut best: Option<(usize, f32)> = None;
+        for &(a, v) in row {
+            if best.is_none_or(|(_, bv)| v > bv) {
+                best = Some((a as usize, v));
+            }
+        }
+        if row.len() == self.actions {
+            return best.expect("a full row");
+        }
+        // The lowest action never updated (value 0).
+        let first_unset = row.iter().enumerate().find(|&(i, &(a, _))| a as usize != i).map_or(row.len(), |(i, _)| i);
+        match best {
+            Some((a, v)) if v > 0.0 => (a, v),
+            Some((a, 0.0)) => (a.min(first_unset), 0.0),
+            _ => (first_unset, 0.0),
+        }
+    }
+
+    pub fn get(&self, key: u128, action: usize) -> f32 {
+        self.rows
+            .get(&key)
+            .and_then(|row| row.binary_search_by_key(&(action as u16), |e| e.0).ok().map(|i| row[i].1))
+            .unwrap_or(0.0)
+    }
+
+    pub fn set(&mut self, key: u128, action: usize, value: f32) {
+        let row = self.rows.entry(key).or_default();
+        match row.binary_search_by_key(&(action as u16), |e| e.0) {
+            Ok(i) => row[i].1 = value,
+            Err(i) => row.insert(i, (action as u16, value)),
+        }
+    }
+
+    pub fn entries(&self) -> usize {
+        self.rows.values().map(Vec::len).sum()
+    }
+
+    /// Heap bytes held: rows (key, vector header, hash-table slot) and their entries.
+    pub fn bytes(&self) -> usize {
+        let slot = std::mem::size_of::<(u128, Vec<(u16, f32)>)>() + 1;
+        self.rows.capacity() * slot
+            + self.rows.values().map(|r| r.capacity() * std::mem::size_of::<(u16, f32)>()).sum::<usize>()
+    }
+}
+
+/// The greedy policy of a table.
+#[derive(Clone, Debug)]
+pub struct TabularPolicy {
+    pub discretizer: Discretizer,
+    pub table: QTable,
+}
+
+impl TabularPolicy {
+    pub fn act(&self, obs: &Observation) -> Action {
+        self.discretizer.action(self.table.best(self.discretizer.key(obs)).0)
+    }
+}
+
+/// A Q-learning run in progress.
+pub struct QLearning {
+    pub config: QLearningConfig,
+    policy: TabularPolicy,
+    pool: EnvPool,
+    rng: Rng,
+    /// Iterations are episodes.
+    iteration: u64,
+    clock: Clock,
+    started_at: f64,
+    iteration_started: (f64, u64),
+}
+
+impl QLearning {
+    pub fn new(config: QLearningConfig, env: &EnvConfig, seed: u64) -> Result<Self, String> {
+        config.validate()?;
+        if config.actions() > u16::MAX as usize + 1 {
+            return Err("levels: too many joint actions".into());
+        }
+        let discretizer = Discretizer { features: config.features.clone(), levels: config.levels };
+        Ok(Self {
+            policy: TabularPolicy { discretizer, table: QTable::new(config.actions()) },
+            pool: EnvPool::new(env, 1, seed)?,
+            rng: Rng::new(seed ^ 0x5eed_0003),
+            iteration: 0,
+            clock: no_clock(),
+            started_at: 0.0,
+            iteration_started: (0.0, 0),
+            config,
+        })
+    }
+
+    pub fn set_clock(&mut self, clock: Clock) {
+        self.started_at = clock();
+        self.iteration_started = (self.started_at, self.pool.global_step);
+        self.clock = clock;
+    }
+
+    pub fn global_step(&self) -> u64 {
+        self.pool.global_step
+    }
+
+    pub fn iteration(&self) -> u64 {
+        self.iteration
+    }
+
+    /// α, γ and ε can change mid-run; the discretisation is fixed for a run.
+    pub fn set_config(&mut self, config: QLearningConfig) -> Result<(), String> {
+        config.validate()?;
+        if config.features != self.config.features || config.levels != self.config.levels {
+            return Err("features and levels are fixed for a run: restart to change them".into());
+        }
+        self.config = config;
+        Ok(())
+    }
+
+    pub fn policy(&self) -> Policy {
+        Policy::Tabular(self.policy.clone())
+    }
+
+    pub fn table(&self) -> &QTable {
+        &self.policy.table
+    }
+
+    pub fn train(&mut self, env_steps: u64) -> Result<TrainReport, String> {
+        self.train_until(env_steps, u64::MAX)
+    }
+
+    /// As `train`, but also stops once `iterations` iterations (episodes) have been completed.
+    pub fn train_until(&mut self, env_steps: u64, iterations: u64) -> Result<TrainReport, String> {
+        let mut report = TrainReport::default();
+        let start = self.pool.global_step;
+        while self.pool.global_step < start + env_steps && self.iteration < iterations {
+            // --- ε-greedy: the action is drawn once, and that action is the one updated ---
+            let disc = &self.policy.discretizer;
+            let key = disc.key(self.pool.obs(0));
+            let eps = self.config.epsilon_at(self.iteration + 1);
+            let a = if uniform01(&mut self.rng) < eps {
+                ((uniform01(&mut self.rng) * self.config.actions() as f64) as usize).min(self.config.actions() - 1)
+            } else {
+                self.policy.table.best(key).0
+            };
+            let action = disc.action(a);
+            let s = self.pool.step(0, &action, self.iteration).map_err(|e| e.to_string())?;
+
+            // --- update: Q(s,a) += α (r + γ max Q(s') − Q(s,a)); no future after a fall ---
+            let future = if s.step.terminated {
+                0.0
+            } else {
+                self.policy.table.best(self.policy.discretizer.key(&s.step.obs)).1 as f64
+            };
+            let q = self.policy.table.get(key, a) as f64;
+            let target = s.step.reward + self.config.gamma * future;
+            self.policy.table.set(key, a, (q + self.config.alpha * (target - q)) as f32);
+
+            // --- record metrics: one iteration per episode ---
+            if let Some(rec) = s.finished {
+                let now = (self.clock)();
+                let (t0, s0) = self.iteration_started;
+                report.iterations.push(IterationMetrics {
+                    iteration: self.iteration,
+                    global_step: self.pool.global_step,
+                    episodes: 1,
+                    episodic_return_mean: Some(rec.episodic_return),
+                    episodic_return_max: Some(rec.episodic_return),
+                    episodic_length_mean: Some(rec.episodic_length as f64),
+                    learning_rate: self.config.alpha,
+                    epsilon: Some(eps),
+                    states: Some(self.policy.table.rows.len() as u64),
+                    sps: if now > t0 { (self.pool.global_step - s0) as f64 / (now - t0) } else { 0.0 },
+                    wall_time: now - self.started_at,
+                    ..IterationMetrics::default()
+                });
+                report.episodes.push(rec);
+                self.iteration_started = (now, self.pool.global_step);
+                self.iteration += 1;
+            }
+        }
+        report.env_steps = self.pool.global_step - start;
+        Ok(report)
+    }
+}
