@@ -14,8 +14,8 @@ fn summary(params: &HeuristicParams, seeds: std::ops::Range<u64>) -> Summary {
 }
 
 /// Pinned held-out figures of the tuned heuristic (shares of 100 episodes).
-const TUNED_MIN_FINISHED: f64 = 0.86;
-const TUNED_MIN_300: f64 = 0.86;
+const TUNED_MIN_FINISHED: f64 = 0.95;
+const TUNED_MIN_300: f64 = 0.95;
 
 #[test]
 fn tuned_heuristic_walks_to_the_finish_on_held_out_seeds() {

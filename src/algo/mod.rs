@@ -129,11 +129,19 @@ impl AlgoConfig {
         }
         .expect("configs serialise");
         merge(&mut base, overrides);
-        let bad = |e: serde_json::Error| format!("{} config: {e}", algo.name());
+        let bad = |e: serde_path_to_error::Error<serde_json::Error>| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            if path == "." {
+                format!("{} config: {inner}", algo.name())
+            } else {
+                format!("{} config: {path}: {inner}", algo.name())
+            }
+        };
         let config = match algo {
-            Algo::QLearning => AlgoConfig::QLearning(serde_json::from_value(base).map_err(bad)?),
-            Algo::A2c => AlgoConfig::A2c(serde_json::from_value(base).map_err(bad)?),
-            Algo::Ppo => AlgoConfig::Ppo(serde_json::from_value(base).map_err(bad)?),
+            Algo::QLearning => AlgoConfig::QLearning(serde_path_to_error::deserialize(base).map_err(bad)?),
+            Algo::A2c => AlgoConfig::A2c(serde_path_to_error::deserialize(base).map_err(bad)?),
+            Algo::Ppo => AlgoConfig::Ppo(serde_path_to_error::deserialize(base).map_err(bad)?),
         };
         config.validate()?;
         Ok(config)

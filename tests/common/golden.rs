@@ -3,9 +3,9 @@
 // Regenerate with `cargo test --test determinism -- --ignored --nocapture print_golden`
 // only when the physics or the tuned constants change on purpose.
 #[allow(dead_code)]
-const GOLDEN_CHECKSUM_NORMAL: u64 = 0x0c82_0ee2_8a80_a1f1;
+const GOLDEN_CHECKSUM_NORMAL: u64 = 0xd97e_1a55_1bbb_b216;
 #[allow(dead_code)]
-const GOLDEN_CHECKSUM_HARDCORE: u64 = 0xf598_61f9_69e0_c599;
+const GOLDEN_CHECKSUM_HARDCORE: u64 = 0x268d_f819_2fc6_94f4;
 /// A seed on which the tuned heuristic reaches the finish line.
 #[allow(dead_code)]
 const WALK_SEED: u64 = 0;

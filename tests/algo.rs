@@ -1,0 +1,467 @@
+#![cfg(not(target_arch = "wasm32"))]
+//! The algorithms against independent oracles and their contracts: GAE against a naive loop,
+//! each whole loss's gradient against finite differences, the sparse Q-table against a dense
+//! one, tiny runs of every algorithm × preset (finite, bit-identical per seed, resumable in
+//! slices), policy files (round trip, corrupt files refused) and config validation.
+
+use serde_json::json;
+use walker_lab::algo::a2c::policy_gradient_loss;
+use walker_lab::algo::nets::value_loss_parts;
+use walker_lab::algo::policy_file::PolicyFile;
+use walker_lab::algo::ppo::surrogate_loss;
+use walker_lab::algo::q_learning::QTable;
+use walker_lab::algo::rollout::{compute_gae, RolloutBuffer};
+use walker_lab::algo::{evaluate, Algo, AlgoConfig, Preset, Trainer};
+use walker_lab::env::{BipedalWalker, EnvConfig, Rng};
+use walker_lab::nn::math::{standard_normal, uniform01};
+use walker_lab::nn::{init_mlp, GaussianPolicy, Init, LayerSpec, Mlp};
+
+// ---------- GAE ----------
+
+/// A_t = Σ_l (γλ)^l δ_{t+l} up to the end of the episode, written as the plain double loop.
+fn naive_gae(buf: &RolloutBuffer, last: &[f32], gamma: f32, lambda: f32) -> Vec<f32> {
+    let (n, envs) = (buf.len(), buf.envs);
+    let steps = n / envs;
+    let mut adv = vec![0.0f32; n];
+    for e in 0..envs {
+        for t in 0..steps {
+            let mut sum = 0.0f64;
+            let mut weight = 1.0f64;
+            for u in t..steps {
+                let i = u * envs + e;
+                let v_next = if buf.terminated[i] {
+                    0.0
+                } else if buf.truncated[i] {
+                    buf.truncation_values[i]
+                } else if u + 1 < steps {
+                    buf.values[(u + 1) * envs + e]
+                } else {
+                    last[e]
+                };
+                let delta = buf.rewards[i] as f64 + gamma as f64 * v_next as f64 - buf.values[i] as f64;
+                sum += weight * delta;
+                if buf.terminated[i] || buf.truncated[i] {
+                    break;
+                }
+                weight *= (gamma * lambda) as f64;
+            }
+            adv[t * envs + e] = sum as f32;
+        }
+    }
+    adv
+}
+
+fn random_buffer(envs: usize, steps: usize, seed: u64) -> RolloutBuffer {
+    let mut rng = Rng::new(seed);
+    let mut buf = RolloutBuffer::new(envs, 1, 1);
+    for _ in 0..steps * envs {
+        let u = uniform01(&mut rng);
+        let (term, trunc) = (u < 0.08, (0.08..0.14).contains(&u));
+        buf.push(
+            &[0.0],
+            &[0.0],
+            0.0,
+            standard_normal(&mut rng),
+            standard_normal(&mut rng),
+            term,
+            trunc,
+            standard_normal(&mut rng),
+        );
+    }
+    buf
+}
+
+#[test]
+fn gae_matches_the_naive_loop_with_terminations_and_truncations() {
+    for (envs, seed) in [(1, 1), (3, 2), (8, 3)] {
+        let buf = random_buffer(envs, 50, seed);
+        let last: Vec<f32> = (0..envs).map(|e| e as f32 * 0.3 - 0.5).collect();
+        for (gamma, lambda) in [(0.99, 0.95), (0.999, 0.5), (0.9, 0.0), (0.99, 1.0)] {
+            let (adv, returns) = compute_gae(&buf, &last, gamma, lambda, true);
+            let want = naive_gae(&buf, &last, gamma, lambda);
+            for i in 0..adv.len() {
+                assert!(
+                    (adv[i] - want[i]).abs() < 1e-4,
+                    "envs {envs}, γ {gamma}, λ {lambda}, step {i}: {} vs {}",
+                    adv[i],
+                    want[i]
+                );
+                assert!((returns[i] - (adv[i] + buf.values[i])).abs() < 1e-6);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_truncation_bootstraps_from_the_last_value_and_a_fall_does_not() {
+    let mut buf = RolloutBuffer::new(1, 1, 1);
+    // Two one-step episodes: reward 1, V(s) = 0; the first truncated with V(s_T) = 10, the
+    // second a fall (its truncation value must be ignored).
+    buf.push(&[0.0], &[0.0], 0.0, 1.0, 0.0, false, true, 10.0);
+    buf.push(&[0.0], &[0.0], 0.0, 1.0, 0.0, true, false, 10.0);
+    let (adv, _) = compute_gae(&buf, &[0.0], 0.9, 0.95, true);
+    assert!((adv[0] - 10.0).abs() < 1e-6 && (adv[1] - 1.0).abs() < 1e-6, "{adv:?}");
+    // The study's way: a truncation is a fall.
+    let (adv, _) = compute_gae(&buf, &[0.0], 0.9, 0.95, false);
+    assert!((adv[0] - 1.0).abs() < 1e-6, "{adv:?}");
+}
+
+// ---------- whole losses against finite differences ----------
+
+fn small_policy(seed: u64) -> GaussianPolicy {
+    let layers = vec![
+        LayerSpec::Linear { inputs: 24, outputs: 8 },
+        LayerSpec::Tanh,
+        LayerSpec::Linear { inputs: 8, outputs: 4 },
+    ];
+    let mut p = GaussianPolicy::new(24, layers, -0.5).unwrap();
+    init_mlp(&mut p.net, Init::TorchDefault, 1.0, &mut Rng::new(seed));
+    p
+}
+
+fn randoms(rng: &mut Rng, n: usize) -> Vec<f32> {
+    (0..n).map(|_| standard_normal(rng)).collect()
+}
+
+/// Parameter k of a policy: its network's weights, then its log-std.
+fn param(p: &mut GaussianPolicy, k: usize) -> &mut f32 {
+    let n = p.net.params.len();
+    if k < n {
+        &mut p.net.params[k]
+    } else {
+        &mut p.log_std[k - n]
+    }
+}
+
+/// Central differences of `loss` over every parameter (network weights, then log-std),
+/// compared with the analytic gradient.
+fn check(policy: &mut GaussianPolicy, mut loss: impl FnMut(&mut GaussianPolicy) -> f64, what: &str) {
+    policy.zero_grad();
+    loss(policy);
+    let (gw, gs) = (policy.net.grads.clone(), policy.log_std_grad.clone());
+    let eps = 1e-2f32;
+    let mut fd = |p: &mut GaussianPolicy, k: usize| {
+        let orig = *param(p, k);
+        *param(p, k) = orig + eps;
+        let up = loss(p);
+        *param(p, k) = orig - eps;
+        let down = loss(p);
+        *param(p, k) = orig;
+        (up - down) / (2.0 * eps as f64)
+    };
+    let n = policy.net.params.len();
+    for k in 0..n + 4 {
+        let numeric = fd(policy, k);
+        let analytic = if k < n { gw[k] } else { gs[k - n] } as f64;
+        assert!(
+            (analytic - numeric).abs() <= 2e-3 + 2e-2 * numeric.abs(),
+            "{what}, param {k}: backward {analytic}, finite difference {numeric}"
+        );
+    }
+}
+
+#[test]
+fn ppo_surrogate_gradient_matches_finite_differences() {
+    let mut policy = small_policy(1);
+    let mut rng = Rng::new(2);
+    let b = 6;
+    let obs = randoms(&mut rng, b * 24);
+    let means = policy.net.infer(&obs, b);
+    // Actions near the means, and old log-probs that put some ratios well inside the clip range
+    // and some well outside it (away from the kinks at 1 ± ε, where the loss is not smooth).
+    let actions: Vec<f32> = means.iter().map(|m| m + 0.3 * standard_normal(&mut rng)).collect();
+    let current: Vec<f32> = (0..b)
+        .map(|k| {
+            walker_lab::nn::gaussian::log_prob(&means[k * 4..k * 4 + 4], &policy.log_std, &actions[k * 4..k * 4 + 4])
+        })
+        .collect();
+    let shifts = [0.0f32, 0.05, -0.05, 0.8, -0.8, 0.02];
+    let old: Vec<f32> = current.iter().zip(shifts).map(|(c, s)| c - s).collect();
+    let adv = [1.0f32, -0.5, 0.7, 1.2, -1.1, -0.3];
+    check(&mut policy, |p| surrogate_loss(p, &obs, &actions, &old, &adv, 0.2, 0.01).total, "PPO surrogate");
+}
+
+#[test]
+fn a2c_policy_gradient_matches_finite_differences() {
+    let mut policy = small_policy(3);
+    let mut rng = Rng::new(4);
+    let n = 7;
+    let obs = randoms(&mut rng, n * 24);
+    let actions = randoms(&mut rng, n * 4);
+    let adv = randoms(&mut rng, n);
+    check(&mut policy, |p| policy_gradient_loss(p, &obs, &actions, &adv, 0.01).1, "A2C policy gradient");
+}
+
+#[test]
+fn critic_loss_with_l2_matches_finite_differences() {
+    let mut critic = Mlp::new(
+        24,
+        vec![
+            LayerSpec::Linear { inputs: 24, outputs: 8 },
+            LayerSpec::Affine { features: 8 },
+            LayerSpec::Tanh,
+            LayerSpec::Linear { inputs: 8, outputs: 1 },
+        ],
+    )
+    .unwrap();
+    init_mlp(&mut critic, Init::Normal, 1.0, &mut Rng::new(5));
+    let mut rng = Rng::new(6);
+    let b = 5;
+    let obs = randoms(&mut rng, b * 24);
+    let returns = randoms(&mut rng, b);
+    critic.zero_grad();
+    value_loss_parts(&mut critic, &obs, &returns, 1e-3);
+    let g = critic.grads.clone();
+    let eps = 1e-2f32;
+    for (k, &gk) in g.iter().enumerate() {
+        let orig = critic.params[k];
+        critic.params[k] = orig + eps;
+        let up = value_loss_parts(&mut critic, &obs, &returns, 1e-3).1;
+        critic.params[k] = orig - eps;
+        let down = value_loss_parts(&mut critic, &obs, &returns, 1e-3).1;
+        critic.params[k] = orig;
+        let numeric = (up - down) / (2.0 * eps as f64);
+        assert!((gk as f64 - numeric).abs() <= 2e-3 + 2e-2 * numeric.abs(), "param {k}: {gk} vs {numeric}");
+    }
+}
+
+// ---------- the sparse Q-table ----------
+
+#[test]
+fn the_sparse_q_table_acts_exactly_like_a_dense_zero_initialised_one() {
+    let actions = 81;
+    let mut rng = Rng::new(7);
+    let mut sparse = QTable::new(actions);
+    let mut dense = vec![vec![0.0f32; actions]; 5];
+    for step in 0..3000 {
+        let s = (uniform01(&mut rng) * 5.0) as usize;
+        let a = (uniform01(&mut rng) * actions as f64) as usize;
+        // Mostly negative values (as in the env), sometimes exactly 0 or positive.
+        let v = match step % 7 {
+            0 => 0.0,
+            1 => 0.5 * uniform01(&mut rng) as f32,
+            _ => -(uniform01(&mut rng) as f32),
+        };
+        sparse.set(s as u128, a, v);
+        dense[s][a] = v;
+        for (st, row) in dense.iter().enumerate() {
+            // numpy's argmax: the first maximum.
+            let mut best = 0;
+            for (i, &q) in row.iter().enumerate() {
+                if q > row[best] {
+                    best = i;
+                }
+            }
+            assert_eq!(sparse.best(st as u128), (best, row[best]), "state {st} after {step} updates");
+        }
+    }
+    assert_eq!(sparse.best(99), (0, 0.0), "an unseen state acts like a zero row");
+}
+
+// ---------- tiny runs ----------
+
+fn all_configs() -> Vec<(Algo, Preset, AlgoConfig)> {
+    let mut v = Vec::new();
+    for algo in [Algo::QLearning, Algo::A2c, Algo::Ppo] {
+        for preset in [Preset::Paper, Preset::Tuned] {
+            // Small rollouts so a tiny budget spans several iterations.
+            let o = match algo {
+                Algo::QLearning => json!({}),
+                Algo::Ppo => {
+                    json!({ "rollout_steps": if preset == Preset::Paper { 300 } else { 16 }, "minibatch_size": 64, "epochs": 2 })
+                }
+                Algo::A2c => json!({ "rollout_steps": if preset == Preset::Paper { 300 } else { 8 } }),
+            };
+            v.push((algo, preset, AlgoConfig::from_preset(algo, preset, &o).unwrap()));
+        }
+    }
+    v
+}
+
+fn run(config: &AlgoConfig, seed: u64, slices: &[u64]) -> (Vec<String>, String) {
+    let mut t = Trainer::new(config, &EnvConfig::default(), seed).unwrap();
+    let mut lines = Vec::new();
+    for &s in slices {
+        let r = t.train(s).unwrap();
+        lines.extend(r.iterations.iter().map(|m| serde_json::to_string(m).unwrap()));
+        lines.extend(r.episodes.iter().map(|e| serde_json::to_string(e).unwrap()));
+    }
+    let file = PolicyFile::from_trainer(&t, None, &EnvConfig::default(), seed).unwrap();
+    (lines, file.to_json())
+}
+
+#[test]
+fn every_algorithm_and_preset_runs_with_finite_metrics() {
+    for (algo, preset, config) in all_configs() {
+        let mut t = Trainer::new(&config, &EnvConfig::default(), 1).unwrap();
+        // Whole-episode rollouts may need two 1600-step episodes before the first update.
+        let r = t.train(3300).unwrap();
+        assert!(r.env_steps >= 3300, "{algo:?} {preset:?}");
+        assert!(!r.iterations.is_empty() && !r.episodes.is_empty(), "{algo:?} {preset:?}: no iteration in 3300 steps");
+        for m in &r.iterations {
+            for v in [m.policy_loss, m.value_loss, m.entropy, m.approx_kl, m.clipfrac, m.episodic_return_mean]
+                .into_iter()
+                .flatten()
+            {
+                assert!(v.is_finite(), "{algo:?} {preset:?}: {m:?}");
+            }
+            if algo != Algo::QLearning {
+                assert!(m.policy_loss.is_some() && m.value_loss.is_some() && m.entropy.is_some(), "{m:?}");
+            }
+        }
+        if algo == Algo::Ppo {
+            assert!(r.iterations.iter().all(|m| m.approx_kl.is_some() && m.clipfrac.is_some()));
+        }
+    }
+}
+
+#[test]
+fn the_same_seed_gives_bit_identical_training_and_slicing_does_not_matter() {
+    for (algo, preset, config) in all_configs() {
+        let (a, pa) = run(&config, 3, &[1200]);
+        let (b, pb) = run(&config, 3, &[1200]);
+        assert_eq!(a, b, "{algo:?} {preset:?}: same seed, different metrics");
+        assert_eq!(pa, pb, "{algo:?} {preset:?}: same seed, different weights");
+        // The same run driven in small slices (as a browser worker does) ends identically,
+        // up to where the last slice stops.
+        let (_, pc) = run(&config, 3, &[100, 500, 600]);
+        let steps_a: u64 = serde_json::from_str::<serde_json::Value>(&pa).unwrap()["trained_steps"].as_u64().unwrap();
+        let steps_c: u64 = serde_json::from_str::<serde_json::Value>(&pc).unwrap()["trained_steps"].as_u64().unwrap();
+        if steps_a == steps_c {
+            assert_eq!(pa, pc, "{algo:?} {preset:?}: slicing changed the run");
+        }
+        let (_, pd) = run(&config, 4, &[1200]);
+        assert_ne!(pa, pd, "{algo:?} {preset:?}: the seed has no effect");
+    }
+}
+
+// ---------- policy files ----------
+
+fn trained_file(algo: Algo, preset: Preset) -> (Trainer, PolicyFile) {
+    let config = all_configs().into_iter().find(|c| c.0 == algo && c.1 == preset).unwrap().2;
+    let mut t = Trainer::new(&config, &EnvConfig::default(), 5).unwrap();
+    t.train(700).unwrap();
+    let f = PolicyFile::from_trainer(&t, Some(preset), &EnvConfig::default(), 5).unwrap();
+    (t, f)
+}
+
+#[test]
+fn a_saved_policy_loads_and_acts_identically() {
+    for algo in [Algo::QLearning, Algo::A2c, Algo::Ppo] {
+        let (t, f) = trained_file(algo, Preset::Paper);
+        let loaded = PolicyFile::from_json(&f.to_json()).unwrap().policy().unwrap();
+        let original = t.policy();
+        let mut env = BipedalWalker::new(EnvConfig::default());
+        let a = evaluate(&original, &mut env, 0..2).unwrap();
+        let b = evaluate(&loaded, &mut env, 0..2).unwrap();
+        assert_eq!(a, b, "{algo:?}");
+        let mut obs = env.reset(9);
+        for _ in 0..50 {
+            assert_eq!(original.act(&obs), loaded.act(&obs), "{algo:?}");
+            obs = env.step(&original.act(&obs)).unwrap().obs;
+        }
+    }
+}
+
+#[test]
+fn corrupt_truncated_or_mismatched_policy_files_are_refused() {
+    let (_, f) = trained_file(Algo::Ppo, Preset::Tuned);
+    let text = f.to_json();
+    let refused = |t: &str, why: &str| {
+        let e = PolicyFile::from_json(t).expect_err(why);
+        assert!(!e.is_empty(), "{why}");
+        e
+    };
+    assert!(refused(&text[..text.len() / 2], "truncated").contains("invalid JSON"));
+    assert!(refused("[1, 2]", "not an object").contains("not a policy file"));
+    assert!(refused(&text.replace("walker-lab-policy", "other"), "format").contains("format"));
+    assert!(refused(&text.replace("\"version\":1", "\"version\":99"), "version").contains("version 99"));
+    // One weight changed: the checksum catches it.
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let p = v["policy"]["params"].as_str().unwrap().to_string();
+    let flipped = format!("{}{}{}", &p[..10], if &p[10..11] == "A" { "B" } else { "A" }, &p[11..]);
+    v["policy"]["params"] = json!(flipped);
+    assert!(refused(&v.to_string(), "flipped weight").contains("checksum"));
+    // A policy claiming the wrong algorithm.
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["algo"] = json!("q-learning");
+    refused(&v.to_string(), "wrong algorithm");
+    // Fewer weights than the layers need (checksum recomputed so only the shape is wrong).
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["policy"]["layers"][0]["outputs"] = json!(65);
+    refused(&v.to_string(), "layers do not fit");
+    let (_, q) = trained_file(Algo::QLearning, Preset::Tuned);
+    let qt = q.to_json();
+    let mut v: serde_json::Value = serde_json::from_str(&qt).unwrap();
+    let t = v["policy"]["table"].as_str().unwrap().to_string();
+    v["policy"]["table"] = json!(&t[..t.len() - 8]);
+    refused(&v.to_string(), "truncated table");
+}
+
+// ---------- config validation ----------
+
+#[test]
+fn invalid_configs_are_refused_with_the_fields_name() {
+    let bad = [
+        (Algo::Ppo, json!({ "lambda": 1.5 }), "lambda"),
+        (Algo::Ppo, json!({ "lambda": -0.1 }), "lambda"),
+        (Algo::A2c, json!({ "gamma": 0.0 }), "gamma"),
+        (Algo::A2c, json!({ "gamma": 1.01 }), "gamma"),
+        (Algo::Ppo, json!({ "actor_lr": 0.0 }), "actor_lr"),
+        (Algo::Ppo, json!({ "critic_lr": -1e-3 }), "critic_lr"),
+        (Algo::Ppo, json!({ "minibatch_size": 0 }), "minibatch_size"),
+        (Algo::A2c, json!({ "rollout_steps": 0 }), "rollout_steps"),
+        (Algo::Ppo, json!({ "num_envs": 0 }), "num_envs"),
+        (Algo::Ppo, json!({ "whole_episodes": true, "num_envs": 4 }), "num_envs"),
+        (Algo::Ppo, json!({ "actor": { "hidden": [] } }), "hidden"),
+        (Algo::Ppo, json!({ "no_such_knob": 1 }), "no_such_knob"),
+        (Algo::Ppo, json!({ "lambda": "high" }), "lambda"),
+        (Algo::QLearning, json!({ "alpha": 0.0 }), "alpha"),
+        (Algo::QLearning, json!({ "alpha": 2.0 }), "alpha"),
+        (Algo::QLearning, json!({ "levels": 1 }), "levels"),
+        (Algo::QLearning, json!({ "features": [{ "index": 30, "low": 0.0, "high": 1.0, "bins": 3 }] }), "index"),
+    ];
+    for (algo, o, field) in bad {
+        let e = AlgoConfig::from_preset(algo, Preset::Tuned, &o).expect_err(&o.to_string());
+        assert!(e.contains(field), "{o}: error {e:?} does not name {field}");
+    }
+    // A NaN learning rate cannot be written in JSON, but a trainer's set_config gets values
+    // from the UI as numbers: check the range check itself refuses NaN.
+    let mut c = walker_lab::algo::PpoConfig::tuned();
+    c.actor_lr = f32::NAN;
+    assert!(c.validate().unwrap_err().contains("actor_lr"));
+}
+
+#[test]
+fn knobs_change_mid_run_and_a_bad_value_changes_nothing() {
+    let config = AlgoConfig::from_preset(Algo::Ppo, Preset::Tuned, &json!({ "rollout_steps": 16 })).unwrap();
+    let mut t = Trainer::new(&config, &EnvConfig::default(), 1).unwrap();
+    t.train(600).unwrap();
+    let lowered = config.with_overrides(&json!({ "lambda": 0.5, "actor_lr": 1e-4 })).unwrap();
+    t.set_config(&lowered).unwrap();
+    assert_eq!(t.config(), lowered);
+    let mut broken = lowered.clone();
+    if let AlgoConfig::Ppo(c) = &mut broken {
+        c.lambda = 2.0;
+    }
+    assert!(t.set_config(&broken).is_err());
+    assert_eq!(t.config(), lowered, "a refused change must leave the run as it was");
+    let reshaped = config.with_overrides(&json!({ "actor": { "hidden": [32] } })).unwrap();
+    assert!(t.set_config(&reshaped).unwrap_err().contains("restart"));
+    t.train(600).unwrap();
+}
+
+// ---------- a learning check (slow: run by `cargo test --release -- --ignored`) ----------
+
+/// The tuned PPO preset learns: within 400,000 env steps (about 30 s natively) the mean of the
+/// last 20 training episodes is above 0, where uniform random actions score about −106.
+#[test]
+#[ignore]
+fn tuned_ppo_lifts_the_return_well_above_random_within_400k_steps() {
+    let config = AlgoConfig::preset(Algo::Ppo, Preset::Tuned);
+    let mut t = Trainer::new(&config, &EnvConfig::default(), 1).unwrap();
+    let r = t.train(400_000).unwrap();
+    let last: Vec<f64> = r.episodes.iter().rev().take(20).map(|e| e.episodic_return).collect();
+    let mean = last.iter().sum::<f64>() / last.len() as f64;
+    assert!(mean > 0.0, "mean of the last 20 episodes {mean:.1}");
+}
