@@ -4,7 +4,9 @@
 mod cli;
 
 use clap::{Parser, Subcommand};
-use cli::env_cmds::{self, BenchArgs, CheckArgs, HeuristicArgs, ReplayArgs, TuneArgs};
+use cli::bench::{self, BenchArgs};
+use cli::env_cmds::{self, CheckArgs, HeuristicArgs, ReplayArgs, TuneArgs};
+use cli::sweep::{self, SweepArgs};
 use cli::train::{self as train_cmd, ConfigArgs, EvalArgs, TrainArgs};
 
 #[derive(Parser)]
@@ -22,13 +24,15 @@ struct Cli {
 enum Command {
     /// Train one agent (Q-learning, A2C or PPO) and write metrics, the policy and a reward plot.
     Train(TrainArgs),
+    /// The study's experiment, properly: λ (or α) × seeds, a fresh agent per run, in parallel.
+    Sweep(SweepArgs),
     /// Evaluate a policy file deterministically (mean or greedy action) on unseen seeds.
     Eval(EvalArgs),
     /// Print a preset's full config as JSON (the fields `--set` accepts, with their values).
     Config(ConfigArgs),
     /// Run the scripted heuristic controller over a range of seeds.
     Heuristic(HeuristicArgs),
-    /// Environment throughput: uniform random actions, resets included, one thread.
+    /// Throughput on one thread: env steps/s, MLP forward/backward, whole training loops.
     Bench(BenchArgs),
     /// Replay Gymnasium's recorded heuristic trace open-loop and report per-step deviation.
     Replay(ReplayArgs),
@@ -49,10 +53,11 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Train(a) => train_cmd::train(a),
+        Command::Sweep(a) => sweep::sweep(a),
         Command::Eval(a) => train_cmd::eval(a),
         Command::Config(a) => train_cmd::config(a),
         Command::Heuristic(a) => env_cmds::heuristic(a),
-        Command::Bench(a) => env_cmds::bench(a),
+        Command::Bench(a) => bench::bench(a),
         Command::Replay(a) => env_cmds::replay(a),
         Command::Check(a) => env_cmds::check(a),
         Command::TuneHeuristic(a) => env_cmds::tune(a),

@@ -16,7 +16,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::envs::EnvPool;
-use super::metrics::{episode_stats, no_clock, Clock, EpisodeRecord, IterationMetrics, TrainReport};
+use super::metrics::{episode_stats, no_clock, Clock, EpisodeRecord, IterationMetrics, Timings, TrainReport};
 use super::nets::{value_loss, Activation, NetConfig, Norm};
 use super::normalizer::{ObsNormalizer, RewardScaler};
 use super::rollout::{compute_gae, explained_variance, standardize, RolloutBuffer};
@@ -199,6 +199,8 @@ pub struct A2c {
     clock: Clock,
     started_at: f64,
     iteration_started: (f64, u64),
+    /// Where this iteration's time went so far.
+    timings: Timings,
 }
 
 impl A2c {
@@ -232,6 +234,7 @@ impl A2c {
             clock: no_clock(),
             started_at: 0.0,
             iteration_started: (0.0, 0),
+            timings: Timings::default(),
             config,
         })
     }
@@ -313,6 +316,7 @@ impl A2c {
     /// Steps every env once with actions sampled from the policy.
     fn collect_step(&mut self) -> Result<(), String> {
         let n = self.config.num_envs;
+        let t0 = (self.clock)();
         let means = self.actor.net.forward(&self.obs, n).to_vec();
         let values = self.critic.forward(&self.obs, n).to_vec();
         let mut actions = vec![0.0f32; n * ACT_DIM];
@@ -322,6 +326,8 @@ impl A2c {
         }
         // Refuse before stepping anything, so a diverged policy leaves every env consistent.
         check_finite_actions(&actions, self.pool.global_step)?;
+        let t1 = (self.clock)();
+        self.timings.policy += t1 - t0;
         for e in 0..n {
             let action: Action = actions[e * ACT_DIM..(e + 1) * ACT_DIM].try_into().expect("ACT_DIM");
             let m = &means[e * ACT_DIM..(e + 1) * ACT_DIM];
@@ -358,6 +364,7 @@ impl A2c {
                 self.pending.push(rec);
             }
         }
+        self.timings.env += (self.clock)() - t1;
         Ok(())
     }
 
@@ -371,6 +378,7 @@ impl A2c {
 
     /// GAE, then one critic step and one actor step on the whole batch; returns the metrics.
     fn update(&mut self) -> IterationMetrics {
+        let update_start = (self.clock)();
         let cfg = self.config.clone();
         // --- bootstrap value and GAE ---
         let last_values = self.critic.infer(&self.obs, cfg.num_envs);
@@ -406,6 +414,7 @@ impl A2c {
 
         // --- record metrics ---
         let now = (self.clock)();
+        self.timings.update += now - update_start;
         let (t0, s0) = self.iteration_started;
         let steps = self.pool.global_step - s0;
         let (ret_mean, ret_max, len_mean) = episode_stats(&self.pending);
@@ -427,6 +436,7 @@ impl A2c {
             states: None,
             sps: if now > t0 { steps as f64 / (now - t0) } else { 0.0 },
             wall_time: now - self.started_at,
+            timings: std::mem::take(&mut self.timings),
         };
         self.iteration_started = (now, self.pool.global_step);
         self.buffer.clear();

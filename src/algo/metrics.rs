@@ -45,6 +45,27 @@ pub struct IterationMetrics {
     pub sps: f64,
     /// Seconds since the run started, by the run's clock (0 without one).
     pub wall_time: f64,
+    /// Where this iteration's time went, by the run's clock.
+    pub timings: Timings,
+}
+
+/// Seconds spent per phase (all 0 without a clock).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timings {
+    /// Stepping the environments (physics, lidar, reward) and storing the transitions.
+    pub env: f64,
+    /// Choosing actions: the policy's forward pass and sampling (Q-learning: table lookups).
+    pub policy: f64,
+    /// Learning: GAE and the gradient steps (Q-learning: the table update).
+    pub update: f64,
+}
+
+impl std::ops::AddAssign for Timings {
+    fn add_assign(&mut self, o: Self) {
+        self.env += o.env;
+        self.policy += o.policy;
+        self.update += o.update;
+    }
 }
 
 /// What one call of `train(env_steps)` produced.

@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 pub use a2c::{A2c, A2cConfig};
-pub use metrics::{Clock, EpisodeRecord, IterationMetrics, TrainReport};
+pub use metrics::{Clock, EpisodeRecord, IterationMetrics, Timings, TrainReport};
 pub use ppo::{Ppo, PpoConfig};
 pub use q_learning::{QLearning, QLearningConfig};
 

@@ -15,7 +15,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::envs::EnvPool;
-use super::metrics::{episode_stats, no_clock, Clock, EpisodeRecord, IterationMetrics, TrainReport};
+use super::metrics::{episode_stats, no_clock, Clock, EpisodeRecord, IterationMetrics, Timings, TrainReport};
 use super::nets::{value_loss, Activation, NetConfig, Norm};
 use super::normalizer::{ObsNormalizer, RewardScaler};
 use super::rollout::{compute_gae, explained_variance, standardize, RolloutBuffer};
@@ -214,6 +214,8 @@ pub struct Ppo {
     clock: Clock,
     started_at: f64,
     iteration_started: (f64, u64),
+    /// Where this iteration's time went so far.
+    timings: Timings,
 }
 
 impl Ppo {
@@ -247,6 +249,7 @@ impl Ppo {
             clock: no_clock(),
             started_at: 0.0,
             iteration_started: (0.0, 0),
+            timings: Timings::default(),
             config,
         })
     }
@@ -328,6 +331,7 @@ impl Ppo {
     /// Steps every env once with actions sampled from the policy.
     fn collect_step(&mut self) -> Result<(), String> {
         let n = self.config.num_envs;
+        let t0 = (self.clock)();
         let means = self.actor.net.forward(&self.obs, n).to_vec();
         let values = self.critic.forward(&self.obs, n).to_vec();
         let mut actions = vec![0.0f32; n * ACT_DIM];
@@ -337,6 +341,8 @@ impl Ppo {
         }
         // Refuse before stepping anything, so a diverged policy leaves every env consistent.
         check_finite_actions(&actions, self.pool.global_step)?;
+        let t1 = (self.clock)();
+        self.timings.policy += t1 - t0;
         for e in 0..n {
             let action: Action = actions[e * ACT_DIM..(e + 1) * ACT_DIM].try_into().expect("ACT_DIM");
             let m = &means[e * ACT_DIM..(e + 1) * ACT_DIM];
@@ -373,6 +379,7 @@ impl Ppo {
                 self.pending.push(rec);
             }
         }
+        self.timings.env += (self.clock)() - t1;
         Ok(())
     }
 
@@ -386,6 +393,7 @@ impl Ppo {
 
     /// GAE, then `epochs` passes of clipped-surrogate minibatch updates; returns the metrics.
     fn update(&mut self) -> IterationMetrics {
+        let update_start = (self.clock)();
         let cfg = self.config.clone();
         let n = self.buffer.len();
         // --- bootstrap value and GAE ---
@@ -448,6 +456,7 @@ impl Ppo {
 
         // --- record metrics ---
         let now = (self.clock)();
+        self.timings.update += now - update_start;
         let (t0, s0) = self.iteration_started;
         let steps = self.pool.global_step - s0;
         let (ret_mean, ret_max, len_mean) = episode_stats(&self.pending);
@@ -469,6 +478,7 @@ impl Ppo {
             states: None,
             sps: if now > t0 { steps as f64 / (now - t0) } else { 0.0 },
             wall_time: now - self.started_at,
+            timings: std::mem::take(&mut self.timings),
         };
         self.iteration_started = (now, self.pool.global_step);
         self.buffer.clear();

@@ -24,7 +24,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 use serde::{Deserialize, Serialize};
 
 use super::envs::EnvPool;
-use super::metrics::{no_clock, Clock, IterationMetrics, TrainReport};
+use super::metrics::{no_clock, Clock, IterationMetrics, Timings, TrainReport};
 use super::{check_range, Policy};
 use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
 use crate::env::{Action, EnvConfig, Observation, Rng};
@@ -306,6 +306,7 @@ pub struct QLearning {
     clock: Clock,
     started_at: f64,
     iteration_started: (f64, u64),
+    timings: Timings,
 }
 
 impl QLearning {
@@ -323,6 +324,7 @@ impl QLearning {
             clock: no_clock(),
             started_at: 0.0,
             iteration_started: (0.0, 0),
+            timings: Timings::default(),
             config,
         })
     }
@@ -369,6 +371,7 @@ impl QLearning {
         let start = self.pool.global_step;
         while self.pool.global_step < start + env_steps && self.iteration < iterations {
             // --- ε-greedy: the action is drawn once, and that action is the one updated ---
+            let t0 = (self.clock)();
             let disc = &self.policy.discretizer;
             let key = disc.key(self.pool.obs(0));
             let eps = self.config.epsilon_at(self.iteration + 1);
@@ -378,7 +381,9 @@ impl QLearning {
                 self.policy.table.best(key).0
             };
             let action = disc.action(a);
+            let t1 = (self.clock)();
             let s = self.pool.step(0, &action, self.iteration).map_err(|e| e.to_string())?;
+            let t2 = (self.clock)();
 
             // --- update: Q(s,a) += α (r + γ max Q(s') − Q(s,a)); no future after a fall ---
             let future = if s.step.terminated {
@@ -389,6 +394,7 @@ impl QLearning {
             let q = self.policy.table.get(key, a) as f64;
             let target = s.step.reward + self.config.gamma * future;
             self.policy.table.set(key, a, (q + self.config.alpha * (target - q)) as f32);
+            self.timings += Timings { policy: t1 - t0, env: t2 - t1, update: (self.clock)() - t2 };
 
             // --- record metrics: one iteration per episode ---
             if let Some(rec) = s.finished {
@@ -406,6 +412,7 @@ impl QLearning {
                     states: Some(self.policy.table.rows.len() as u64),
                     sps: if now > t0 { (self.pool.global_step - s0) as f64 / (now - t0) } else { 0.0 },
                     wall_time: now - self.started_at,
+                    timings: std::mem::take(&mut self.timings),
                     ..IterationMetrics::default()
                 });
                 report.episodes.push(rec);

@@ -57,17 +57,6 @@ pub struct HeuristicArgs {
 }
 
 #[derive(Args)]
-pub struct BenchArgs {
-    #[command(flatten)]
-    pub env: EnvArgs,
-    /// Environment steps to time.
-    #[arg(long, default_value_t = 200_000, value_parser = clap::value_parser!(u64).range(1..=4_000_000_000))]
-    pub steps: u64,
-    #[arg(long)]
-    pub json: bool,
-}
-
-#[derive(Args)]
 pub struct ReplayArgs {
     #[command(flatten)]
     pub env: EnvArgs,
@@ -197,36 +186,6 @@ pub fn heuristic(a: HeuristicArgs) -> Result<(), String> {
         }
     }
     print_summary(label, &Summary::of(&reports), a.json);
-    Ok(())
-}
-
-pub fn bench(a: BenchArgs) -> Result<(), String> {
-    let config = a.env.config()?;
-    let mut env = BipedalWalker::new(config.clone());
-    let start = Instant::now();
-    let resets = episodes::random_steps(&mut env, a.steps as u32, 12345) - 1;
-    let secs = start.elapsed().as_secs_f64();
-    // Resets alone, timed on their own.
-    let t = Instant::now();
-    let n_resets = 2000u64;
-    for s in 0..n_resets {
-        env.reset(s);
-    }
-    let reset_ms = t.elapsed().as_secs_f64() * 1000.0 / n_resets as f64;
-    let sps = a.steps as f64 / secs;
-    if a.json {
-        println!(
-            "{}",
-            json!({ "summary": "bench", "steps": a.steps, "seconds": secs, "steps_per_second": sps,
-            "episodes": resets, "reset_ms": reset_ms, "physics": config.physics })
-        );
-    } else {
-        println!(
-            "{} steps with uniform random actions ({} resets) in {:.2} s: {:.0} steps/s, one thread",
-            a.steps, resets, secs, sps
-        );
-        println!("reset: {:.3} ms each (mean of {n_resets})", reset_ms);
-    }
     Ok(())
 }
 

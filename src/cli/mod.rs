@@ -1,5 +1,7 @@
 //! The CLI's subcommands, by theme.
 
+pub mod bench;
 pub mod env_cmds;
 pub mod plot;
+pub mod sweep;
 pub mod train;

@@ -40,9 +40,8 @@ pub fn line_chart(path: &str, title: &str, x_label: &str, y_label: &str, series:
     let (x0, x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
     let (mut y0, mut y1) =
         ys.filter(|y| y.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
-    if !x0.is_finite() {
-        return Err(format!("{path}: nothing to plot"));
-    }
+    // No finished episode yet (a very short run): an empty chart, not an error.
+    let (x0, x1) = if x0.is_finite() { (x0, x1) } else { (0.0, 1.0) };
     y0 = y0.min(-120.0);
     y1 = y1.max(320.0);
     let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };

@@ -28,16 +28,16 @@ pub struct RunArgs {
     #[arg(long, default_value = "tuned", value_parser = ["paper", "tuned"])]
     pub preset: String,
     /// GAE λ in [0, 1] (A2C, PPO).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub lambda: Option<f64>,
     /// Learning rate: the actor's for A2C/PPO, α for Q-learning; in (0, 1].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub lr: Option<f64>,
     /// Critic learning rate (A2C, PPO), in (0, 1].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub critic_lr: Option<f64>,
     /// Discount γ in (0, 1].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub gamma: Option<f64>,
     /// Parallel environments (A2C, PPO), 1 to 64.
     #[arg(long)]

@@ -374,13 +374,71 @@ fn axpy(y: &mut [f32], a: f32, x: &[f32]) {
 fn linear_forward(p: &[f32], inputs: usize, outputs: usize, x: &[f32], batch: usize, y: &mut Vec<f32>) {
     let (w, b) = p[..inputs * outputs + outputs].split_at(inputs * outputs);
     y.clear();
-    y.reserve(batch * outputs);
-    for row in x.chunks_exact(inputs) {
-        let start = y.len();
+    for _ in 0..batch {
         y.extend_from_slice(b);
-        let out = &mut y[start..];
-        for (i, &xi) in row.iter().enumerate() {
-            axpy(out, xi, &w[i * outputs..(i + 1) * outputs]);
+    }
+    gemm_acc(batch, inputs, outputs, x, w, y);
+}
+
+/// Rows and columns of `c` that the kernel keeps in registers.
+const MR: usize = 4;
+const NR: usize = 8;
+
+/// `c += a · b` for row-major `a` (m × k), `b` (k × n), `c` (m × n).
+///
+/// Every element is `c + Σ_kk a[i][kk] · b[kk][j]` summed in increasing `kk`, whatever the
+/// blocking, so the result does not depend on the block sizes or the platform (Rust never fuses
+/// the multiply and add). The main loop holds an MR × NR block of `c` in registers and streams
+/// `b` once per MR rows, which is what makes it several times faster than row-by-row updates.
+pub fn gemm_acc(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
+    assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n, "gemm_acc: operand too short");
+    let (m_full, n_full) = (m / MR * MR, n / NR * NR);
+    for i0 in (0..m_full).step_by(MR) {
+        for j0 in (0..n_full).step_by(NR) {
+            let mut acc = [[0.0f32; NR]; MR];
+            for (r, row) in acc.iter_mut().enumerate() {
+                row.copy_from_slice(&c[(i0 + r) * n + j0..(i0 + r) * n + j0 + NR]);
+            }
+            for kk in 0..k {
+                let bv: &[f32; NR] = b[kk * n + j0..kk * n + j0 + NR].try_into().expect("NR");
+                for (r, row) in acc.iter_mut().enumerate() {
+                    let av = a[(i0 + r) * k + kk];
+                    for j in 0..NR {
+                        row[j] += av * bv[j];
+                    }
+                }
+            }
+            for (r, row) in acc.iter().enumerate() {
+                c[(i0 + r) * n + j0..(i0 + r) * n + j0 + NR].copy_from_slice(row);
+            }
+        }
+        // Columns left over from the NR blocks.
+        for r in i0..i0 + MR {
+            for j in n_full..n {
+                let mut v = c[r * n + j];
+                for kk in 0..k {
+                    v += a[r * k + kk] * b[kk * n + j];
+                }
+                c[r * n + j] = v;
+            }
+        }
+    }
+    // Rows left over from the MR blocks: row updates, in the same kk order.
+    for r in m_full..m {
+        let row = &mut c[r * n..(r + 1) * n];
+        for kk in 0..k {
+            axpy(row, a[r * k + kk], &b[kk * n..(kk + 1) * n]);
+        }
+    }
+}
+
+/// `out = transpose(a)` for row-major `a` (rows × cols).
+fn transpose(a: &[f32], rows: usize, cols: usize, out: &mut Vec<f32>) {
+    out.clear();
+    out.resize(rows * cols, 0.0);
+    for r in 0..rows {
+        for c in 0..cols {
+            out[c * rows + r] = a[r * cols + c];
         }
     }
 }
@@ -399,23 +457,22 @@ fn linear_backward(
 ) {
     let w = &p[..inputs * outputs];
     let (gw, gb) = gp.split_at_mut(inputs * outputs);
-    for (row, d) in x.chunks_exact(inputs).zip(dy.chunks_exact(outputs)) {
-        for (i, &xi) in row.iter().enumerate() {
-            axpy(&mut gw[i * outputs..(i + 1) * outputs], xi, d);
-        }
+    // ∂W += xᵀ · dy, ∂b += Σ_rows dy.
+    let mut xt = Vec::new();
+    transpose(x, batch, inputs, &mut xt);
+    gemm_acc(inputs, batch, outputs, &xt, dy, gw);
+    for d in dy.chunks_exact(outputs) {
         for (g, &di) in gb.iter_mut().zip(d) {
             *g += di;
         }
     }
     if need_dx {
-        dx.reserve(batch * inputs);
-        for d in dy.chunks_exact(outputs) {
-            for i in 0..inputs {
-                dx.push(dot(&w[i * outputs..(i + 1) * outputs], d));
-            }
-        }
-    } else {
-        // Nobody reads the network's input gradient: leave it empty.
+        // ∂x = dy · Wᵀ.
+        let mut wt = Vec::new();
+        transpose(w, inputs, outputs, &mut wt);
+        dx.clear();
+        dx.resize(batch * inputs, 0.0);
+        gemm_acc(batch, outputs, inputs, dy, &wt, dx);
     }
 }
 

@@ -1,0 +1,203 @@
+//! `bench`: environment steps/s, MLP forward + backward throughput, and whole-loop training
+//! env steps/s for every algorithm × preset with where the time goes — all on one thread.
+
+use std::time::Instant;
+
+use clap::Args;
+use serde_json::json;
+use walker_lab::algo::{Algo, AlgoConfig, Preset, Timings, Trainer};
+use walker_lab::env::{episodes, BipedalWalker, Rng};
+use walker_lab::nn::math::standard_normal;
+use walker_lab::nn::{init_mlp, Adam, Init, LayerSpec, Mlp};
+
+use super::env_cmds::EnvArgs;
+
+#[derive(Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub env: EnvArgs,
+    /// What to measure: env, mlp, train or all.
+    #[arg(long, default_value = "all", value_parser = ["env", "mlp", "train", "all"])]
+    pub only: String,
+    /// Environment steps to time.
+    #[arg(long, default_value_t = 200_000, value_parser = clap::value_parser!(u64).range(1..=4_000_000_000))]
+    pub steps: u64,
+    /// Env steps of training per algorithm × preset (whole-episode presets run at least one
+    /// iteration).
+    #[arg(long, default_value_t = 40_000, value_parser = clap::value_parser!(u64).range(1..))]
+    pub train_steps: u64,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn bench(a: BenchArgs) -> Result<(), String> {
+    let all = a.only == "all";
+    if all || a.only == "env" {
+        bench_env(&a)?;
+    }
+    if all || a.only == "mlp" {
+        bench_mlp(a.json);
+    }
+    if all || a.only == "train" {
+        bench_train(&a)?;
+    }
+    Ok(())
+}
+
+fn bench_env(a: &BenchArgs) -> Result<(), String> {
+    let config = a.env.config()?;
+    let mut env = BipedalWalker::new(config.clone());
+    let start = Instant::now();
+    let resets = episodes::random_steps(&mut env, a.steps as u32, 12345) - 1;
+    let secs = start.elapsed().as_secs_f64();
+    // Resets alone, timed on their own.
+    let t = Instant::now();
+    let n_resets = 2000u64;
+    for s in 0..n_resets {
+        env.reset(s);
+    }
+    let reset_ms = t.elapsed().as_secs_f64() * 1000.0 / n_resets as f64;
+    let sps = a.steps as f64 / secs;
+    if a.json {
+        println!(
+            "{}",
+            json!({ "bench": "env", "steps": a.steps, "seconds": secs, "steps_per_second": sps,
+            "episodes": resets, "reset_ms": reset_ms, "physics": config.physics })
+        );
+    } else {
+        println!(
+            "env: {} steps with uniform random actions ({} resets) in {:.2} s: {:.0} steps/s, one thread",
+            a.steps, resets, secs, sps
+        );
+        println!("env: reset {:.3} ms each (mean of {n_resets})", reset_ms);
+    }
+    Ok(())
+}
+
+/// Multiply-adds of one sample's forward pass through `net`'s linear layers.
+fn forward_macs(net: &Mlp) -> u64 {
+    net.layers()
+        .iter()
+        .map(|l| match *l {
+            LayerSpec::Linear { inputs, outputs } => (inputs * outputs) as u64,
+            _ => 0,
+        })
+        .sum()
+}
+
+fn bench_mlp(json_out: bool) {
+    // The study's PPO actor (24→128→128→4, tanh) on minibatches of 64, and batch-1 inference.
+    let layers = vec![
+        LayerSpec::Linear { inputs: 24, outputs: 128 },
+        LayerSpec::Tanh,
+        LayerSpec::Linear { inputs: 128, outputs: 128 },
+        LayerSpec::Tanh,
+        LayerSpec::Linear { inputs: 128, outputs: 4 },
+    ];
+    let mut net = Mlp::new(24, layers).expect("valid");
+    let mut rng = Rng::new(1);
+    init_mlp(&mut net, Init::TorchDefault, 0.1, &mut rng);
+    let batch = 64;
+    let x: Vec<f32> = (0..batch * 24).map(|_| standard_normal(&mut rng)).collect();
+    let g: Vec<f32> = (0..batch * 4).map(|_| standard_normal(&mut rng)).collect();
+    let mut adam = Adam::new(net.params.len(), 1e-4);
+    let reps = 4000;
+    let macs = forward_macs(&net);
+    // The backward pass does the weight gradient of every layer and the input gradient of all
+    // but the first: 2 × forward − first layer.
+    let backward_macs = 2 * macs - 24 * 128;
+
+    let t = Instant::now();
+    for _ in 0..reps {
+        std::hint::black_box(net.forward(&x, batch));
+    }
+    let fwd = t.elapsed().as_secs_f64() / reps as f64;
+    let t = Instant::now();
+    for _ in 0..reps {
+        net.zero_grad();
+        net.forward(&x, batch);
+        net.backward_params(&g);
+    }
+    let fwd_bwd = t.elapsed().as_secs_f64() / reps as f64;
+    let bwd = fwd_bwd - fwd;
+    let t = Instant::now();
+    for _ in 0..reps {
+        adam.step(&mut net.params, &net.grads);
+    }
+    let opt = t.elapsed().as_secs_f64() / reps as f64;
+    let t = Instant::now();
+    let one = &x[..24];
+    for _ in 0..reps * 8 {
+        std::hint::black_box(net.forward(one, 1));
+    }
+    let single = t.elapsed().as_secs_f64() / (reps * 8) as f64;
+    let gmacs = |m: u64, s: f64| m as f64 * batch as f64 / s / 1e9;
+    if json_out {
+        println!(
+            "{}",
+            json!({ "bench": "mlp", "net": "24-128-128-4 tanh", "batch": batch,
+                "forward_us": fwd * 1e6, "backward_us": bwd * 1e6, "adam_us": opt * 1e6, "single_forward_us": single * 1e6,
+                "forward_gmacs": gmacs(macs, fwd), "backward_gmacs": gmacs(backward_macs, bwd),
+                "samples_per_second_forward_backward": batch as f64 / fwd_bwd, "params": net.params.len() })
+        );
+    } else {
+        println!(
+            "mlp 24-128-128-4 tanh ({} params), minibatch {batch}: forward {:.1} µs ({:.1} GMAC/s), backward {:.1} µs ({:.1} GMAC/s), Adam step {:.1} µs; batch-1 forward {:.2} µs",
+            net.params.len(),
+            fwd * 1e6,
+            gmacs(macs, fwd),
+            bwd * 1e6,
+            gmacs(backward_macs, bwd),
+            opt * 1e6,
+            single * 1e6
+        );
+        println!("mlp: {:.0} samples/s forward + backward", batch as f64 / fwd_bwd);
+    }
+}
+
+fn bench_train(a: &BenchArgs) -> Result<(), String> {
+    let env = a.env.config()?;
+    for algo in [Algo::QLearning, Algo::A2c, Algo::Ppo] {
+        for preset in [Preset::Paper, Preset::Tuned] {
+            let config = AlgoConfig::preset(algo, preset);
+            let mut t = Trainer::new(&config, &env, 1)?;
+            let t0 = Instant::now();
+            t.set_clock(Box::new(move || t0.elapsed().as_secs_f64()));
+            let start = Instant::now();
+            let mut timings = Timings::default();
+            // Whole iterations only, so the update's cost is counted.
+            while t.global_step() < a.train_steps || t.iteration() == 0 {
+                let r = t.train_until(a.train_steps.saturating_sub(t.global_step()).max(1), t.iteration() + 1)?;
+                for m in &r.iterations {
+                    timings += m.timings;
+                }
+            }
+            let secs = start.elapsed().as_secs_f64();
+            let steps = t.global_step();
+            let sps = steps as f64 / secs;
+            let share = |x: f64| 100.0 * x / secs;
+            if a.json {
+                println!(
+                    "{}",
+                    json!({ "bench": "train", "algo": algo.name(), "preset": preset.name(), "env_steps": steps,
+                        "iterations": t.iteration(), "seconds": secs, "env_steps_per_second": sps,
+                        "env_seconds": timings.env, "policy_seconds": timings.policy, "update_seconds": timings.update })
+                );
+            } else {
+                println!(
+                    "train {:<10} {:<5}: {:>7} env steps, {:>4} iterations in {:>6.2} s: {:>6.0} env steps/s (env {:.0}%, acting {:.0}%, learning {:.0}%)",
+                    algo.name(),
+                    preset.name(),
+                    steps,
+                    t.iteration(),
+                    secs,
+                    sps,
+                    share(timings.env),
+                    share(timings.policy),
+                    share(timings.update)
+                );
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,113 @@
+#![cfg(not(target_arch = "wasm32"))]
+//! The command line end to end: a tiny train → eval → sweep, and bad input refused with a clear
+//! message and a non-zero exit, without writing anything half-done.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn wl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_walker-lab")).args(args).output().expect("runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("walker-lab-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn refused(args: &[&str], needle: &str) {
+    let o = wl(args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{args:?} should fail");
+    assert!(err.contains(needle), "{args:?}: stderr {err:?} does not mention {needle:?}");
+}
+
+#[test]
+fn train_writes_its_outputs_and_eval_reads_the_policy() {
+    let out = tmp("train");
+    let o = wl(&[
+        "train",
+        "--algo",
+        "a2c",
+        "--preset",
+        "tuned",
+        "--steps",
+        "600",
+        "--eval-episodes",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["metrics.jsonl", "episodes.csv", "policy.json", "rewards.svg", "run.json", "summary.json"] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let last: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(last["summary"], "train");
+    // 16 envs step in lock-step, so the budget is met to within one step of each.
+    let steps = last["run"]["env_steps"].as_u64().unwrap();
+    assert!((600..616).contains(&steps), "{steps}");
+    let policy = out.join("policy.json");
+    let o = wl(&["eval", "--policy", policy.to_str().unwrap(), "--episodes", "3", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let last: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(last["result"]["episodes"], 3);
+    assert_eq!(last["solved"], false);
+
+    // A corrupted copy is refused by eval.
+    let text = std::fs::read_to_string(&policy).unwrap();
+    let bad = out.join("bad.json");
+    std::fs::write(&bad, &text[..text.len() - 40]).unwrap();
+    refused(&["eval", "--policy", bad.to_str().unwrap()], "not a policy file");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn bad_flags_are_refused_with_the_reason() {
+    let out = tmp("bad");
+    let o = out.to_str().unwrap();
+    refused(&["train", "--algo", "ppo", "--lambda", "1.5", "--out", o], "lambda");
+    refused(&["train", "--algo", "ppo", "--gamma", "0", "--out", o], "gamma");
+    refused(&["train", "--algo", "ppo", "--lr", "-1", "--out", o], "actor_lr");
+    refused(&["train", "--algo", "ppo", "--lr", "NaN", "--out", o], "actor_lr");
+    refused(&["train", "--algo", "ppo", "--set", "{not json", "--out", o], "--set");
+    refused(&["train", "--algo", "ppo", "--set", "{\"minibatch_size\": 0}", "--out", o], "minibatch_size");
+    refused(&["train", "--algo", "q-learning", "--lambda", "0.9", "--out", o], "λ");
+    refused(&["train", "--algo", "sarsa", "--out", o], "sarsa");
+    refused(&["train", "--algo", "ppo", "--physics", "{\"substeps\": 0}", "--out", o], "substeps");
+    refused(&["eval", "--policy", "/no/such/file.json"], "/no/such/file.json");
+    refused(&["sweep", "--algo", "ppo", "--values", "0.5,2", "--out", o], "lambda = 2");
+    assert!(!out.exists(), "a refused command must not create its output directory");
+}
+
+#[test]
+fn a_tiny_sweep_writes_the_plot_and_the_table() {
+    let out = tmp("sweep");
+    let o = wl(&[
+        "sweep",
+        "--algo",
+        "q-learning",
+        "--preset",
+        "tuned",
+        "--values",
+        "0.1,0.5",
+        "--seeds",
+        "2",
+        "--iterations",
+        "3",
+        "--eval-every",
+        "0",
+        "--eval-episodes",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = std::fs::read_to_string(out.join("table.md")).unwrap();
+    assert!(table.contains("| 0.1 | 2 |") && table.contains("| 0.5 | 2 |"), "{table}");
+    assert!(out.join("sweep.svg").exists() && out.join("alpha=0.5/seed2/policy.json").exists());
+    let _ = std::fs::remove_dir_all(&out);
+}
