@@ -12,5 +12,7 @@ pub mod env;
 pub mod nn;
 pub mod tune;
 
+#[cfg(not(target_arch = "wasm32"))]
+pub mod native;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;

@@ -51,6 +51,9 @@ fn main() {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
+    // The same matrix kernel built for the widest vectors this CPU has (same bits).
+    #[cfg(not(target_arch = "wasm32"))]
+    walker_lab::native::install_fastest_kernel();
     let result = match cli.command {
         Command::Train(a) => train_cmd::train(a),
         Command::Sweep(a) => sweep::sweep(a),

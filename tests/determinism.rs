@@ -2,6 +2,7 @@
 //! (`wasm-pack test --node`) must also give.
 #![cfg(not(target_arch = "wasm32"))]
 
+use walker_lab::algo::{checksum_runs, training_checksum};
 use walker_lab::env::episodes::trajectory_checksum;
 use walker_lab::env::EnvConfig;
 
@@ -19,8 +20,28 @@ fn checksum_depends_on_the_seed() {
 }
 
 #[test]
+fn native_training_checksums_match_the_golden_values() {
+    for ((name, config, steps), want) in checksum_runs().into_iter().zip(GOLDEN_TRAINING) {
+        assert_eq!(training_checksum(&config, 1, steps).unwrap(), want, "{name}");
+    }
+}
+
+/// The CLI installs a matrix kernel built for wider vectors (AVX2 / AVX-512); it must give the
+/// portable kernel's bits. (Installed for this test binary only; each test file is a process.)
+#[test]
+fn the_wide_native_kernel_gives_the_same_training_bits() {
+    let kernel = walker_lab::native::install_fastest_kernel();
+    for ((name, config, steps), want) in checksum_runs().into_iter().zip(GOLDEN_TRAINING) {
+        assert_eq!(training_checksum(&config, 1, steps).unwrap(), want, "{name} with the {kernel} kernel");
+    }
+}
+
+#[test]
 #[ignore = "prints the golden values; run by hand after an intended change"]
 fn print_golden() {
     println!("normal {:#018x}", trajectory_checksum(&EnvConfig::default(), 3, 3000));
     println!("hardcore {:#018x}", trajectory_checksum(&EnvConfig::hardcore(), 3, 1000));
+    for (name, config, steps) in checksum_runs() {
+        println!("training {name} {:#018x}", training_checksum(&config, 1, steps).unwrap());
+    }
 }

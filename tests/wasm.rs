@@ -53,3 +53,11 @@ fn trajectory_checksum_equals_the_native_golden_value() {
     assert_eq!(trajectory_checksum(&EnvConfig::default(), 3, 3000), GOLDEN_CHECKSUM_NORMAL);
     assert_eq!(trajectory_checksum(&EnvConfig::hardcore(), 3, 1000), GOLDEN_CHECKSUM_HARDCORE);
 }
+
+#[wasm_bindgen_test]
+fn training_checksums_equal_the_native_golden_values() {
+    use walker_lab::algo::{checksum_runs, training_checksum};
+    for ((name, config, steps), want) in checksum_runs().into_iter().zip(GOLDEN_TRAINING) {
+        assert_eq!(training_checksum(&config, 1, steps).unwrap(), want, "{name}");
+    }
+}

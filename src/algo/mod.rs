@@ -265,6 +265,47 @@ pub fn evaluate(
         .collect()
 }
 
+/// A short run's fingerprint: FNV-1a over its policy file and the returns of its episodes.
+/// The same seed must give the same value natively and in wasm (`tests/determinism.rs`,
+/// `tests/wasm.rs`).
+pub fn training_checksum(config: &AlgoConfig, seed: u64, env_steps: u64) -> Result<u64, String> {
+    let env = EnvConfig::default();
+    let mut t = Trainer::new(config, &env, seed)?;
+    let report = t.train(env_steps)?;
+    let file = policy_file::PolicyFile::from_trainer(&t, None, &env, seed)?;
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    eat(file.to_json().as_bytes());
+    for e in &report.episodes {
+        eat(&e.episodic_return.to_bits().to_le_bytes());
+    }
+    Ok(h)
+}
+
+/// The three small runs whose [`training_checksum`]s are pinned natively and in wasm.
+pub fn checksum_runs() -> Vec<(&'static str, AlgoConfig, u64)> {
+    let o = |v: serde_json::Value| v;
+    vec![
+        (
+            "ppo-tuned",
+            AlgoConfig::from_preset(Algo::Ppo, Preset::Tuned, &o(serde_json::json!({ "rollout_steps": 16 })))
+                .expect("valid"),
+            1500,
+        ),
+        (
+            "a2c-paper",
+            AlgoConfig::from_preset(Algo::A2c, Preset::Paper, &o(serde_json::json!({ "rollout_steps": 300 })))
+                .expect("valid"),
+            1500,
+        ),
+        ("q-learning-paper", AlgoConfig::preset(Algo::QLearning, Preset::Paper), 1500),
+    ]
+}
+
 /// Any of the three trainers behind one surface (the CLI and the wasm API drive this).
 pub enum Trainer {
     QLearning(QLearning),

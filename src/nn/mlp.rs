@@ -215,8 +215,10 @@ impl Mlp {
             match self.layers[l] {
                 LayerSpec::Linear { inputs, outputs } => linear_forward(p, inputs, outputs, input, batch, output),
                 LayerSpec::Tanh => {
-                    output.clear();
-                    output.extend(input.iter().map(|&v| math::tanh(v)));
+                    output.resize(input.len(), 0.0);
+                    for (o, &v) in output.iter_mut().zip(input.iter()) {
+                        *o = math::tanh(v);
+                    }
                 }
                 LayerSpec::Relu => {
                     output.clear();
@@ -364,7 +366,7 @@ pub fn dot(a: &[f32], b: &[f32]) -> f32 {
 }
 
 /// `y += a · x`, element-wise.
-#[inline]
+#[inline(always)]
 fn axpy(y: &mut [f32], a: f32, x: &[f32]) {
     for (yi, &xi) in y.iter_mut().zip(x) {
         *yi += a * xi;
@@ -380,29 +382,53 @@ fn linear_forward(p: &[f32], inputs: usize, outputs: usize, x: &[f32], batch: us
     gemm_acc(batch, inputs, outputs, x, w, y);
 }
 
-/// Rows and columns of `c` that the kernel keeps in registers.
-const MR: usize = 4;
-const NR: usize = 8;
+/// A matrix kernel `c += a · b` (m, k, n, a, b, c); see [`gemm_acc`].
+pub type GemmKernel = fn(usize, usize, usize, &[f32], &[f32], &mut [f32]);
 
-/// `c += a · b` for row-major `a` (m × k), `b` (k × n), `c` (m × n).
-///
-/// Every element is `c + Σ_kk a[i][kk] · b[kk][j]` summed in increasing `kk`, whatever the
-/// blocking, so the result does not depend on the block sizes or the platform (Rust never fuses
-/// the multiply and add). The main loop holds an MR × NR block of `c` in registers and streams
-/// `b` once per MR rows, which is what makes it several times faster than row-by-row updates.
+/// The kernel in use: the portable build of [`gemm_acc_blocked`] unless an edge installed a
+/// build of the same code for wider vectors (`walker_lab::native::install_fastest_kernel`).
+static KERNEL: std::sync::OnceLock<GemmKernel> = std::sync::OnceLock::new();
+
+/// Installs `kernel` for every later matrix product (once per process; later calls are
+/// ignored). It must compute exactly what [`gemm_acc_blocked`] computes, bit for bit.
+pub fn set_gemm_kernel(kernel: GemmKernel) -> bool {
+    KERNEL.set(kernel).is_ok()
+}
+
+fn portable_kernel(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
+    gemm_acc_blocked::<8>(m, k, n, a, b, c);
+}
+
+/// `c += a · b` for row-major `a` (m × k), `b` (k × n), `c` (m × n), with the installed kernel.
 pub fn gemm_acc(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
+    (KERNEL.get().copied().unwrap_or(portable_kernel))(m, k, n, a, b, c)
+}
+
+/// Rows of `c` that the kernel keeps in registers.
+const MR: usize = 4;
+
+/// `c += a · b` with an MR × NR block of `c` held in registers while `b` streams past once per
+/// MR rows, which is what makes it several times faster than row-by-row updates.
+///
+/// Every element is `c + Σ_kk a[i][kk] · b[kk][j]` summed in increasing `kk`, whatever the block
+/// width NR, so the result depends neither on NR nor on the platform (Rust never fuses a multiply
+/// and an add). An edge may therefore compile this same body for wider vectors (NR = 16 with
+/// AVX-512) and get the same bits.
+#[inline(always)]
+pub fn gemm_acc_blocked<const NR: usize>(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n, "gemm_acc: operand too short");
     let (m_full, n_full) = (m / MR * MR, n / NR * NR);
     for i0 in (0..m_full).step_by(MR) {
+        let a_rows: [&[f32]; MR] = std::array::from_fn(|r| &a[(i0 + r) * k..(i0 + r + 1) * k]);
         for j0 in (0..n_full).step_by(NR) {
             let mut acc = [[0.0f32; NR]; MR];
             for (r, row) in acc.iter_mut().enumerate() {
                 row.copy_from_slice(&c[(i0 + r) * n + j0..(i0 + r) * n + j0 + NR]);
             }
-            for kk in 0..k {
-                let bv: &[f32; NR] = b[kk * n + j0..kk * n + j0 + NR].try_into().expect("NR");
-                for (r, row) in acc.iter_mut().enumerate() {
-                    let av = a[(i0 + r) * k + kk];
+            for (kk, b_row) in b.chunks_exact(n).take(k).enumerate() {
+                let bv: &[f32; NR] = b_row[j0..j0 + NR].try_into().expect("NR");
+                for (row, a_row) in acc.iter_mut().zip(&a_rows) {
+                    let av = a_row[kk];
                     for j in 0..NR {
                         row[j] += av * bv[j];
                     }
@@ -412,22 +438,21 @@ pub fn gemm_acc(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32
                 c[(i0 + r) * n + j0..(i0 + r) * n + j0 + NR].copy_from_slice(row);
             }
         }
-        // Columns left over from the NR blocks.
-        for r in i0..i0 + MR {
-            for j in n_full..n {
-                let mut v = c[r * n + j];
-                for kk in 0..k {
-                    v += a[r * k + kk] * b[kk * n + j];
-                }
-                c[r * n + j] = v;
+    }
+    // Columns left over from the NR blocks (all rows), then rows left over from the MR blocks
+    // (all columns): row updates, in the same kk order.
+    if n_full < n {
+        for r in 0..m_full {
+            let row = &mut c[r * n + n_full..(r + 1) * n];
+            for (kk, b_row) in b.chunks_exact(n).take(k).enumerate() {
+                axpy(row, a[r * k + kk], &b_row[n_full..]);
             }
         }
     }
-    // Rows left over from the MR blocks: row updates, in the same kk order.
     for r in m_full..m {
         let row = &mut c[r * n..(r + 1) * n];
-        for kk in 0..k {
-            axpy(row, a[r * k + kk], &b[kk * n..(kk + 1) * n]);
+        for (kk, b_row) in b.chunks_exact(n).take(k).enumerate() {
+            axpy(row, a[r * k + kk], b_row);
         }
     }
 }
