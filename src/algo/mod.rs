@@ -306,6 +306,19 @@ pub fn checksum_runs() -> Vec<(&'static str, AlgoConfig, u64)> {
     ]
 }
 
+/// How big a Q-table has grown.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct QTableStats {
+    /// States seen.
+    pub states: usize,
+    /// (state, action) values stored (the rest are 0).
+    pub entries: usize,
+    /// Heap bytes held by the table.
+    pub bytes: usize,
+    /// Joint actions per state.
+    pub actions: usize,
+}
+
 /// Any of the three trainers behind one surface (the CLI and the wasm API drive this).
 pub enum Trainer {
     QLearning(QLearning),
@@ -368,6 +381,19 @@ impl Trainer {
             Trainer::QLearning(t) => t.policy(),
             Trainer::A2c(t) => t.policy(),
             Trainer::Ppo(t) => t.policy(),
+        }
+    }
+
+    /// Q-learning's table size; `None` for A2C / PPO.
+    pub fn table_stats(&self) -> Option<QTableStats> {
+        match self {
+            Trainer::QLearning(t) => Some(QTableStats {
+                states: t.table().rows.len(),
+                entries: t.table().entries(),
+                bytes: t.table().bytes(),
+                actions: t.table().actions,
+            }),
+            _ => None,
         }
     }
 

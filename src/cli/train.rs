@@ -11,7 +11,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use serde_json::{json, Value};
 use walker_lab::algo::policy_file::PolicyFile;
-use walker_lab::algo::{evaluate, Algo, AlgoConfig, EpisodeRecord, IterationMetrics, Policy, Preset, Trainer};
+use walker_lab::algo::{
+    evaluate, Algo, AlgoConfig, EpisodeRecord, IterationMetrics, Policy, Preset, QTableStats, Trainer,
+};
 use walker_lab::env::episodes::{EpisodeReport, Summary};
 use walker_lab::env::{BipedalWalker, EnvConfig};
 
@@ -168,6 +170,8 @@ pub struct RunSummary {
     /// Gymnasium's rule at the periodic evaluations: first iteration whose deterministic
     /// evaluation mean reached 300.
     pub first_iteration_eval_300: Option<u64>,
+    /// Q-learning: states in the table, stored (state, action) values, heap bytes.
+    pub q_table: Option<QTableStats>,
     /// The deterministic evaluation at the end.
     pub eval: Option<Summary>,
     pub solved: bool,
@@ -298,6 +302,7 @@ pub fn run(
         first_iteration_max_300: None,
         first_iteration_mean100_300: None,
         first_iteration_eval_300: None,
+        q_table: None,
         eval: None,
         solved: false,
     };
@@ -362,6 +367,7 @@ pub fn run(
     summary.episodes = episodes.len() as u64;
     summary.train_seconds = train_seconds;
     summary.env_steps_per_second = trainer.global_step() as f64 / train_seconds.max(1e-9);
+    summary.q_table = trainer.table_stats();
     Ok((trainer, summary, episodes, iterations))
 }
 
@@ -437,6 +443,15 @@ pub fn print_run_summary(s: &RunSummary) {
         opt(s.first_iteration_mean100_300),
         opt(s.first_iteration_eval_300)
     );
+    if let Some(q) = s.q_table {
+        println!(
+            "  Q-table: {} states, {} stored values, {:.1} MB (the study's dense float64 rows would need {:.2} GB)",
+            q.states,
+            q.entries,
+            q.bytes as f64 / 1e6,
+            q.states as f64 * q.actions as f64 * 8.0 / 1e9
+        );
+    }
     if let Some(e) = &s.eval {
         println!(
             "  deterministic evaluation, seeds 0..{}: mean {:.1} ± {:.1}, ≥ 300 {:.0}%, fell {:.0}% — {}",
