@@ -108,6 +108,6 @@ fn a_tiny_sweep_writes_the_plot_and_the_table() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let table = std::fs::read_to_string(out.join("table.md")).unwrap();
     assert!(table.contains("| 0.1 | 2 |") && table.contains("| 0.5 | 2 |"), "{table}");
-    assert!(out.join("sweep.svg").exists() && out.join("alpha=0.5/seed2/policy.json").exists());
+    assert!(out.join("sweep.svg").exists() && out.join("runs/alpha=0.5/seed2/policy.json").exists());
     let _ = std::fs::remove_dir_all(&out);
 }

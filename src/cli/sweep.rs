@@ -53,8 +53,8 @@ pub struct SweepArgs {
     /// Runs in parallel (each on one thread).
     #[arg(long, default_value_t = 2)]
     pub threads: usize,
-    /// Output directory: one folder per run, sweep.svg (the study's statistic), sweep_mean.svg,
-    /// table.md and sweep.json.
+    /// Output directory: sweep.svg (the study's statistic), sweep_mean.svg, table.md,
+    /// sweep.json, and runs/<param>=<value>/seed<n>/ per run (metrics, policy, summary).
     #[arg(long)]
     pub out: PathBuf,
     #[arg(long)]
@@ -117,7 +117,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), String> {
                     break;
                 }
                 let (v, seed, config) = &jobs[i];
-                let dir = a.out.join(format!("{param}={v}")).join(format!("seed{seed}"));
+                let dir = a.out.join("runs").join(format!("{param}={v}")).join(format!("seed{seed}"));
                 match one_run(&dir, config, &env, *seed, budget, &a, *v) {
                     Ok(r) => {
                         if a.json {

@@ -445,11 +445,11 @@ pub fn print_run_summary(s: &RunSummary) {
     );
     if let Some(q) = s.q_table {
         println!(
-            "  Q-table: {} states, {} stored values, {:.1} MB (the study's dense float64 rows would need {:.2} GB)",
+            "  Q-table: {} states, {} stored values, {:.1} MB (dense float64 rows, as the study's, would need {:.1} MB)",
             q.states,
             q.entries,
             q.bytes as f64 / 1e6,
-            q.states as f64 * q.actions as f64 * 8.0 / 1e9
+            q.states as f64 * q.actions as f64 * 8.0 / 1e6
         );
     }
     if let Some(e) = &s.eval {
