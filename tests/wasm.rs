@@ -1,6 +1,7 @@
 //! The wasm build, run under Node by `wasm-pack test --node`: the JS-facing API, refusal of a
 //! NaN action, the re-tuned heuristic walking, and a trajectory checksum equal to the native one.
 #![cfg(target_arch = "wasm32")]
+#![allow(clippy::ok_expect)] // JsError is not Debug, so `expect` on the Result itself is unavailable
 
 use walker_lab::env::episodes::{heuristic_episode, trajectory_checksum};
 use walker_lab::env::{BipedalWalker, EnvConfig, HeuristicParams};
@@ -60,4 +61,46 @@ fn training_checksums_equal_the_native_golden_values() {
     for ((name, config, steps), want) in checksum_runs().into_iter().zip(GOLDEN_TRAINING) {
         assert_eq!(training_checksum(&config, 1, steps).unwrap(), want, "{name}");
     }
+}
+
+#[wasm_bindgen_test]
+fn js_trainer_trains_in_slices_changes_knobs_and_exports_a_policy_the_viewer_plays() {
+    use walker_lab::wasm::{JsTrainer, Viewer};
+    let mut t = JsTrainer::new("ppo", "tuned", r#"{"rollout_steps": 16}"#, false, 1.0).ok().expect("valid config");
+    let mut episodes = 0;
+    for _ in 0..4 {
+        episodes += t.train(256).ok().expect("trains");
+    }
+    assert!(t.global_step() >= 1024.0 && t.iteration() >= 3.0);
+    assert!(episodes > 0, "some episodes end within 1024 steps of 16 envs");
+    assert!(t.set_config(r#"{"lambda": 0.8, "actor_lr": 1e-4}"#).is_ok());
+    assert!(t.config_json().contains("\"lambda\":0.8"));
+    assert!(t.set_config(r#"{"lambda": 1.5}"#).is_err(), "λ out of range is refused");
+    assert!(t.set_config(r#"{"actor": {"hidden": [8]}}"#).is_err(), "the network cannot change mid-run");
+    assert!(t.config_json().contains("\"lambda\":0.8"), "a refused change leaves the run as it was");
+    assert!(t.train(256).is_ok());
+    let policy = t.export_policy().ok().expect("exports");
+    let mut v = Viewer::new(false, 0.0).ok().expect("viewer");
+    assert_eq!(v.load_policy(&policy).ok().expect("loads"), "ppo");
+    assert!(v.load_policy("{}").is_err());
+    for _ in 0..20 {
+        v.step(&[]).ok().expect("steps");
+    }
+    assert_eq!(v.steps(), 20);
+    assert!(v.step(&[1.0, -1.0, 0.5, 0.0]).is_ok(), "keyboard actions");
+    assert!(v.step(&[f32::NAN, 0.0, 0.0, 0.0]).is_err());
+    assert!(v.step(&[0.0; 3]).is_err());
+}
+
+#[wasm_bindgen_test]
+fn js_config_surface_validates_and_describes_the_knobs() {
+    use walker_lab::wasm::{knobs, preset_config, validate_config, JsTrainer};
+    assert!(preset_config("a2c", "paper").ok().expect("preset").contains("\"lambda\":0.99"));
+    assert!(validate_config("ppo", "paper", r#"{"gamma": 0}"#).is_err());
+    assert!(validate_config("ppo", "paper", "not json").is_err());
+    assert!(validate_config("sarsa", "paper", "").is_err());
+    let k = knobs("ppo").ok().expect("knobs");
+    assert!(k.contains("\"name\":\"lambda\"") && k.contains("\"max\":1.0"), "{k}");
+    assert!(JsTrainer::new("ppo", "tuned", r#"{"minibatch_size": 0}"#, false, 1.0).is_err());
+    assert!(JsTrainer::new("q-learning", "paper", "", false, -1.0).is_err(), "negative seed");
 }

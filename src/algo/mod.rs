@@ -164,6 +164,32 @@ impl AlgoConfig {
         .map_err(|e| format!("{} config: {e}", self.algo().name()))
     }
 
+    /// The numeric knobs of an algorithm's config, with their ranges.
+    pub fn knobs(algo: Algo) -> &'static [Knob] {
+        match algo {
+            Algo::QLearning => q_learning::KNOBS,
+            Algo::A2c => a2c::KNOBS,
+            Algo::Ppo => ppo::KNOBS,
+        }
+    }
+
+    /// The knobs with both presets' values, as JSON (for the page's form and `config --knobs`).
+    pub fn knobs_json(algo: Algo) -> Value {
+        let paper = Self::preset(algo, Preset::Paper).to_json();
+        let tuned = Self::preset(algo, Preset::Tuned).to_json();
+        Value::Array(
+            Self::knobs(algo)
+                .iter()
+                .map(|k| {
+                    let mut o = serde_json::to_value(k).expect("knob");
+                    o["paper"] = paper.get(k.name).cloned().unwrap_or(Value::Null);
+                    o["tuned"] = tuned.get(k.name).cloned().unwrap_or(Value::Null);
+                    o
+                })
+                .collect(),
+        )
+    }
+
     /// The config as a JSON object (for files, the UI and `--set`).
     pub fn to_json(&self) -> Value {
         match self {
@@ -191,6 +217,66 @@ fn merge(base: &mut Value, patch: &Value) {
         (b, p) if !p.is_null() => *b = p.clone(),
         _ => {}
     }
+}
+
+/// One numeric knob of a config: its JSON field, valid range and a one-line description.
+/// The tables (`PPO_KNOBS`, …) are the single source of truth for ranges: `validate` checks
+/// them, and the page and `config --knobs` show them.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Knob {
+    pub name: &'static str,
+    pub min: f64,
+    pub max: f64,
+    pub min_inclusive: bool,
+    pub max_inclusive: bool,
+    /// Whole numbers only.
+    pub integer: bool,
+    /// May be absent (`null`: e.g. no critic gradient clip).
+    pub optional: bool,
+    pub doc: &'static str,
+}
+
+impl Knob {
+    pub const fn real(
+        name: &'static str,
+        min: f64,
+        max: f64,
+        min_inclusive: bool,
+        max_inclusive: bool,
+        doc: &'static str,
+    ) -> Self {
+        Self { name, min, max, min_inclusive, max_inclusive, integer: false, optional: false, doc }
+    }
+
+    pub const fn optional(self) -> Self {
+        Self { optional: true, ..self }
+    }
+
+    pub const fn int(name: &'static str, min: f64, max: f64, doc: &'static str) -> Self {
+        Self { name, min, max, min_inclusive: true, max_inclusive: true, integer: true, optional: false, doc }
+    }
+
+    pub fn check(&self, v: f64) -> Result<(), String> {
+        check_range(self.name, v, self.min, self.max, self.min_inclusive, self.max_inclusive)?;
+        if self.integer && v.fract() != 0.0 {
+            return Err(format!("{} must be a whole number, got {v}", self.name));
+        }
+        Ok(())
+    }
+}
+
+/// Checks every knob of a serialised config. A NaN or infinity serialises as `null`, so `null`
+/// is accepted only for optional knobs.
+pub(crate) fn check_knobs(knobs: &[Knob], config: &impl Serialize) -> Result<(), String> {
+    let v = serde_json::to_value(config).map_err(|e| e.to_string())?;
+    for k in knobs {
+        match v.get(k.name) {
+            Some(Value::Null) if k.optional => {}
+            Some(x) => k.check(x.as_f64().ok_or_else(|| format!("{} must be a finite number", k.name))?)?,
+            None => return Err(format!("{} is missing", k.name)),
+        }
+    }
+    Ok(())
 }
 
 /// `name` must lie in [lo, hi] (ends open unless `lo_closed` / `hi_closed`) and be finite.

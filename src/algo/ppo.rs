@@ -19,13 +19,33 @@ use super::metrics::{episode_stats, no_clock, Clock, EpisodeRecord, IterationMet
 use super::nets::{value_loss, Activation, NetConfig, Norm};
 use super::normalizer::{ObsNormalizer, RewardScaler};
 use super::rollout::{compute_gae, explained_variance, standardize, RolloutBuffer};
-use super::{check_finite_actions, check_range, Policy};
+use super::{check_finite_actions, check_knobs, Knob, Policy};
 use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
 use crate::env::{Action, EnvConfig, Rng};
 use crate::nn::adam::clip_grad_norm;
 use crate::nn::gaussian::{entropy, log_prob, log_prob_grad};
 use crate::nn::math::{exp, uniform01};
 use crate::nn::{Adam, GaussianPolicy, Init, Mlp};
+
+/// The numeric knobs and their ranges (checked by `validate`, shown by the page).
+pub const KNOBS: &[Knob] = &[
+    Knob::real("gamma", 0.0, 1.0, false, true, "discount γ"),
+    Knob::real("lambda", 0.0, 1.0, true, true, "GAE λ: how far advantages look ahead (0: one-step TD, 1: Monte Carlo)"),
+    Knob::real("actor_lr", 0.0, 1.0, false, true, "actor (policy) learning rate"),
+    Knob::real("critic_lr", 0.0, 1.0, false, true, "critic (value) learning rate"),
+    Knob::real("clip", 0.0, 1.0, false, false, "surrogate clip ε"),
+    Knob::real("ent_coef", 0.0, 1.0, true, true, "entropy bonus coefficient"),
+    Knob::real("critic_l2", 0.0, 1.0, true, true, "L2 penalty on the critic's parameters"),
+    Knob::real("max_grad_norm", 0.0, 1e6, false, true, "actor gradient-norm clip"),
+    Knob::real("critic_max_grad_norm", 0.0, 1e6, false, true, "critic gradient-norm clip (none: no clip)").optional(),
+    Knob::real("obs_clip", 0.0, 1e6, false, true, "observation clip after normalisation"),
+    Knob::real("init_log_std", -5.0, 2.0, true, true, "initial log-std of the policy"),
+    Knob::int("num_envs", 1.0, 64.0, "environments stepped in lock-step"),
+    Knob::int("rollout_steps", 1.0, 100_000.0, "steps per env per rollout (whole episodes: the minimum total)"),
+    Knob::int("epochs", 1.0, 100.0, "passes over each rollout"),
+    Knob::int("minibatch_size", 1.0, 100_000.0, "minibatch size"),
+    Knob::int("total_steps", 1.0, 1e12, "planned run length in env steps (for learning-rate annealing)"),
+];
 
 /// Every knob of PPO, with its valid range.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -165,26 +185,7 @@ impl PpoConfig {
     }
 
     pub fn validate(&self) -> Result<(), String> {
-        check_range("gamma", self.gamma as f64, 0.0, 1.0, false, true)?;
-        check_range("lambda", self.lambda as f64, 0.0, 1.0, true, true)?;
-        check_range("actor_lr", self.actor_lr as f64, 0.0, 1.0, false, true)?;
-        check_range("critic_lr", self.critic_lr as f64, 0.0, 1.0, false, true)?;
-        check_range("clip", self.clip as f64, 0.0, 1.0, false, false)?;
-        check_range("ent_coef", self.ent_coef as f64, 0.0, 1.0, true, true)?;
-        check_range("critic_l2", self.critic_l2 as f64, 0.0, 1.0, true, true)?;
-        check_range("max_grad_norm", self.max_grad_norm as f64, 0.0, 1e6, false, true)?;
-        if let Some(c) = self.critic_max_grad_norm {
-            check_range("critic_max_grad_norm", c as f64, 0.0, 1e6, false, true)?;
-        }
-        check_range("obs_clip", self.obs_clip as f64, 0.0, 1e6, false, true)?;
-        check_range("init_log_std", self.init_log_std as f64, -5.0, 2.0, true, true)?;
-        check_range("num_envs", self.num_envs as f64, 1.0, 64.0, true, true)?;
-        check_range("rollout_steps", self.rollout_steps as f64, 1.0, 100_000.0, true, true)?;
-        check_range("epochs", self.epochs as f64, 1.0, 100.0, true, true)?;
-        check_range("minibatch_size", self.minibatch_size as f64, 1.0, 100_000.0, true, true)?;
-        if self.total_steps == 0 {
-            return Err("total_steps must be at least 1".into());
-        }
+        check_knobs(KNOBS, self)?;
         if self.whole_episodes && self.num_envs != 1 {
             return Err("whole_episodes collects from one env: set num_envs to 1".into());
         }

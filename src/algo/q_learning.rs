@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use super::envs::EnvPool;
 use super::metrics::{no_clock, Clock, IterationMetrics, Timings, TrainReport};
-use super::{check_range, Policy};
+use super::{check_knobs, check_range, Knob, Policy};
 use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
 use crate::env::{Action, EnvConfig, Observation, Rng};
 use crate::nn::math::uniform01;
@@ -52,6 +52,13 @@ pub enum Epsilon {
     /// ε = max(end, start · decay^(episode − 1)).
     Exponential { start: f64, end: f64, decay: f64 },
 }
+
+/// The numeric knobs and their ranges (checked by `validate`, shown by the page).
+pub const KNOBS: &[Knob] = &[
+    Knob::real("alpha", 0.0, 1.0, false, true, "learning rate α (the study labels it λ in its plots)"),
+    Knob::real("gamma", 0.0, 1.0, false, true, "discount γ"),
+    Knob::int("levels", 2.0, 16.0, "action levels per joint"),
+];
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -128,9 +135,7 @@ impl QLearningConfig {
     }
 
     pub fn validate(&self) -> Result<(), String> {
-        check_range("alpha", self.alpha, 0.0, 1.0, false, true)?;
-        check_range("gamma", self.gamma, 0.0, 1.0, false, true)?;
-        check_range("levels", self.levels as f64, 2.0, 16.0, true, true)?;
+        check_knobs(KNOBS, self)?;
         if self.features.is_empty() || self.features.len() > 16 {
             return Err(format!("features: need 1 to 16, got {}", self.features.len()));
         }
@@ -167,7 +172,9 @@ impl QLearningConfig {
     pub fn epsilon_at(&self, episode: u64) -> f64 {
         match self.epsilon {
             Epsilon::Inverse { c } => (c / episode.max(1) as f64).min(1.0),
-            Epsilon::Exponential { start, end, decay } => end.max(start * decay.powf((episode.max(1) - 1) as f64)),
+            Epsilon::Exponential { start, end, decay } => {
+                end.max(start * libm::pow(decay, (episode.max(1) - 1) as f64))
+            }
         }
     }
 }

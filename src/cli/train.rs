@@ -542,9 +542,16 @@ pub fn eval(a: EvalArgs) -> Result<(), String> {
 pub struct ConfigArgs {
     #[command(flatten)]
     pub run: RunArgs,
+    /// Print the numeric knobs instead: name, range, and both presets' values.
+    #[arg(long)]
+    pub knobs: bool,
 }
 
 pub fn config(a: ConfigArgs) -> Result<(), String> {
+    if a.knobs {
+        println!("{}", serde_json::to_string_pretty(&AlgoConfig::knobs_json(a.run.algo())).expect("json"));
+        return Ok(());
+    }
     let c = a.run.config(None)?;
     println!("{}", serde_json::to_string_pretty(&c.to_json()).expect("json"));
     Ok(())

@@ -12,6 +12,10 @@ pub struct Adam {
     pub eps: f32,
     /// Steps taken.
     t: u32,
+    /// β₁ᵗ and β₂ᵗ as running products (plain multiplications: the same bits on every
+    /// platform, where `powi` would be a call into a platform runtime).
+    beta1_t: f64,
+    beta2_t: f64,
     m: Vec<f32>,
     v: Vec<f32>,
 }
@@ -19,7 +23,17 @@ pub struct Adam {
 impl Adam {
     /// PyTorch's defaults: β = (0.9, 0.999), ε = 1e-8.
     pub fn new(len: usize, lr: f32) -> Self {
-        Self { lr, beta1: 0.9, beta2: 0.999, eps: 1e-8, t: 0, m: vec![0.0; len], v: vec![0.0; len] }
+        Self {
+            lr,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+            t: 0,
+            beta1_t: 1.0,
+            beta2_t: 1.0,
+            m: vec![0.0; len],
+            v: vec![0.0; len],
+        }
     }
 
     pub fn steps(&self) -> u32 {
@@ -31,8 +45,10 @@ impl Adam {
         assert_eq!(params.len(), self.m.len(), "Adam: parameter count changed");
         assert_eq!(grads.len(), self.m.len(), "Adam: gradient count differs from parameters");
         self.t += 1;
-        let bias1 = 1.0 - (self.beta1 as f64).powi(self.t as i32);
-        let bias2 = 1.0 - (self.beta2 as f64).powi(self.t as i32);
+        self.beta1_t *= self.beta1 as f64;
+        self.beta2_t *= self.beta2 as f64;
+        let bias1 = 1.0 - self.beta1_t;
+        let bias2 = 1.0 - self.beta2_t;
         let step_size = (self.lr as f64 / bias1) as f32;
         let bias2_sqrt = bias2.sqrt() as f32;
         let (b1, b2, eps) = (self.beta1, self.beta2, self.eps);
