@@ -10,6 +10,7 @@ pub mod algo;
 pub mod detmath;
 pub mod env;
 pub mod nn;
+pub mod render;
 pub mod tune;
 
 #[cfg(not(target_arch = "wasm32"))]

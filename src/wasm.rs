@@ -340,6 +340,12 @@ impl Viewer {
     pub fn observation(&self) -> Float32Array {
         Float32Array::from(&self.obs[..])
     }
+
+    /// The scene to draw, packed as `Scene::pack` describes (world metres, Gymnasium's colours).
+    pub fn scene(&self, lidar: bool, contacts: bool) -> Float32Array {
+        let scene = crate::render::Scene::of(&self.env, crate::render::SceneOptions { lidar, contacts });
+        Float32Array::from(&scene.pack()[..])
+    }
 }
 
 /// A preset's full config as JSON (to fill the page's form).
