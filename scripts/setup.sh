@@ -36,3 +36,18 @@ if ! command -v wasm-pack >/dev/null 2>&1 \
 fi
 
 command -v node >/dev/null 2>&1 || { log "node is required (Node.js 20)"; exit 1; }
+
+# The browser tests (scripts/test.sh passes --browser): Debian's Chromium, and playwright-core
+# from npm to drive it (never `npx playwright install`, which downloads a browser).
+if [[ "${1:-}" == "--browser" ]]; then
+  if ! command -v chromium >/dev/null 2>&1; then
+    log "installing Debian's chromium (~1 min)"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    apt-get install -y -qq chromium >/dev/null
+  fi
+  if [[ ! -d node_modules/playwright-core ]]; then
+    log "installing playwright-core (npm ci)"
+    npm ci --no-audit --no-fund --silent
+  fi
+fi

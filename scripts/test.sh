@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Sets everything up and runs every test: formatting, clippy, native tests, wasm tests in
-# Node, and the Node smoke test of the nodejs package.
+# Node, the Node smoke test of the nodejs package, and the playground end to end in headless
+# Chromium against the page served by scripts/serve.sh (the README's run command).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
+bash scripts/setup.sh --browser
 export PATH="$HOME/.cargo/bin:$PATH"
 step() { printf '\n== %s\n' "$*"; }
 
@@ -18,5 +19,17 @@ wasm-pack test --node
 step "Node: the nodejs package (WalkerEnv from JavaScript)"
 wasm-pack build --target nodejs --release --out-dir target/pkg-node --no-pack
 node tests/node/smoke.mjs target/pkg-node
+step "browser: the playground in headless Chromium (served by scripts/serve.sh)"
+port=${TEST_PORT:-8799}
+bash scripts/serve.sh "$port" > target/serve.log 2>&1 &
+server=$!
+trap 'kill "$server" 2>/dev/null || true' EXIT
+for _ in $(seq 1 600); do
+  python3 -c "import sys, urllib.request; urllib.request.urlopen(sys.argv[1])" "http://127.0.0.1:$port/" 2>/dev/null && break
+  kill -0 "$server" 2>/dev/null || { cat target/serve.log; exit 1; }
+  sleep 1
+done
+node tests/browser/playground.mjs "http://127.0.0.1:$port/"
+
 echo
 echo "all tests passed"

@@ -1,0 +1,80 @@
+// The playground end to end in headless Chromium (Debian's, driven by playwright-core):
+// the page shows the walker (pixel check), a PPO run starts and reward points appear, λ changes
+// mid-run and the run continues, an invalid λ is refused with a message next to its field.
+// Usage: node tests/browser/playground.mjs http://127.0.0.1:PORT/
+import { chromium } from 'playwright-core';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+
+const url = process.argv[2] ?? 'http://127.0.0.1:8080/';
+const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
+  '--disable-sync', '--disable-quic', '--disable-gpu'];
+const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-chromium-'));
+const ctx = await chromium.launchPersistentContext(dir, { executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args, viewport: { width: 1600, height: 900 } });
+const page = ctx.pages()[0] ?? (await ctx.newPage());
+const errors = [];
+page.on('pageerror', (e) => errors.push(String(e)));
+const step = (s) => console.log(`browser: ${s}`);
+
+try {
+  await page.goto(url);
+  await page.waitForFunction(() => document.getElementById('view-status').textContent.startsWith('watching'), null, { timeout: 30000 });
+  step('page loaded, the shipped walker is playing');
+
+  // The canvas shows the walker: the hull's purple (127, 51, 229) is on screen.
+  const shot = await page.locator('#view').screenshot();
+  fs.writeFileSync(path.join(dir, 'view.png'), shot);
+  const purple = await page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
+    const c = new OffscreenCanvas(img.width, img.height);
+    const g = c.getContext('2d');
+    g.drawImage(img, 0, 0);
+    const d = g.getImageData(0, 0, img.width, img.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - 127) < 12 && Math.abs(d[i + 1] - 51) < 12 && Math.abs(d[i + 2] - 229) < 12) n++;
+    return n;
+  }, shot.toString('base64'));
+  assert.ok(purple > 200, `the hull is drawn (${purple} purple pixels)`);
+  step(`the canvas shows the walker (${purple} hull pixels)`);
+
+  // An invalid λ is refused with a message next to the field, before any run.
+  await page.selectOption('#algo', 'ppo');
+  await page.fill('#lambda', '1.5');
+  await page.click('#start');
+  const err = await page.locator('[data-knob="lambda"] .err').textContent();
+  assert.match(err, /lambda must be in \[0, 1\], got 1.5/);
+  assert.equal(await page.evaluate(() => window.walkerLab.run), null, 'no run started');
+  step(`invalid λ refused: "${err}"`);
+
+  // Start PPO; reward points appear.
+  await page.fill('#lambda', '0.95');
+  await page.click('#start');
+  await page.waitForFunction(() => window.walkerLab.points > 3, null, { timeout: 60000 });
+  const before = await page.evaluate(() => window.walkerLab.run.steps);
+  step(`PPO run: ${await page.evaluate(() => window.walkerLab.points)} episodes plotted after ${before} env steps`);
+
+  // Change λ mid-run: applied, and the run continues.
+  await page.fill('#lambda', '0.8');
+  await page.click('#apply');
+  await page.waitForFunction(() => document.getElementById('form-error').textContent.includes('applied: λ 0.8'), null, { timeout: 10000 });
+  await page.waitForFunction((b) => window.walkerLab.run.steps > b + 4096, before, { timeout: 60000 });
+  step('λ changed to 0.8 mid-run; training continued');
+
+  // An invalid λ mid-run is refused and the run goes on.
+  await page.fill('#lambda', '-1');
+  await page.click('#apply');
+  assert.match(await page.locator('[data-knob="lambda"] .err').textContent(), /lambda must be in/);
+  const mid = await page.evaluate(() => window.walkerLab.run.steps);
+  await page.waitForFunction((b) => window.walkerLab.run.steps > b, mid, { timeout: 30000 });
+  step('invalid λ mid-run refused; training continued');
+
+  assert.deepEqual(errors, [], 'no page errors');
+  console.log('browser tests ok');
+} finally {
+  await ctx.close();
+  fs.rmSync(dir, { recursive: true, force: true });
+}

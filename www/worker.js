@@ -1,0 +1,87 @@
+// One training run, off the main thread, at full speed. The page sends
+//   { type: 'start', algo, preset, overrides, hardcore, seed }  → replies 'started' or 'error'
+//   { type: 'pause' } / { type: 'resume' }
+//   { type: 'set', overrides }                                  → replies 'set' or 'error'
+//   { type: 'policy' }                                          → replies 'policy' (a download)
+// and receives, as training runs, { type: 'progress', ... } with the finished episodes as typed
+// arrays, the finished iterations (CleanRL's metric names), and every second or so the newest
+// policy file for the viewer. All the maths is in Rust (the wasm Trainer).
+import init, { Trainer } from './pkg/walker_lab.js';
+
+let trainer = null;
+let running = false;
+let lastPolicyPost = 0;
+const SLICE = 1024; // env steps per slice: small enough to answer messages within ~0.1 s
+
+const ready = init();
+
+function post(msg, transfer) {
+  self.postMessage(msg, transfer ?? []);
+}
+
+async function loop() {
+  while (running && trainer) {
+    const t0 = performance.now();
+    let ended;
+    try {
+      ended = trainer.train(SLICE);
+    } catch (e) {
+      running = false;
+      post({ type: 'error', where: 'train', message: String(e.message ?? e) });
+      return;
+    }
+    const seconds = (performance.now() - t0) / 1000;
+    const iterations = JSON.parse(trainer.iterationsJson());
+    const msg = {
+      type: 'progress',
+      globalStep: trainer.globalStep,
+      iteration: trainer.iteration,
+      sliceSeconds: seconds,
+      episodes: ended,
+      returns: trainer.episodeReturns(),
+      lengths: trainer.episodeLengths(),
+      steps: trainer.episodeSteps(),
+      episodeIterations: trainer.episodeIterations(),
+      fell: trainer.episodeFell(),
+      iterations,
+    };
+    const now = performance.now();
+    if (iterations.length > 0 && now - lastPolicyPost > 1000) {
+      msg.policy = trainer.exportPolicy();
+      lastPolicyPost = now;
+    }
+    post(msg, [msg.returns.buffer, msg.lengths.buffer, msg.steps.buffer, msg.episodeIterations.buffer, msg.fell.buffer]);
+    // Yield so that messages (pause, a new λ) are handled between slices.
+    await new Promise((r) => setTimeout(r, 0));
+  }
+}
+
+self.onmessage = async (ev) => {
+  await ready;
+  const m = ev.data;
+  try {
+    if (m.type === 'start') {
+      running = false;
+      trainer?.free();
+      trainer = new Trainer(m.algo, m.preset, JSON.stringify(m.overrides ?? {}), !!m.hardcore, m.seed);
+      post({ type: 'started', config: JSON.parse(trainer.configJson()), policy: trainer.exportPolicy() });
+      running = true;
+      loop();
+    } else if (m.type === 'pause') {
+      running = false;
+      post({ type: 'paused' });
+    } else if (m.type === 'resume') {
+      if (trainer && !running) {
+        running = true;
+        loop();
+      }
+    } else if (m.type === 'set') {
+      trainer.setConfig(JSON.stringify(m.overrides));
+      post({ type: 'set', config: JSON.parse(trainer.configJson()) });
+    } else if (m.type === 'policy') {
+      post({ type: 'policy', policy: trainer.exportPolicy() });
+    }
+  } catch (e) {
+    post({ type: 'error', where: m.type, message: String(e.message ?? e) });
+  }
+};
