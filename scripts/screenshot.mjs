@@ -1,0 +1,20 @@
+// Takes the README's screenshot of the playground: a tuned PPO run trained for a while in its
+// worker, the shipped walker playing. Usage (with the page served, e.g. by scripts/serve.sh):
+//   node scripts/screenshot.mjs http://127.0.0.1:8080/ docs/screenshot.png [seconds]
+import { chromium } from 'playwright-core';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+
+const [url = 'http://127.0.0.1:8080/', out = 'docs/screenshot.png', seconds = '40'] = process.argv.slice(2);
+const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
+  '--disable-sync', '--disable-quic', '--disable-gpu'];
+const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-shot-'));
+const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args, viewport: { width: 1560, height: 720 } });
+const page = ctx.pages()[0] ?? (await ctx.newPage());
+await page.goto(`${url}?algo=ppo&preset=tuned&seed=1&run=1`);
+await page.waitForTimeout(Number(seconds) * 1000);
+await page.screenshot({ path: out });
+await ctx.close();
+fs.rmSync(dir, { recursive: true, force: true });
+console.log(`wrote ${out}`);
