@@ -2,7 +2,7 @@
 // loop. No RL maths here — configs are validated by the same Rust code as the CLI, training runs
 // in www/worker.js, and the scene is built in Rust (Viewer.scene).
 import init, { Viewer, knobs, validateConfig, gaeWeights } from './pkg/walker_lab.js';
-import { RewardPlot, drawWeights } from './plot.js';
+import { COLOURS, RewardPlot, Series, drawWeights } from './plot.js';
 import { drawScene } from './view.js';
 
 const $ = (id) => document.getElementById(id);
@@ -100,47 +100,84 @@ for (const id of ['algo', 'preset']) $(id).addEventListener('change', () => { pa
 for (const id of ['lambda', 'lr', 'gamma', 'seed', 'hardcore']) $(id).addEventListener('input', () => { redrawWeights(); saveUrl(); });
 describeKnobs();
 
-// ---------- the run: a worker, the chart, the measures ----------
+// ---------- runs: one worker each, up to six side by side ----------
 
+const MAX_RUNS = 6;
+const STUDY_LAMBDAS = [0.5, 0.7, 0.9, 0.95, 0.97, 0.99];
 const plot = new RewardPlot($('plot'));
-let worker = null;
-let run = null;
+const runs = [];
+let selected = null;
 
-function resetRun(cfg) {
-  run = {
-    cfg, steps: 0, iteration: 0, episodes: 0, seconds: 0, sps: 0, csv: ['episode,global_step,iteration,return,length,fell'],
-    firstMax300: null, firstMean300: null, recent: [], policy: null,
+/** Configs hold f32 values: show them as the short decimals they were written as. */
+const short = (v) => (v === undefined || v === null ? '–' : Number(Number(v).toPrecision(6)));
+
+function label(cfg) {
+  const l = cfg.overrides.lambda !== undefined ? `, λ ${cfg.overrides.lambda}` : '';
+  return `${cfg.algo} (${cfg.preset})${l}, seed ${cfg.seed}${cfg.hardcore ? ', hardcore' : ''}`;
+}
+
+function select(run) {
+  selected = run;
+  plot.selected = run?.series ?? null;
+  plot.dirty = true;
+  $('apply').disabled = !run;
+  $('pause').disabled = !run;
+  $('pause').textContent = run?.paused ? 'Resume' : 'Pause';
+  $('csv').disabled = !run;
+  $('save').disabled = !run?.policy;
+  if ($('watch').value === 'run') watchSelected();
+  updateStats();
+}
+
+function stopAll() {
+  for (const r of runs) r.worker.terminate();
+  runs.length = 0;
+  plot.series = [];
+  select(null);
+}
+
+function startRun(cfg) {
+  if (runs.length >= MAX_RUNS) {
+    showError(null, `at most ${MAX_RUNS} runs at once: remove one (✕ in the table) or press Stop all`);
+    return null;
+  }
+  const colour = COLOURS.find((c) => !runs.some((r) => r.series.colour === c)) ?? COLOURS[0];
+  const run = {
+    cfg, steps: 0, iteration: 0, episodes: 0, seconds: 0, sps: 0, paused: false, policy: null,
+    csv: ['episode,global_step,iteration,return,length,fell'], firstMax300: null, firstMean300: null, recent: [],
+    series: new Series(label(cfg), colour),
+    worker: new Worker(new URL('./worker.js', import.meta.url), { type: 'module' }),
   };
-  plot.clear();
-  $('csv').disabled = false;
-  $('save').disabled = false;
+  run.worker.onmessage = (ev) => onMessage(run, ev.data);
+  run.worker.onerror = (e) => showError(null, `worker: ${e.message}`);
+  run.worker.postMessage({ type: 'start', ...cfg });
+  runs.push(run);
+  plot.series.push(run.series);
+  select(run);
+  return run;
 }
 
-function stat(rows) {
-  $('stats').tBodies[0].innerHTML = rows.map(([k, v]) => `<tr><th>${k}</th><td>${v}</td></tr>`).join('');
+function onMessage(run, m) {
+  if (!runs.includes(run)) return;
+  if (m.type === 'progress') onProgress(run, m);
+  else if (m.type === 'started') {
+    run.policy = m.policy;
+    if (run === selected) select(run);
+  } else if (m.type === 'set') {
+    const c = m.config;
+    if (c.lambda !== undefined) run.cfg = { ...run.cfg, overrides: { ...run.cfg.overrides, lambda: short(c.lambda) } };
+    run.series.label = label(run.cfg);
+    showError(null, `applied to ${run.series.label}: λ ${short(c.lambda)}, learning rate ${short(c.actor_lr ?? c.alpha)}, γ ${short(c.gamma)}`);
+    plot.dirty = true;
+  } else if (m.type === 'error') showError(null, `${run.series.label}: ${m.where}: ${m.message}`);
 }
 
-function updateStats() {
-  if (!run) { stat([['status', 'no run yet: press Start']]); return; }
-  const it = (v) => (v === null ? 'not yet' : `iteration ${v}`);
-  stat([
-    ['run', `${run.cfg.algo} (${run.cfg.preset}), seed ${run.cfg.seed}${run.cfg.hardcore ? ', hardcore' : ''}`],
-    ['env steps', run.steps.toLocaleString()],
-    ['iterations', run.iteration.toLocaleString()],
-    ['episodes', run.episodes.toLocaleString()],
-    ['training speed', `${Math.round(run.sps).toLocaleString()} env steps/s (one worker)`],
-    ['training time', `${run.seconds.toFixed(1)} s`],
-    ['300 reached, the study\'s rule (best episode of an iteration)', it(run.firstMax300)],
-    ['300 reached, mean of the last 100 episodes', it(run.firstMean300)],
-  ]);
-}
-
-function onProgress(m) {
+function onProgress(run, m) {
   run.steps = m.globalStep;
   run.iteration = m.iteration;
   run.seconds += m.sliceSeconds;
   run.sps = run.steps / Math.max(run.seconds, 1e-9);
-  plot.add(m.returns, m.steps);
+  run.series.add(m.returns, m.steps);
   for (let i = 0; i < m.returns.length; i++) {
     run.episodes += 1;
     run.csv.push(`${run.episodes - 1},${m.steps[i]},${m.episodeIterations[i]},${m.returns[i]},${m.lengths[i]},${m.fell[i]}`);
@@ -153,54 +190,87 @@ function onProgress(m) {
   }
   if (m.policy) {
     run.policy = m.policy;
-    if ($('watch').value === 'run') loadIntoViewer(m.policy, 'the current run');
+    $('save').disabled = !selected?.policy;
+    if (run === selected && $('watch').value === 'run') watchSelected();
   }
-  updateStats();
+  plot.dirty = true;
+  statsDirty = true;
 }
 
-function startWorker(cfg) {
-  worker?.terminate();
-  worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
-  worker.onmessage = (ev) => {
-    const m = ev.data;
-    if (m.type === 'progress') onProgress(m);
-    else if (m.type === 'started') {
-      run.policy = m.policy;
-      $('pause').disabled = false;
-      $('pause').textContent = 'Pause';
-      $('apply').disabled = false;
-      if ($('watch').value === 'run') loadIntoViewer(m.policy, 'the current run');
-    } else if (m.type === 'set') showError(null, `applied: λ ${m.config.lambda ?? '–'}, learning rate ${m.config.actor_lr ?? m.config.alpha}, γ ${m.config.gamma}`);
-    else if (m.type === 'error') showError(null, `${m.where}: ${m.message}`);
-  };
-  worker.onerror = (e) => showError(null, `worker: ${e.message}`);
-  worker.postMessage({ type: 'start', ...cfg });
+let statsDirty = true;
+function updateStats() {
+  statsDirty = false;
+  const it = (v) => (v === null ? '–' : String(v));
+  const rows = runs.map((r, i) => `<tr class="${r === selected ? 'sel' : ''}" data-i="${i}">
+    <td><span class="swatch" style="background:${r.series.colour}"></span>${r.series.label}</td>
+    <td>${r.steps.toLocaleString()}</td><td>${r.iteration}</td><td>${r.episodes}</td>
+    <td>${Math.round(r.sps).toLocaleString()}</td><td>${r.seconds.toFixed(1)}</td>
+    <td>${it(r.firstMax300)}</td><td>${it(r.firstMean300)}</td>
+    <td><button type="button" data-remove="${i}" title="stop and remove this run">✕</button></td></tr>`);
+  $('stats').innerHTML = `<thead><tr><th>run (click to select)</th><th>env steps</th><th>iterations</th><th>episodes</th>
+    <th>env steps/s</th><th>training s</th><th>300 by the study's rule (iteration)</th><th>300 by the 100-episode mean (iteration)</th><th></th></tr></thead>
+    <tbody>${rows.join('') || '<tr><td colspan="9">no run yet: press Start</td></tr>'}</tbody>`;
 }
+
+$('stats').addEventListener('click', (ev) => {
+  const rm = ev.target.closest('[data-remove]');
+  if (rm) {
+    const run = runs[Number(rm.dataset.remove)];
+    run.worker.terminate();
+    runs.splice(runs.indexOf(run), 1);
+    plot.series.splice(plot.series.indexOf(run.series), 1);
+    select(runs[runs.length - 1] ?? null);
+    return;
+  }
+  const row = ev.target.closest('tr[data-i]');
+  if (row) select(runs[Number(row.dataset.i)]);
+});
 
 $('start').addEventListener('click', () => {
   const cfg = readForm();
   if (!cfg) return;
   saveUrl();
-  resetRun(cfg);
-  updateStats();
-  startWorker(cfg);
+  startRun(cfg);
+});
+
+$('stop').addEventListener('click', stopAll);
+
+$('sweep').addEventListener('click', () => {
+  const cfg = readForm();
+  if (!cfg) return;
+  if (cfg.algo === 'q-learning') {
+    showError(null, "the study's λ sweep is for A2C and PPO (Q-learning has no λ): pick one of them");
+    return;
+  }
+  stopAll();
+  for (const lambda of STUDY_LAMBDAS) startRun({ ...cfg, overrides: { ...cfg.overrides, lambda } });
+  showError(null, `the study's λ sweep: ${STUDY_LAMBDAS.length} fresh ${cfg.algo} agents, one worker each`);
+});
+
+$('compare').addEventListener('click', () => {
+  const cfg = readForm();
+  if (!cfg) return;
+  stopAll();
+  for (const algo of ['q-learning', 'a2c', 'ppo']) startRun({ ...cfg, algo, overrides: {} });
+  showError(null, "the study's comparison: Q-learning, A2C and PPO on the same seed");
 });
 
 $('pause').addEventListener('click', () => {
-  if (!worker) return;
-  const pausing = $('pause').textContent === 'Pause';
-  worker.postMessage({ type: pausing ? 'pause' : 'resume' });
-  $('pause').textContent = pausing ? 'Resume' : 'Pause';
+  if (!selected) return;
+  selected.paused = !selected.paused;
+  selected.worker.postMessage({ type: selected.paused ? 'pause' : 'resume' });
+  $('pause').textContent = selected.paused ? 'Resume' : 'Pause';
 });
 
 $('apply').addEventListener('click', () => {
   const cfg = readForm();
-  if (!cfg || !worker) return;
-  if (cfg.algo !== run.cfg.algo || cfg.preset !== run.cfg.preset || cfg.hardcore !== run.cfg.hardcore) {
+  if (!cfg || !selected) return;
+  const r = selected.cfg;
+  if (cfg.algo !== r.algo || cfg.preset !== r.preset || cfg.hardcore !== r.hardcore) {
     showError(null, 'the algorithm, preset and terrain are fixed for a run: press Start for a new one');
     return;
   }
-  worker.postMessage({ type: 'set', overrides: cfg.overrides });
+  selected.worker.postMessage({ type: 'set', overrides: cfg.overrides });
 });
 
 function download(name, text) {
@@ -211,11 +281,13 @@ function download(name, text) {
   URL.revokeObjectURL(a.href);
 }
 
-$('csv').addEventListener('click', () => run && download(`walker-lab-${run.cfg.algo}-seed${run.cfg.seed}.csv`, run.csv.join('\n') + '\n'));
-$('save').addEventListener('click', () => run?.policy && download(`walker-lab-${run.cfg.algo}-policy.json`, run.policy));
+$('csv').addEventListener('click', () => selected && download(`walker-lab-${selected.cfg.algo}-seed${selected.cfg.seed}.csv`, selected.csv.join('\n') + '\n'));
+$('save').addEventListener('click', () => selected?.policy && download(`walker-lab-${selected.cfg.algo}-policy.json`, selected.policy));
 $('load').addEventListener('change', async (ev) => {
   const file = ev.target.files[0];
-  if (file) loadIntoViewer(await file.text(), file.name);
+  if (!file) return;
+  $('watch').value = 'file';
+  loadIntoViewer(await file.text(), file.name);
 });
 $('xmode').addEventListener('change', () => { plot.dirty = true; });
 
@@ -244,10 +316,14 @@ async function loadPretrained() {
   }
 }
 
+function watchSelected() {
+  if (selected?.policy) loadIntoViewer(selected.policy, selected.series.label);
+  else { viewer.clearPolicy(); $('view-status').textContent = 'no run selected: the walker gets zero actions'; }
+}
+
 $('watch').addEventListener('change', () => {
   if ($('watch').value === 'pretrained') loadPretrained();
-  else if (run?.policy) loadIntoViewer(run.policy, 'the current run');
-  else { viewer.clearPolicy(); $('view-status').textContent = 'no run yet: the walker gets zero actions'; }
+  else if ($('watch').value === 'run') watchSelected();
 });
 loadPretrained();
 
@@ -263,6 +339,7 @@ function keyboardAction() {
   return a;
 }
 
+let lastStats = 0;
 let last = performance.now();
 let owed = 0;
 function frame(now) {
@@ -279,11 +356,18 @@ function frame(now) {
   }
   drawScene(ctx, viewer.scene(true, true));
   plot.draw($('xmode').value);
+  // The runs table is rebuilt at most twice a second, so a click on a row is not lost.
+  if (statsDirty && now - lastStats > 500) { updateStats(); lastStats = now; }
   requestAnimationFrame(frame);
 }
 updateStats();
 requestAnimationFrame(frame);
 // For the browser tests (tests/browser/playground.mjs): read-only views of the page's state.
-window.walkerLab = { get run() { return run; }, get points() { return plot.y.length; } };
+window.walkerLab = {
+  get run() { return selected; },
+  get runs() { return runs.length; },
+  get points() { return selected?.series.y.length ?? 0; },
+  get curves() { return plot.series.filter((s) => s.y.length > 0).length; },
+};
 // `?run=1` starts training at once, so a link reproduces a run, not just a form.
 if (params.get('run') === '1') $('start').click();

@@ -1,21 +1,18 @@
-// The live reward chart: every episode's return as a dot, the mean of the last 100 as a line,
-// the 300 line, against env steps (or episodes). Hand-drawn on a canvas and decimated to one
-// min/max column per pixel, so it stays smooth with hundreds of thousands of points.
-// (uPlot is planned for the multi-run view; this is the single-run chart.)
+// The live reward chart for up to six runs: each run's episode returns as faint dots and the
+// mean of its last 100 episodes as a line in the run's colour, the 300 line, a legend; x is env
+// steps or episodes. Hand-drawn on a canvas and decimated to one min/max column per pixel per
+// run, so it stays smooth with hundreds of thousands of points.
 
-export class RewardPlot {
-  constructor(canvas) {
-    this.canvas = canvas;
-    this.ctx = canvas.getContext('2d');
-    this.clear();
-  }
+export const COLOURS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b'];
 
-  clear() {
+export class Series {
+  constructor(label, colour) {
+    this.label = label;
+    this.colour = colour;
     this.x = [];
     this.y = [];
     this.avg = [];
     this.sum = 0;
-    this.dirty = true;
   }
 
   /** Adds episodes: returns and the env step at which each ended. */
@@ -28,6 +25,15 @@ export class RewardPlot {
       if (n > 100) this.sum -= this.y[n - 101];
       this.avg.push(this.sum / Math.min(n, 100));
     }
+  }
+}
+
+export class RewardPlot {
+  constructor(canvas) {
+    this.canvas = canvas;
+    this.ctx = canvas.getContext('2d');
+    this.series = [];
+    this.selected = null;
     this.dirty = true;
   }
 
@@ -39,14 +45,16 @@ export class RewardPlot {
     const pad = { l: 48, r: 10, t: 10, b: 28 };
     ctx.fillStyle = '#fff';
     ctx.fillRect(0, 0, w, h);
-    const n = this.y.length;
-    const xs = xMode === 'episodes' ? null : this.x;
-    const xmax = Math.max(1, n === 0 ? 1 : (xs ? xs[n - 1] : n));
-    let ymin = -150, ymax = 320;
-    for (let i = 0; i < n; i++) { if (this.y[i] < ymin) ymin = this.y[i]; if (this.y[i] > ymax) ymax = this.y[i]; }
+    const byEpisode = xMode === 'episodes';
+    let xmax = 1, ymin = -150, ymax = 320;
+    for (const s of this.series) {
+      const n = s.y.length;
+      if (n === 0) continue;
+      xmax = Math.max(xmax, byEpisode ? n : s.x[n - 1]);
+      for (let i = 0; i < n; i++) { if (s.y[i] < ymin) ymin = s.y[i]; if (s.y[i] > ymax) ymax = s.y[i]; }
+    }
     const px = (v) => pad.l + (v / xmax) * (w - pad.l - pad.r);
     const py = (v) => h - pad.b - ((v - ymin) / (ymax - ymin)) * (h - pad.t - pad.b);
-    // Axes and grid.
     ctx.strokeStyle = '#ddd';
     ctx.fillStyle = '#333';
     ctx.font = '11px sans-serif';
@@ -55,33 +63,45 @@ export class RewardPlot {
       ctx.beginPath(); ctx.moveTo(pad.l, py(v)); ctx.lineTo(w - pad.r, py(v)); ctx.stroke();
       ctx.fillText(String(v), 6, py(v) + 4);
     }
-    ctx.fillText(xMode === 'episodes' ? `episodes (${n})` : `env steps (${xmax.toLocaleString()})`, w / 2 - 50, h - 8);
+    ctx.fillText(byEpisode ? `episodes (${xmax.toLocaleString()})` : `env steps (${xmax.toLocaleString()})`, w / 2 - 50, h - 8);
     ctx.setLineDash([6, 4]);
     ctx.strokeStyle = '#555';
     ctx.beginPath(); ctx.moveTo(pad.l, py(300)); ctx.lineTo(w - pad.r, py(300)); ctx.stroke();
     ctx.setLineDash([]);
-    // Episodes: one min–max column per pixel.
-    const cols = new Map();
-    for (let i = 0; i < n; i++) {
-      const c = Math.round(px(xs ? xs[i] : i + 1));
-      const m = cols.get(c);
-      if (m) { m[0] = Math.min(m[0], this.y[i]); m[1] = Math.max(m[1], this.y[i]); } else cols.set(c, [this.y[i], this.y[i]]);
+    for (const s of this.series) {
+      const n = s.y.length;
+      const X = (i) => px(byEpisode ? i + 1 : s.x[i]);
+      // Episodes: one min–max column per pixel; the selected run's dots stronger.
+      const cols = new Map();
+      for (let i = 0; i < n; i++) {
+        const c = Math.round(X(i));
+        const m = cols.get(c);
+        if (m) { m[0] = Math.min(m[0], s.y[i]); m[1] = Math.max(m[1], s.y[i]); } else cols.set(c, [s.y[i], s.y[i]]);
+      }
+      ctx.globalAlpha = s === this.selected || this.series.length === 1 ? 0.45 : 0.15;
+      ctx.fillStyle = s.colour;
+      for (const [c, [lo, hi]] of cols) ctx.fillRect(c, py(hi) - 1, 1.5, Math.max(2, py(lo) - py(hi) + 2));
+      ctx.globalAlpha = 1;
+      ctx.strokeStyle = s.colour;
+      ctx.lineWidth = s === this.selected ? 3 : 2;
+      ctx.beginPath();
+      const stride = Math.max(1, Math.floor(n / (w * 2)));
+      for (let i = 0; i < n; i += stride) { if (i === 0) ctx.moveTo(X(i), py(s.avg[i])); else ctx.lineTo(X(i), py(s.avg[i])); }
+      if (n > 0) ctx.lineTo(X(n - 1), py(s.avg[n - 1]));
+      ctx.stroke();
     }
-    ctx.fillStyle = 'rgba(31,119,180,0.45)';
-    for (const [c, [lo, hi]] of cols) ctx.fillRect(c, py(hi) - 1, 1.5, Math.max(2, py(lo) - py(hi) + 2));
-    // Mean of the last 100.
-    ctx.strokeStyle = '#d62728';
-    ctx.lineWidth = 2;
-    ctx.beginPath();
-    const stride = Math.max(1, Math.floor(n / (w * 2)));
-    for (let i = 0; i < n; i += stride) {
-      const X = px(xs ? xs[i] : i + 1), Y = py(this.avg[i]);
-      if (i === 0) ctx.moveTo(X, Y); else ctx.lineTo(X, Y);
-    }
-    if (n > 0) ctx.lineTo(px(xs ? xs[n - 1] : n), py(this.avg[n - 1]));
-    ctx.stroke();
+    // Legend.
+    ctx.font = '11px sans-serif';
+    let ly = pad.t + 12;
     ctx.fillStyle = '#333';
-    ctx.fillText('● episode return   — mean of last 100   - - 300', pad.l + 6, pad.t + 12);
+    ctx.fillText('dots: episode returns; lines: mean of the last 100; dashed: 300', pad.l + 6, ly);
+    for (const s of this.series) {
+      ly += 14;
+      ctx.fillStyle = s.colour;
+      ctx.fillRect(pad.l + 6, ly - 8, 14, 3);
+      ctx.fillStyle = '#333';
+      ctx.fillText(s.label, pad.l + 26, ly);
+    }
   }
 }
 

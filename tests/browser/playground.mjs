@@ -1,6 +1,7 @@
 // The playground end to end in headless Chromium (Debian's, driven by playwright-core):
 // the page shows the walker (pixel check), a PPO run starts and reward points appear, λ changes
-// mid-run and the run continues, an invalid λ is refused with a message next to its field.
+// mid-run and the run continues, an invalid λ is refused with a message next to its field, and
+// the study's λ sweep starts six runs whose curves appear side by side.
 // Usage: node tests/browser/playground.mjs http://127.0.0.1:PORT/
 import { chromium } from 'playwright-core';
 import assert from 'node:assert/strict';
@@ -60,7 +61,7 @@ try {
   // Change λ mid-run: applied, and the run continues.
   await page.fill('#lambda', '0.8');
   await page.click('#apply');
-  await page.waitForFunction(() => document.getElementById('form-error').textContent.includes('applied: λ 0.8'), null, { timeout: 10000 });
+  await page.waitForFunction(() => /applied to .*: λ 0.8,/.test(document.getElementById('form-error').textContent), null, { timeout: 10000 });
   await page.waitForFunction((b) => window.walkerLab.run.steps > b + 4096, before, { timeout: 60000 });
   step('λ changed to 0.8 mid-run; training continued');
 
@@ -71,6 +72,13 @@ try {
   const mid = await page.evaluate(() => window.walkerLab.run.steps);
   await page.waitForFunction((b) => window.walkerLab.run.steps > b, mid, { timeout: 30000 });
   step('invalid λ mid-run refused; training continued');
+
+  // The study's λ sweep: six fresh agents, several curves overlaid.
+  await page.fill('#lambda', '');
+  await page.click('#sweep');
+  await page.waitForFunction(() => window.walkerLab.runs === 6, null, { timeout: 10000 });
+  await page.waitForFunction(() => window.walkerLab.curves >= 3, null, { timeout: 120000 });
+  step(`the λ sweep runs ${await page.evaluate(() => window.walkerLab.runs)} workers; ${await page.evaluate(() => window.walkerLab.curves)} curves drawn`);
 
   assert.deepEqual(errors, [], 'no page errors');
   console.log('browser tests ok');
