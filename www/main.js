@@ -340,6 +340,7 @@ function keyboardAction() {
 }
 
 let lastStats = 0;
+let firstFrameMs = null;
 let last = performance.now();
 let owed = 0;
 function frame(now) {
@@ -355,6 +356,7 @@ function frame(now) {
     $('view-status').textContent = `viewer: ${e.message ?? e}`;
   }
   drawScene(ctx, viewer.scene(true, true));
+  firstFrameMs ??= performance.now(); // ms since navigation started
   plot.draw($('xmode').value);
   // The runs table is rebuilt at most twice a second, so a click on a row is not lost.
   if (statsDirty && now - lastStats > 500) { updateStats(); lastStats = now; }
@@ -368,6 +370,7 @@ window.walkerLab = {
   get runs() { return runs.length; },
   get points() { return selected?.series.y.length ?? 0; },
   get curves() { return plot.series.filter((s) => s.y.length > 0).length; },
+  get firstFrameMs() { return firstFrameMs; },
 };
 // `?run=1` starts training at once, so a link reproduces a run, not just a form.
 if (params.get('run') === '1') $('start').click();

@@ -22,7 +22,8 @@ const step = (s) => console.log(`browser: ${s}`);
 try {
   await page.goto(url);
   await page.waitForFunction(() => document.getElementById('view-status').textContent.startsWith('watching'), null, { timeout: 30000 });
-  step('page loaded, the shipped walker is playing');
+  const firstFrame = await page.evaluate(() => window.walkerLab.firstFrameMs);
+  step(`page loaded, the shipped walker is playing; first frame ${Math.round(firstFrame)} ms after navigation`);
 
   // The canvas shows the walker: the hull's purple (127, 51, 229) is on screen.
   const shot = await page.locator('#view').screenshot();
