@@ -1,5 +1,6 @@
-// Takes the README's screenshot of the playground: a tuned PPO run trained for a while in its
-// worker, the shipped walker playing. Usage (with the page served, e.g. by scripts/serve.sh):
+// Takes the README's screenshot of the playground: the study's λ sweep of the tuned PPO (six
+// workers) trained for a while, the shipped walker playing. Usage (with the page served, e.g.
+// by scripts/serve.sh):
 //   node scripts/screenshot.mjs http://127.0.0.1:8080/ docs/screenshot.png [seconds]
 import { chromium } from 'playwright-core';
 import fs from 'node:fs';
@@ -10,9 +11,11 @@ const [url = 'http://127.0.0.1:8080/', out = 'docs/screenshot.png', seconds = '4
 const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
   '--disable-sync', '--disable-quic', '--disable-gpu'];
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-shot-'));
-const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args, viewport: { width: 1560, height: 720 } });
+const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args, viewport: { width: 1560, height: 760 } });
 const page = ctx.pages()[0] ?? (await ctx.newPage());
-await page.goto(`${url}?algo=ppo&preset=tuned&seed=1&run=1`);
+await page.goto(`${url}?algo=ppo&preset=tuned&seed=1`);
+await page.waitForTimeout(1000);
+await page.click('#sweep');
 await page.waitForTimeout(Number(seconds) * 1000);
 await page.screenshot({ path: out });
 await ctx.close();

@@ -45,6 +45,13 @@ function describeKnobs() {
 function showError(id, message) {
   const el = id ? document.querySelector(`[data-knob="${id}"] .err`) : $('form-error');
   el.textContent = message;
+  if (!id) el.className = 'err';
+}
+
+/** A note under the form that is not an error (what a button did). */
+function showInfo(message) {
+  $('form-error').textContent = message;
+  $('form-error').className = 'info';
 }
 
 function clearErrors() {
@@ -167,7 +174,7 @@ function onMessage(run, m) {
     const c = m.config;
     if (c.lambda !== undefined) run.cfg = { ...run.cfg, overrides: { ...run.cfg.overrides, lambda: short(c.lambda) } };
     run.series.label = label(run.cfg);
-    showError(null, `applied to ${run.series.label}: λ ${short(c.lambda)}, learning rate ${short(c.actor_lr ?? c.alpha)}, γ ${short(c.gamma)}`);
+    showInfo(`applied to ${run.series.label}: λ ${short(c.lambda)}, learning rate ${short(c.actor_lr ?? c.alpha)}, γ ${short(c.gamma)}`);
     plot.dirty = true;
   } else if (m.type === 'error') showError(null, `${run.series.label}: ${m.where}: ${m.message}`);
 }
@@ -244,7 +251,7 @@ $('sweep').addEventListener('click', () => {
   }
   stopAll();
   for (const lambda of STUDY_LAMBDAS) startRun({ ...cfg, overrides: { ...cfg.overrides, lambda } });
-  showError(null, `the study's λ sweep: ${STUDY_LAMBDAS.length} fresh ${cfg.algo} agents, one worker each`);
+  showInfo(`the study's λ sweep: ${STUDY_LAMBDAS.length} fresh ${cfg.algo} agents, one worker each`);
 });
 
 $('compare').addEventListener('click', () => {
@@ -252,7 +259,7 @@ $('compare').addEventListener('click', () => {
   if (!cfg) return;
   stopAll();
   for (const algo of ['q-learning', 'a2c', 'ppo']) startRun({ ...cfg, algo, overrides: {} });
-  showError(null, "the study's comparison: Q-learning, A2C and PPO on the same seed");
+  showInfo("the study's comparison: Q-learning, A2C and PPO on the same seed");
 });
 
 $('pause').addEventListener('click', () => {
