@@ -184,7 +184,7 @@ function onProgress(run, m) {
   run.iteration = m.iteration;
   run.seconds += m.sliceSeconds;
   run.sps = run.steps / Math.max(run.seconds, 1e-9);
-  run.series.add(m.returns, m.steps);
+  run.series.add(m.returns, m.steps, m.episodeIterations);
   for (let i = 0; i < m.returns.length; i++) {
     run.episodes += 1;
     run.csv.push(`${run.episodes - 1},${m.steps[i]},${m.episodeIterations[i]},${m.returns[i]},${m.lengths[i]},${m.fell[i]}`);

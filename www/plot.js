@@ -1,6 +1,6 @@
 // The live reward chart for up to six runs: each run's episode returns as faint dots and the
 // mean of its last 100 episodes as a line in the run's colour, the 300 line, a legend; x is env
-// steps or episodes. Hand-drawn on a canvas and decimated to one min/max column per pixel per
+// steps, episodes or iterations. Hand-drawn on a canvas and decimated to one min/max column per pixel per
 // run, so it stays smooth with hundreds of thousands of points.
 
 export const COLOURS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b'];
@@ -10,15 +10,17 @@ export class Series {
     this.label = label;
     this.colour = colour;
     this.x = [];
+    this.it = [];
     this.y = [];
     this.avg = [];
     this.sum = 0;
   }
 
-  /** Adds episodes: returns and the env step at which each ended. */
-  add(returns, steps) {
+  /** Adds episodes: returns, the env step at which each ended and its iteration. */
+  add(returns, steps, iterations) {
     for (let i = 0; i < returns.length; i++) {
       this.x.push(steps[i]);
+      this.it.push(iterations[i]);
       this.y.push(returns[i]);
       this.sum += returns[i];
       const n = this.y.length;
@@ -46,11 +48,12 @@ export class RewardPlot {
     ctx.fillStyle = '#fff';
     ctx.fillRect(0, 0, w, h);
     const byEpisode = xMode === 'episodes';
+    const xOf = (s, i) => (byEpisode ? i + 1 : xMode === 'iterations' ? s.it[i] + 1 : s.x[i]);
     let xmax = 1, ymin = -150, ymax = 320;
     for (const s of this.series) {
       const n = s.y.length;
       if (n === 0) continue;
-      xmax = Math.max(xmax, byEpisode ? n : s.x[n - 1]);
+      xmax = Math.max(xmax, xOf(s, n - 1));
       for (let i = 0; i < n; i++) { if (s.y[i] < ymin) ymin = s.y[i]; if (s.y[i] > ymax) ymax = s.y[i]; }
     }
     const px = (v) => pad.l + (v / xmax) * (w - pad.l - pad.r);
@@ -63,14 +66,15 @@ export class RewardPlot {
       ctx.beginPath(); ctx.moveTo(pad.l, py(v)); ctx.lineTo(w - pad.r, py(v)); ctx.stroke();
       ctx.fillText(String(v), 6, py(v) + 4);
     }
-    ctx.fillText(byEpisode ? `episodes (${xmax.toLocaleString()})` : `env steps (${xmax.toLocaleString()})`, w / 2 - 50, h - 8);
+    const unit = byEpisode ? 'episodes' : xMode === 'iterations' ? 'iterations' : 'env steps';
+    ctx.fillText(`${unit} (${xmax.toLocaleString()})`, w / 2 - 50, h - 8);
     ctx.setLineDash([6, 4]);
     ctx.strokeStyle = '#555';
     ctx.beginPath(); ctx.moveTo(pad.l, py(300)); ctx.lineTo(w - pad.r, py(300)); ctx.stroke();
     ctx.setLineDash([]);
     for (const s of this.series) {
       const n = s.y.length;
-      const X = (i) => px(byEpisode ? i + 1 : s.x[i]);
+      const X = (i) => px(xOf(s, i));
       // Episodes: one min–max column per pixel; the selected run's dots stronger.
       const cols = new Map();
       for (let i = 0; i < n; i++) {

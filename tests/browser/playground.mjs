@@ -74,12 +74,26 @@ try {
   await page.waitForFunction((b) => window.walkerLab.run.steps > b, mid, { timeout: 30000 });
   step('invalid λ mid-run refused; training continued');
 
+  // The chart's x axis switches to iterations.
+  await page.selectOption('#xmode', 'iterations');
+  await page.waitForTimeout(200);
+
   // The study's λ sweep: six fresh agents, several curves overlaid.
   await page.fill('#lambda', '');
   await page.click('#sweep');
   await page.waitForFunction(() => window.walkerLab.runs === 6, null, { timeout: 10000 });
   await page.waitForFunction(() => window.walkerLab.curves >= 3, null, { timeout: 120000 });
   step(`the λ sweep runs ${await page.evaluate(() => window.walkerLab.runs)} workers; ${await page.evaluate(() => window.walkerLab.curves)} curves drawn`);
+
+  // The configuration lives in the URL: a link fills the form.
+  await page.goto(`${url}?algo=a2c&preset=paper&lambda=0.9&gamma=0.98&seed=7&hardcore=1`);
+  await page.waitForFunction(() => document.getElementById('view-status').textContent.length > 0, null, { timeout: 30000 });
+  const form = await page.evaluate(() => ['algo', 'preset', 'lambda', 'gamma', 'seed'].map((id) => document.getElementById(id).value).concat(document.getElementById('hardcore').checked));
+  assert.deepEqual(form, ['a2c', 'paper', '0.9', '0.98', '7', true]);
+  await page.fill('#lambda', '0.7');
+  await page.dispatchEvent('#lambda', 'input');
+  assert.match(page.url(), /lambda=0.7/);
+  step('a link reproduces the form, and edits update the link');
 
   assert.deepEqual(errors, [], 'no page errors');
   console.log('browser tests ok');
