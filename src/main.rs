@@ -6,8 +6,9 @@ mod cli;
 use clap::{Parser, Subcommand};
 use cli::bench::{self, BenchArgs};
 use cli::env_cmds::{self, CheckArgs, HeuristicArgs, ReplayArgs, TuneArgs};
+use cli::eval::{self as eval_cmd, ConfigArgs, EvalArgs};
 use cli::sweep::{self, SweepArgs};
-use cli::train::{self as train_cmd, ConfigArgs, EvalArgs, TrainArgs};
+use cli::train::{self as train_cmd, TrainArgs};
 
 #[derive(Parser)]
 #[command(
@@ -57,8 +58,8 @@ fn main() {
     let result = match cli.command {
         Command::Train(a) => train_cmd::train(a),
         Command::Sweep(a) => sweep::sweep(a),
-        Command::Eval(a) => train_cmd::eval(a),
-        Command::Config(a) => train_cmd::config(a),
+        Command::Eval(a) => eval_cmd::eval(a),
+        Command::Config(a) => eval_cmd::config(a),
         Command::Heuristic(a) => env_cmds::heuristic(a),
         Command::Bench(a) => bench::bench(a),
         Command::Replay(a) => env_cmds::replay(a),

@@ -322,14 +322,10 @@ fn the_same_seed_gives_bit_identical_training_and_slicing_does_not_matter() {
         let (b, pb) = run(&config, 3, &[1200]);
         assert_eq!(a, b, "{algo:?} {preset:?}: same seed, different metrics");
         assert_eq!(pa, pb, "{algo:?} {preset:?}: same seed, different weights");
-        // The same run driven in small slices (as a browser worker does) ends identically,
-        // up to where the last slice stops.
-        let (_, pc) = run(&config, 3, &[100, 500, 600]);
-        let steps_a: u64 = serde_json::from_str::<serde_json::Value>(&pa).unwrap()["trained_steps"].as_u64().unwrap();
-        let steps_c: u64 = serde_json::from_str::<serde_json::Value>(&pc).unwrap()["trained_steps"].as_u64().unwrap();
-        if steps_a == steps_c {
-            assert_eq!(pa, pc, "{algo:?} {preset:?}: slicing changed the run");
-        }
+        // The same run driven in small slices (as a browser worker does) ends identically.
+        // Slice sizes are multiples of 16 so that 16 lock-step envs end each slice exactly.
+        let (_, pc) = run(&config, 3, &[112, 496, 592]);
+        assert_eq!(pa, pc, "{algo:?} {preset:?}: slicing changed the run");
         let (_, pd) = run(&config, 4, &[1200]);
         assert_ne!(pa, pd, "{algo:?} {preset:?}: the seed has no effect");
     }

@@ -122,6 +122,17 @@ pub fn parallel_episodes(
     threads: usize,
     run: impl Fn(&mut BipedalWalker, u64) -> EpisodeReport + Sync,
 ) -> Vec<EpisodeReport> {
+    parallel_map(config, seeds, threads, run)
+}
+
+/// Runs `run(env, seed)` for every seed, the seeds split across `threads` threads (each with
+/// its own env), results in seed order.
+pub fn parallel_map<T: Send>(
+    config: &EnvConfig,
+    seeds: &[u64],
+    threads: usize,
+    run: impl Fn(&mut BipedalWalker, u64) -> T + Sync,
+) -> Vec<T> {
     let threads = threads.clamp(1, seeds.len().max(1));
     let chunk = seeds.len().div_ceil(threads);
     std::thread::scope(|s| {

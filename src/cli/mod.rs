@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod env_cmds;
+pub mod eval;
 pub mod plot;
 pub mod sweep;
 pub mod train;

@@ -1,5 +1,5 @@
-//! `train` (one run to the end, writing metrics, the policy and a reward plot) and `eval`
-//! (deterministic evaluation of a policy file on unseen seeds).
+//! `train`: one run to the end, writing metrics, the policy and a reward plot; and the run
+//! loop and parallel evaluation that `sweep` and `eval` share.
 
 use std::fs::{self, File};
 use std::io::{BufWriter, Write};
@@ -15,9 +15,9 @@ use walker_lab::algo::{
     evaluate, Algo, AlgoConfig, EpisodeRecord, IterationMetrics, Policy, Preset, QTableStats, Trainer,
 };
 use walker_lab::env::episodes::{EpisodeReport, Summary};
-use walker_lab::env::{BipedalWalker, EnvConfig};
+use walker_lab::env::EnvConfig;
 
-use super::env_cmds::EnvArgs;
+use super::env_cmds::{parallel_map, EnvArgs};
 use super::plot::{line_chart, moving_average, Series};
 
 /// The knobs shared by `train` and `sweep`: algorithm, preset and overrides.
@@ -378,25 +378,11 @@ pub fn evaluate_parallel(
     seeds: std::ops::Range<u64>,
     threads: usize,
 ) -> Result<Vec<EpisodeReport>, String> {
+    env.validate()?;
     let seeds: Vec<u64> = seeds.collect();
-    let threads = threads.clamp(1, seeds.len().max(1));
-    let chunk = seeds.len().div_ceil(threads).max(1);
-    std::thread::scope(|s| {
-        let handles: Vec<_> = seeds
-            .chunks(chunk)
-            .map(|part| {
-                s.spawn(move || {
-                    let mut e = BipedalWalker::try_new(env.clone())?;
-                    evaluate(policy, &mut e, part.iter().copied())
-                })
-            })
-            .collect();
-        let mut all = Vec::new();
-        for h in handles {
-            all.extend(h.join().map_err(|_| "an evaluation thread panicked".to_string())??);
-        }
-        Ok(all)
-    })
+    parallel_map(env, &seeds, threads, |e, seed| evaluate(policy, e, [seed]).map(|mut r| r.remove(0)))
+        .into_iter()
+        .collect()
 }
 
 fn plot_run(
@@ -463,98 +449,6 @@ pub fn print_run_summary(s: &RunSummary) {
             if s.solved { "solved (mean ≥ 300 over 100 episodes)" } else { "not solved" }
         );
     }
-}
-
-#[derive(Args)]
-pub struct EvalArgs {
-    /// A policy file written by `train` (or the page).
-    #[arg(long)]
-    pub policy: PathBuf,
-    /// Episodes, on seeds first-seed..first-seed+n.
-    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
-    pub episodes: u64,
-    /// First evaluation seed (training never uses seeds below 2⁶³).
-    #[arg(long, default_value_t = 0)]
-    pub first_seed: u64,
-    /// Evaluate on hardcore terrain whatever the policy was trained on.
-    #[arg(long)]
-    pub hardcore: bool,
-    #[arg(long, default_value_t = 2)]
-    pub threads: usize,
-    #[arg(long)]
-    pub json: bool,
-}
-
-pub fn eval(a: EvalArgs) -> Result<(), String> {
-    let text = fs::read_to_string(&a.policy).map_err(|e| format!("{}: {e}", a.policy.display()))?;
-    let file = PolicyFile::from_json(&text).map_err(|e| format!("{}: {e}", a.policy.display()))?;
-    let policy = file.policy()?;
-    let mut env = file.env.clone();
-    env.hardcore |= a.hardcore;
-    let end = a.first_seed.checked_add(a.episodes).ok_or("--first-seed + --episodes overflows")?;
-    let reports = evaluate_parallel(&policy, &env, a.first_seed..end, a.threads)?;
-    let s = Summary::of(&reports);
-    let solved = s.episodes >= 100 && s.mean >= 300.0;
-    if a.json {
-        for r in &reports {
-            println!("{}", serde_json::to_string(r).expect("json"));
-        }
-        println!(
-            "{}",
-            json!({ "summary": "eval", "policy": a.policy, "algo": file.algo, "hardcore": env.hardcore, "result": s, "solved": solved })
-        );
-    } else {
-        for r in &reports {
-            println!(
-                "seed {:>5}  return {:>8.2}  length {:>4}  final x {:>6.2} m  {}",
-                r.seed,
-                r.ret,
-                r.length,
-                r.final_x,
-                if r.fell {
-                    "fell"
-                } else if r.finished {
-                    "finished"
-                } else {
-                    "time limit"
-                }
-            );
-        }
-        println!(
-            "{} policy ({} steps trained), {} episodes{}: mean {:.1} ± {:.1}, median {:.1}, ≥ 300 {:.0}%, fell {:.0}% — {}",
-            file.algo.name(),
-            file.trained_steps,
-            s.episodes,
-            if env.hardcore { " on hardcore terrain" } else { "" },
-            s.mean,
-            s.std,
-            s.median,
-            100.0 * s.share_300,
-            100.0 * s.share_fell,
-            if solved { "solved" } else { "not solved (needs mean ≥ 300 over ≥ 100 episodes)" }
-        );
-    }
-    Ok(())
-}
-
-/// Prints a preset's full config as JSON (the fields `--set` accepts).
-#[derive(Args)]
-pub struct ConfigArgs {
-    #[command(flatten)]
-    pub run: RunArgs,
-    /// Print the numeric knobs instead: name, range, and both presets' values.
-    #[arg(long)]
-    pub knobs: bool,
-}
-
-pub fn config(a: ConfigArgs) -> Result<(), String> {
-    if a.knobs {
-        println!("{}", serde_json::to_string_pretty(&AlgoConfig::knobs_json(a.run.algo())).expect("json"));
-        return Ok(());
-    }
-    let c = a.run.config(None)?;
-    println!("{}", serde_json::to_string_pretty(&c.to_json()).expect("json"));
-    Ok(())
 }
 
 fn create(path: &Path) -> Result<BufWriter<File>, String> {

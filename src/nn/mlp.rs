@@ -19,8 +19,8 @@
 //!   variance); in eval mode it uses the running statistics. Parameters γ then β; the running
 //!   mean and variance are buffers, not parameters.
 //!
-//! Every sum has a fixed order written in the source (dot products use eight explicit
-//! accumulators combined in a fixed tree), so results are bit-identical across platforms.
+//! Every sum has a fixed order written in the source (the matrix kernel sums in increasing k,
+//! whatever its blocking), so results are bit-identical across platforms.
 
 use serde::{Deserialize, Serialize};
 
@@ -121,6 +121,9 @@ struct Cache {
     bn_batch_stats: Vec<bool>,
     grad_a: Vec<f32>,
     grad_b: Vec<f32>,
+    /// Scratch for the transposes of the linear layers' backward pass, kept between calls.
+    transposed_x: Vec<f32>,
+    transposed_w: Vec<f32>,
 }
 
 impl Mlp {
@@ -318,7 +321,8 @@ impl Mlp {
             next.clear();
             match self.layers[l] {
                 LayerSpec::Linear { inputs, outputs } => {
-                    linear_backward(p, gp, inputs, outputs, input, &g, batch, &mut next, input_grad || l > 0)
+                    let scratch = (&mut cache.transposed_x, &mut cache.transposed_w);
+                    linear_backward(p, gp, inputs, outputs, input, &g, batch, &mut next, input_grad || l > 0, scratch)
                 }
                 LayerSpec::Tanh => next.extend(g.iter().zip(output).map(|(&d, &y)| d * (1.0 - y * y))),
                 LayerSpec::Relu => next.extend(g.iter().zip(input).map(|(&d, &x)| if x > 0.0 { d } else { 0.0 })),
@@ -343,26 +347,6 @@ impl Mlp {
         cache.grad_b = next;
         &cache.grad_a
     }
-}
-
-/// Dot product with eight accumulators combined in a fixed order: vectorises, and gives the same
-/// bits on every platform.
-#[inline]
-pub fn dot(a: &[f32], b: &[f32]) -> f32 {
-    debug_assert_eq!(a.len(), b.len());
-    let mut acc = [0.0f32; 8];
-    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for k in 0..8 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    let mut tail = 0.0;
-    for (x, y) in ra.iter().zip(rb) {
-        tail += x * y;
-    }
-    ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7])) + tail
 }
 
 /// `y += a · x`, element-wise.
@@ -479,13 +463,13 @@ fn linear_backward(
     batch: usize,
     dx: &mut Vec<f32>,
     need_dx: bool,
+    (xt, wt): (&mut Vec<f32>, &mut Vec<f32>),
 ) {
     let w = &p[..inputs * outputs];
     let (gw, gb) = gp.split_at_mut(inputs * outputs);
     // ∂W += xᵀ · dy, ∂b += Σ_rows dy.
-    let mut xt = Vec::new();
-    transpose(x, batch, inputs, &mut xt);
-    gemm_acc(inputs, batch, outputs, &xt, dy, gw);
+    transpose(x, batch, inputs, xt);
+    gemm_acc(inputs, batch, outputs, xt, dy, gw);
     for d in dy.chunks_exact(outputs) {
         for (g, &di) in gb.iter_mut().zip(d) {
             *g += di;
@@ -493,11 +477,10 @@ fn linear_backward(
     }
     if need_dx {
         // ∂x = dy · Wᵀ.
-        let mut wt = Vec::new();
-        transpose(w, inputs, outputs, &mut wt);
+        transpose(w, inputs, outputs, wt);
         dx.clear();
         dx.resize(batch * inputs, 0.0);
-        gemm_acc(batch, outputs, inputs, dy, &wt, dx);
+        gemm_acc(batch, outputs, inputs, dy, wt, dx);
     }
 }
 

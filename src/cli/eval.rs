@@ -1,0 +1,105 @@
+//! `eval` (deterministic evaluation of a policy file on unseen seeds) and `config` (a preset's
+//! knobs as JSON).
+
+use std::fs;
+use std::path::PathBuf;
+
+use clap::Args;
+use serde_json::json;
+use walker_lab::algo::policy_file::PolicyFile;
+use walker_lab::algo::AlgoConfig;
+use walker_lab::env::episodes::Summary;
+
+use super::train::{evaluate_parallel, RunArgs};
+
+#[derive(Args)]
+pub struct EvalArgs {
+    /// A policy file written by `train` (or the page).
+    #[arg(long)]
+    pub policy: PathBuf,
+    /// Episodes, on seeds first-seed..first-seed+n.
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
+    pub episodes: u64,
+    /// First evaluation seed (training never uses seeds below 2⁶³).
+    #[arg(long, default_value_t = 0)]
+    pub first_seed: u64,
+    /// Evaluate on hardcore terrain whatever the policy was trained on.
+    #[arg(long)]
+    pub hardcore: bool,
+    #[arg(long, default_value_t = 2)]
+    pub threads: usize,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn eval(a: EvalArgs) -> Result<(), String> {
+    let text = fs::read_to_string(&a.policy).map_err(|e| format!("{}: {e}", a.policy.display()))?;
+    let file = PolicyFile::from_json(&text).map_err(|e| format!("{}: {e}", a.policy.display()))?;
+    let policy = file.policy()?;
+    let mut env = file.env.clone();
+    env.hardcore |= a.hardcore;
+    let end = a.first_seed.checked_add(a.episodes).ok_or("--first-seed + --episodes overflows")?;
+    let reports = evaluate_parallel(&policy, &env, a.first_seed..end, a.threads)?;
+    let s = Summary::of(&reports);
+    let solved = s.episodes >= 100 && s.mean >= 300.0;
+    if a.json {
+        for r in &reports {
+            println!("{}", serde_json::to_string(r).expect("json"));
+        }
+        println!(
+            "{}",
+            json!({ "summary": "eval", "policy": a.policy, "algo": file.algo, "hardcore": env.hardcore, "result": s, "solved": solved })
+        );
+    } else {
+        for r in &reports {
+            println!(
+                "seed {:>5}  return {:>8.2}  length {:>4}  final x {:>6.2} m  {}",
+                r.seed,
+                r.ret,
+                r.length,
+                r.final_x,
+                if r.fell {
+                    "fell"
+                } else if r.finished {
+                    "finished"
+                } else {
+                    "time limit"
+                }
+            );
+        }
+        println!(
+            "{} policy ({} steps trained), {} episodes{}: mean {:.1} ± {:.1}, median {:.1}, ≥ 300 {:.0}%, fell {:.0}% — {}",
+            file.algo.name(),
+            file.trained_steps,
+            s.episodes,
+            if env.hardcore { " on hardcore terrain" } else { "" },
+            s.mean,
+            s.std,
+            s.median,
+            100.0 * s.share_300,
+            100.0 * s.share_fell,
+            if solved { "solved" } else { "not solved (needs mean ≥ 300 over ≥ 100 episodes)" }
+        );
+    }
+    Ok(())
+}
+
+/// Prints a preset's full config as JSON (the fields `--set` accepts).
+#[derive(Args)]
+pub struct ConfigArgs {
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Print the numeric knobs instead: name, range, and both presets' values.
+    #[arg(long)]
+    pub knobs: bool,
+}
+
+pub fn config(a: ConfigArgs) -> Result<(), String> {
+    if a.knobs {
+        println!("{}", serde_json::to_string_pretty(&AlgoConfig::knobs_json(a.run.algo())).expect("json"));
+        return Ok(());
+    }
+    let c = a.run.config(None)?;
+    println!("{}", serde_json::to_string_pretty(&c.to_json()).expect("json"));
+    Ok(())
+}
