@@ -37,14 +37,25 @@ fi
 
 command -v node >/dev/null 2>&1 || { log "node is required (Node.js 20)"; exit 1; }
 
+apt_updated=
+apt_install() {
+  export DEBIAN_FRONTEND=noninteractive
+  [[ -n "$apt_updated" ]] || { apt-get update -qq; apt_updated=1; }
+  apt-get install -y -qq "$@" >/dev/null
+}
+
+# The native render test (tests/render.rs) draws with wgpu on lavapipe, Mesa's CPU Vulkan driver.
+if [[ ! -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json && ! -e /usr/share/vulkan/icd.d/lvp_icd.aarch64.json ]]; then
+  log "installing lavapipe (mesa-vulkan-drivers, libvulkan1) for the GPU render test"
+  apt_install mesa-vulkan-drivers libvulkan1
+fi
+
 # The browser tests (scripts/test.sh passes --browser): Debian's Chromium, and playwright-core
 # from npm to drive it (never `npx playwright install`, which downloads a browser).
 if [[ "${1:-}" == "--browser" ]]; then
   if ! command -v chromium >/dev/null 2>&1; then
     log "installing Debian's chromium (~1 min)"
-    export DEBIAN_FRONTEND=noninteractive
-    apt-get update -qq
-    apt-get install -y -qq chromium >/dev/null
+    apt_install chromium
   fi
   if [[ ! -d node_modules/playwright-core ]]; then
     log "installing playwright-core (npm ci)"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Sets everything up and runs every test: formatting, clippy, native tests, wasm tests in
-# Node, the Node smoke test of the nodejs package, and the playground end to end in headless
-# Chromium against the page served by scripts/serve.sh (the README's run command).
+# Sets everything up and runs every test: formatting, clippy, native tests (including the wgpu
+# render test on lavapipe), wasm tests in Node, the Node smoke test of the nodejs package, and
+# the playground end to end in headless Chromium, on its WebGL2 and its WebGPU path, against the
+# page served by scripts/serve.sh (the README's run command).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh --browser
@@ -29,7 +30,9 @@ for _ in $(seq 1 600); do
   kill -0 "$server" 2>/dev/null || { cat target/serve.log; exit 1; }
   sleep 1
 done
-node tests/browser/playground.mjs "http://127.0.0.1:$port/"
+# Both GPU paths of the wgpu renderer: WebGL2 (the fallback) and WebGPU.
+node tests/browser/playground.mjs "http://127.0.0.1:$port/" webgl2
+node tests/browser/playground.mjs "http://127.0.0.1:$port/" webgpu
 
 echo
 echo "all tests passed"

@@ -1,9 +1,10 @@
 // The playground page: DOM wiring, the training worker, the live chart and the viewer's frame
 // loop. No RL maths here — configs are validated by the same Rust code as the CLI, training runs
-// in www/worker.js, and the scene is built in Rust (Viewer.scene).
+// in www/worker.js, and the scene is built and drawn by Rust (www/view.js: wgpu, WebGPU or
+// WebGL2). `?renderer=webgl2` or `?renderer=canvas2d` forces a fallback.
 import init, { Viewer, knobs, validateConfig, gaeWeights } from './pkg/walker_lab.js';
 import { COLOURS, RewardPlot, Series, drawWeights } from './plot.js';
-import { drawScene } from './view.js';
+import { createRenderer } from './view.js';
 
 const $ = (id) => document.getElementById(id);
 const PRETRAINED = 'www/pretrained/ppo-tuned-1m.json';
@@ -301,8 +302,8 @@ $('xmode').addEventListener('change', () => { plot.dirty = true; });
 // ---------- the viewer: 50 env steps per second × speed, drawn every frame ----------
 
 const viewer = new Viewer($('hardcore').checked, 0);
-const ctx = $('view').getContext('2d');
-$('renderer').textContent = 'Renderer: Canvas 2D from the Rust scene (the wgpu renderer, WebGPU or WebGL2, is not built yet).';
+const renderer = await createRenderer($('view'), params.get('renderer') ?? 'auto');
+$('renderer').textContent = `Renderer: ${renderer.name} (${renderer.detail})`;
 
 function loadIntoViewer(json, label) {
   try {
@@ -362,7 +363,11 @@ function frame(now) {
   } catch (e) {
     $('view-status').textContent = `viewer: ${e.message ?? e}`;
   }
-  drawScene(ctx, viewer.scene(true, true));
+  try {
+    renderer.draw(viewer);
+  } catch (e) {
+    $('renderer').textContent = `Renderer: ${renderer.name} failed to draw: ${e.message ?? e}`;
+  }
   firstFrameMs ??= performance.now(); // ms since navigation started
   plot.draw($('xmode').value);
   // The runs table is rebuilt at most twice a second, so a click on a row is not lost.
@@ -378,6 +383,7 @@ window.walkerLab = {
   get points() { return selected?.series.y.length ?? 0; },
   get curves() { return plot.series.filter((s) => s.y.length > 0).length; },
   get firstFrameMs() { return firstFrameMs; },
+  get renderer() { return renderer.name; },
 };
 // `?run=1` starts training at once, so a link reproduces a run, not just a form.
 if (params.get('run') === '1') $('start').click();

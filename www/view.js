@@ -1,7 +1,31 @@
-// Draws a packed scene (see `Scene::pack` in src/render/scene.rs) on a 2D canvas: the scene is
-// built in Rust; this only maps world metres to pixels and strokes/fills in order.
-// (The wgpu renderer, WebGPU with a WebGL2 fallback, will replace this.)
+// The viewer's renderer. The scene is built in Rust (src/render/scene.rs); it is drawn by the
+// wgpu renderer (src/render/gpu.rs) through WebGPU where the browser has it, else WebGL2, and
+// — only when the browser gives neither — by drawScene below on a 2D canvas.
+import { GpuView } from './pkg/walker_lab.js';
 
+/**
+ * Sets up drawing on `canvas`. `choice` is 'auto' (WebGPU, else WebGL2, else 2D), 'webgl2' or
+ * 'canvas2d'. Returns { name, detail, canvas, draw(viewer) }.
+ */
+export async function createRenderer(canvas, choice = 'auto') {
+  let why = 'asked for';
+  if (choice !== 'canvas2d') {
+    try {
+      const gpu = await GpuView.create(canvas, choice !== 'webgl2');
+      const detail = `wgpu, ${gpu.format}${gpu.adapter ? `, ${gpu.adapter}` : ''}`;
+      return { name: gpu.backend, detail, canvas, draw: (viewer) => gpu.draw(viewer, true, true) };
+    } catch (e) {
+      why = `no GPU: ${e.message ?? e}`;
+    }
+  }
+  // A canvas that once had a GPU context cannot give a 2D one: draw on a fresh copy.
+  const fresh = canvas.cloneNode(false);
+  canvas.replaceWith(fresh);
+  const ctx = fresh.getContext('2d');
+  return { name: 'Canvas 2D', detail: why, canvas: fresh, draw: (viewer) => drawScene(ctx, viewer.scene(true, true)) };
+}
+
+/** Draws a packed scene (see `Scene::pack`): world metres to pixels, filled and stroked in order. */
 export function drawScene(ctx, packed) {
   const W = ctx.canvas.width, H = ctx.canvas.height;
   const [x0, y0, vw, vh] = packed;

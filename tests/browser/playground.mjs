@@ -2,7 +2,10 @@
 // the page shows the walker (pixel check), a PPO run starts and reward points appear, λ changes
 // mid-run and the run continues, an invalid λ is refused with a message next to its field, and
 // the study's λ sweep starts six runs whose curves appear side by side.
-// Usage: node tests/browser/playground.mjs http://127.0.0.1:PORT/
+// It runs once per GPU path: `webgl2` (Chromium's default headless flags, where WebGPU gives no
+// adapter and wgpu falls back to WebGL2 on SwiftShader) and `webgpu` (WebGPU on SwiftShader's
+// Vulkan); the page must report the path it drew with.
+// Usage: node tests/browser/playground.mjs http://127.0.0.1:PORT/ [webgl2|webgpu]
 import { chromium } from 'playwright-core';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
@@ -10,24 +13,33 @@ import os from 'node:os';
 import path from 'node:path';
 
 const url = process.argv[2] ?? 'http://127.0.0.1:8080/';
+const gpu = process.argv[3] ?? 'webgl2';
+const expected = { webgl2: 'WebGL2', webgpu: 'WebGPU' }[gpu];
+assert.ok(expected, `GPU path must be webgl2 or webgpu, got ${gpu}`);
+// Flags from ../shared/TOOLCHAIN.md; no --disable-gpu, which would leave no GPU path at all.
 const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
-  '--disable-sync', '--disable-quic', '--disable-gpu'];
+  '--disable-sync', '--disable-quic'];
+if (gpu === 'webgpu') args.push('--enable-unsafe-webgpu', '--enable-features=Vulkan', '--use-vulkan=swiftshader', '--use-angle=swiftshader');
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-chromium-'));
 const ctx = await chromium.launchPersistentContext(dir, { executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args, viewport: { width: 1600, height: 900 } });
 const page = ctx.pages()[0] ?? (await ctx.newPage());
 const errors = [];
 page.on('pageerror', (e) => errors.push(String(e)));
-const step = (s) => console.log(`browser: ${s}`);
+const step = (s) => console.log(`browser (${gpu}): ${s}`);
 
 try {
   await page.goto(url);
   await page.waitForFunction(() => document.getElementById('view-status').textContent.startsWith('watching'), null, { timeout: 30000 });
   const firstFrame = await page.evaluate(() => window.walkerLab.firstFrameMs);
   step(`page loaded, the shipped walker is playing; first frame ${Math.round(firstFrame)} ms after navigation`);
+  const renderer = await page.evaluate(() => window.walkerLab.renderer);
+  assert.equal(renderer, expected, `drawn with ${expected}: ${await page.locator('#renderer').textContent()}`);
+  step(`${await page.locator('#renderer').textContent()}`);
 
   // The canvas shows the walker: the hull's purple (127, 51, 229) is on screen.
   const shot = await page.locator('#view').screenshot();
-  fs.writeFileSync(path.join(dir, 'view.png'), shot);
+  fs.mkdirSync('target', { recursive: true });
+  fs.writeFileSync(`target/browser-${gpu}-view.png`, shot); // kept for a look after a failure
   const purple = await page.evaluate(async (b64) => {
     const img = new Image();
     img.src = `data:image/png;base64,${b64}`;

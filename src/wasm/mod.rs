@@ -1,6 +1,11 @@
 //! The JavaScript surface: thin wasm-bindgen newtypes over the core (the core never mentions
 //! wasm-bindgen). Errors become JS exceptions with the core's message.
 
+#[cfg(feature = "gpu")]
+mod gpu;
+#[cfg(feature = "gpu")]
+pub use gpu::GpuView;
+
 use js_sys::{Float32Array, Object, Reflect};
 use wasm_bindgen::prelude::*;
 
@@ -122,7 +127,7 @@ use crate::algo::policy_file::PolicyFile;
 use crate::algo::{Algo, AlgoConfig, Policy, Preset, TrainReport, Trainer};
 use crate::env::Observation;
 
-fn js_err(e: impl std::fmt::Display) -> JsError {
+pub(crate) fn js_err(e: impl std::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
 }
 
