@@ -23,6 +23,40 @@ fn refused(args: &[&str], needle: &str) {
 }
 
 #[test]
+fn periodic_evaluation_keeps_the_best_policy_and_scores_it_on_held_out_seeds() {
+    let out = tmp("best");
+    let o = wl(&[
+        "train",
+        "--algo",
+        "ppo",
+        "--preset",
+        "tuned",
+        "--steps",
+        "12288",
+        "--eval-every",
+        "1",
+        "--eval-episodes",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    // 12288 steps are three iterations of 16 × 256: one evaluation after each.
+    let evals = summary["evaluations"].as_array().unwrap();
+    assert_eq!(evals.len(), 3, "{summary}");
+    let best_mean = evals.iter().map(|e| e["mean"].as_f64().unwrap()).fold(f64::MIN, f64::max);
+    assert_eq!(summary["best"]["at"]["mean"].as_f64().unwrap(), best_mean);
+    assert_eq!(summary["best"]["eval"]["episodes"], 2);
+    // The best policy is a valid policy file that eval plays.
+    let best = out.join("best-policy.json");
+    let o = wl(&["eval", "--policy", best.to_str().unwrap(), "--episodes", "2", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
 fn train_writes_its_outputs_and_eval_reads_the_policy() {
     let out = tmp("train");
     let o = wl(&[

@@ -162,7 +162,7 @@ fn one_run(
         fs::File::create(dir.join("metrics.jsonl")).map(std::io::BufWriter::new).map_err(|e| e.to_string())?;
     let mut curve = Vec::new();
     // Evaluation during the run uses this run's thread only, so runs stay independent.
-    let (trainer, mut summary, _episodes, _its) = run(
+    let super::train::RunOutput { trainer, mut summary, .. } = run(
         config,
         env,
         seed,

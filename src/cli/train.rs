@@ -133,8 +133,10 @@ pub struct TrainArgs {
     /// Deterministic evaluation episodes at the end (seeds 0..n, never used in training).
     #[arg(long, default_value_t = 100)]
     pub eval_episodes: u64,
-    /// Also evaluate every n iterations (0: only at the end), for the iteration at which the
-    /// 100-episode mean first reaches 300.
+    /// Also evaluate every n iterations (0: only at the end), on separate selection seeds
+    /// (1,000,000 onwards): for the iteration at which the 100-episode mean first reaches 300,
+    /// and to keep the best policy seen (best-policy.json), which is then evaluated on the
+    /// held-out seeds 0..n like the final one.
     #[arg(long, default_value_t = 0)]
     pub eval_every: u64,
     /// Threads for evaluation (training itself is one thread).
@@ -170,9 +172,40 @@ pub struct RunSummary {
     /// Gymnasium's rule at the periodic evaluations: first iteration whose deterministic
     /// evaluation mean reached 300.
     pub first_iteration_eval_300: Option<u64>,
+    /// Env steps and training seconds at that first solving evaluation.
+    pub first_eval_300_steps: Option<u64>,
+    pub first_eval_300_seconds: Option<f64>,
+    /// Every periodic evaluation (selection seeds, see [`SELECTION_SEEDS`]).
+    pub evaluations: Vec<EvalPoint>,
+    /// The policy with the best periodic evaluation, evaluated on the held-out seeds.
+    pub best: Option<BestPolicy>,
     /// Q-learning: states in the table, stored (state, action) values, heap bytes.
     pub q_table: Option<QTableStats>,
     /// The deterministic evaluation at the end.
+    pub eval: Option<Summary>,
+    pub solved: bool,
+}
+
+/// Periodic evaluations use these seeds, apart from the final evaluation's 0..n and from
+/// training's (≥ 2^63), so choosing the best policy on them does not bias its reported score.
+pub const SELECTION_SEEDS: u64 = 1_000_000;
+
+/// One periodic evaluation.
+#[derive(Clone, Debug, Serialize)]
+pub struct EvalPoint {
+    pub iteration: u64,
+    pub global_step: u64,
+    pub train_seconds: f64,
+    pub mean: f64,
+    pub std: f64,
+    pub share_300: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct BestPolicy {
+    /// When it was taken, and its score on the selection seeds.
+    pub at: EvalPoint,
+    /// Its deterministic evaluation on the held-out seeds 0..n.
     pub eval: Option<Summary>,
     pub solved: bool,
 }
@@ -221,12 +254,21 @@ pub fn train(a: TrainArgs) -> Result<(), String> {
     )?;
     metrics_file.flush().map_err(io)?;
     episodes_file.flush().map_err(io)?;
-    let (trainer, mut summary, episodes, iterations) = result;
+    let RunOutput { trainer, mut summary, episodes, iterations, best } = result;
     summary.preset = a.run.preset().name();
 
-    // Policy first: an evaluation or plotting failure must not lose the trained weights.
+    // Policies first: an evaluation or plotting failure must not lose the trained weights.
     let file = PolicyFile::from_trainer(&trainer, Some(a.run.preset()), &env, a.seed)?;
     write(&out("policy.json"), &file.to_json())?;
+    if let Some(mut best) = best {
+        best.preset = Some(a.run.preset());
+        write(&out("best-policy.json"), &best.to_json())?;
+        if let Some(b) = summary.best.as_mut().filter(|_| a.eval_episodes > 0) {
+            let s = Summary::of(&evaluate_parallel(&best.policy()?, &env, 0..a.eval_episodes, a.threads)?);
+            b.solved = s.episodes >= 100 && s.mean >= 300.0;
+            b.eval = Some(s);
+        }
+    }
     if a.eval_episodes > 0 {
         let reports = evaluate_parallel(&trainer.policy(), &env, 0..a.eval_episodes, a.threads)?;
         let s = Summary::of(&reports);
@@ -254,7 +296,15 @@ pub fn default_budget(config: &AlgoConfig) -> Budget {
     }
 }
 
-type RunResult = (Trainer, RunSummary, Vec<EpisodeRecord>, Vec<IterationMetrics>);
+/// What `run` hands back: the trainer at the end, what it measured, and the policy file of the
+/// best periodic evaluation (none without `eval_every`; its preset is left for the caller).
+pub struct RunOutput {
+    pub trainer: Trainer,
+    pub summary: RunSummary,
+    pub episodes: Vec<EpisodeRecord>,
+    pub iterations: Vec<IterationMetrics>,
+    pub best: Option<PolicyFile>,
+}
 
 /// One training run to the end of its budget, timing only collection and updates.
 #[allow(clippy::too_many_arguments)] // the run's settings, spelled out
@@ -269,7 +319,7 @@ pub fn run(
     progress: bool,
     mut on_iteration: impl FnMut(&IterationMetrics) -> Result<(), String>,
     mut on_episode: impl FnMut(&EpisodeRecord) -> Result<(), String>,
-) -> Result<RunResult, String> {
+) -> Result<RunOutput, String> {
     let mut trainer = Trainer::new(config, env, seed)?;
     let t0 = Instant::now();
     trainer.set_clock(Box::new(move || t0.elapsed().as_secs_f64()));
@@ -302,12 +352,17 @@ pub fn run(
         first_iteration_max_300: None,
         first_iteration_mean100_300: None,
         first_iteration_eval_300: None,
+        first_eval_300_steps: None,
+        first_eval_300_seconds: None,
+        evaluations: Vec::new(),
+        best: None,
         q_table: None,
         eval: None,
         solved: false,
     };
     let mut recent: std::collections::VecDeque<f64> = std::collections::VecDeque::new();
     let mut train_seconds = 0.0;
+    let mut best: Option<PolicyFile> = None;
     loop {
         let done = match budget {
             Budget::Iterations(n) => trainer.iteration() >= n,
@@ -349,11 +404,35 @@ pub fn run(
             iterations.push(m);
             // A slice ends at most a few iterations past an evaluation point; evaluating the
             // policy as it is at the slice's end is then a conservative (later) estimate.
-            if eval_every > 0 && it % eval_every == 0 && summary.first_iteration_eval_300.is_none() {
-                let reports = evaluate_parallel(&trainer.policy(), env, 0..eval_episodes, threads)?;
-                if Summary::of(&reports).mean >= 300.0 {
-                    summary.first_iteration_eval_300 = Some(trainer.iteration() - 1);
+            if eval_every > 0 && it % eval_every == 0 {
+                let seeds = SELECTION_SEEDS..SELECTION_SEEDS + eval_episodes;
+                let s = Summary::of(&evaluate_parallel(&trainer.policy(), env, seeds, threads)?);
+                let point = EvalPoint {
+                    iteration: trainer.iteration() - 1,
+                    global_step: trainer.global_step(),
+                    train_seconds,
+                    mean: s.mean,
+                    std: s.std,
+                    share_300: s.share_300,
+                };
+                bar.println(format!(
+                    "evaluation at iteration {} ({} steps): {:.1} ± {:.1}, ≥ 300 {:.0}%",
+                    point.iteration,
+                    point.global_step,
+                    s.mean,
+                    s.std,
+                    100.0 * s.share_300
+                ));
+                if s.mean >= 300.0 && s.episodes >= 100 && summary.first_iteration_eval_300.is_none() {
+                    summary.first_iteration_eval_300 = Some(point.iteration);
+                    summary.first_eval_300_steps = Some(point.global_step);
+                    summary.first_eval_300_seconds = Some(train_seconds);
                 }
+                if summary.best.as_ref().is_none_or(|b| s.mean > b.at.mean) {
+                    best = Some(PolicyFile::from_trainer(&trainer, None, env, seed)?);
+                    summary.best = Some(BestPolicy { at: point.clone(), eval: None, solved: false });
+                }
+                summary.evaluations.push(point);
             }
         }
         bar.set_position(match budget {
@@ -368,7 +447,7 @@ pub fn run(
     summary.train_seconds = train_seconds;
     summary.env_steps_per_second = trainer.global_step() as f64 / train_seconds.max(1e-9);
     summary.q_table = trainer.table_stats();
-    Ok((trainer, summary, episodes, iterations))
+    Ok(RunOutput { trainer, summary, episodes, iterations, best })
 }
 
 /// Deterministic evaluation over `seeds`, split across threads (each with its own env).
@@ -448,6 +527,28 @@ pub fn print_run_summary(s: &RunSummary) {
             100.0 * e.share_fell,
             if s.solved { "solved (mean ≥ 300 over 100 episodes)" } else { "not solved" }
         );
+    }
+    if let (Some(b), Some(first)) = (&s.best, s.first_eval_300_steps) {
+        println!(
+            "  first solving evaluation after {first} env steps, {:.1} s of training; best at iteration {}",
+            s.first_eval_300_seconds.unwrap_or(0.0),
+            b.at.iteration
+        );
+    }
+    if let Some(b) = &s.best {
+        if let Some(e) = &b.eval {
+            println!(
+                "  best policy (iteration {}, {} steps; {:.1} on the selection seeds), seeds 0..{}: mean {:.1} ± {:.1}, ≥ 300 {:.0}% — {}",
+                b.at.iteration,
+                b.at.global_step,
+                b.at.mean,
+                e.episodes,
+                e.mean,
+                e.std,
+                100.0 * e.share_300,
+                if b.solved { "solved" } else { "not solved" }
+            );
+        }
     }
 }
 
