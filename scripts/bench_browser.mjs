@@ -1,6 +1,8 @@
 // Training throughput in the browser: for each algorithm × preset, one run in its worker for
 // a fixed wall time, then the page's own env steps/s (steps / seconds inside Trainer.train).
-// Usage (with the page served): node scripts/bench_browser.mjs http://127.0.0.1:8080/ [seconds] [--json]
+// With --plot instead: the reward chart with 6 runs × 100,000 episodes each — the time to add
+// them and the median and worst time of a full redraw, per x mode.
+// Usage (with the page served): node scripts/bench_browser.mjs http://127.0.0.1:8080/ [seconds] [--json] [--plot]
 import { chromium } from 'playwright-core';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -14,6 +16,45 @@ const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-backgro
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-bench-'));
 const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args });
 const page = ctx.pages()[0] ?? (await ctx.newPage());
+if (process.argv.includes('--plot')) {
+  await page.goto(url);
+  const r = await page.evaluate(async () => {
+    const { RewardPlot, Series, COLOURS } = await import('./www/plot.js');
+    const c = document.createElement('canvas');
+    c.width = 560;
+    c.height = 300;
+    document.body.append(c);
+    const plot = new RewardPlot(c);
+    const n = 100000;
+    const t0 = performance.now();
+    for (let k = 0; k < 6; k++) {
+      const s = new Series(`run ${k}`, COLOURS[k]);
+      const ret = new Float64Array(n), st = new Float64Array(n), it = new Float64Array(n);
+      for (let i = 0; i < n; i++) { ret[i] = -100 + (400 * i) / n + 50 * Math.sin(i); st[i] = i * (400 + 50 * k); it[i] = Math.floor(i / 4); }
+      s.add(ret, st, it);
+      plot.series.push(s);
+    }
+    const addMs = performance.now() - t0;
+    const out = { points: 6 * n, addMs };
+    for (const mode of ['steps', 'episodes', 'iterations']) {
+      const times = [];
+      plot.dirty = true;
+      plot.draw(mode); // warm-up: the first draw of a mode compiles its code paths
+      for (let r = 0; r < 30; r++) { plot.dirty = true; const t = performance.now(); plot.draw(mode); times.push(performance.now() - t); }
+      times.sort((a, b) => a - b);
+      out[mode] = { median: times[15], max: times[29] };
+    }
+    return out;
+  });
+  if (json) console.log(JSON.stringify({ bench: 'browser_plot', ...r }));
+  else {
+    console.log(`browser plot: ${r.points.toLocaleString()} episodes in 6 runs added in ${r.addMs.toFixed(0)} ms`);
+    for (const m of ['steps', 'episodes', 'iterations']) console.log(`  redraw, x = ${m.padEnd(10)}: median ${r[m].median.toFixed(1)} ms, worst ${r[m].max.toFixed(1)} ms (30 redraws after a warm-up)`);
+  }
+  await ctx.close();
+  fs.rmSync(dir, { recursive: true, force: true });
+  process.exit(0);
+}
 for (const algo of ['q-learning', 'a2c', 'ppo']) {
   for (const preset of ['paper', 'tuned']) {
     await page.goto(`${url}?algo=${algo}&preset=${preset}&seed=1&run=1`);

@@ -1,19 +1,65 @@
-// The live reward chart for up to six runs: each run's episode returns as faint dots and the
-// mean of its last 100 episodes as a line in the run's colour, the 300 line, a legend; x is env
-// steps, episodes or iterations. Hand-drawn on a canvas and decimated to one min/max column per pixel per
-// run, so it stays smooth with hundreds of thousands of points.
+// The live reward chart for up to six runs: each run's episode returns as faint min–max
+// columns and the mean of its last 100 episodes as a line in the run's colour, the 300 line, a
+// legend; x is env steps, episodes or iterations.
+//
+// Hand-made rather than uPlot: uPlot wants one x array shared by every series, but each run has
+// its own x (env steps at which its episodes ended), so every update would re-join up to 600k
+// points. Here each series keeps, per x mode, at most BUCKETS buckets of (min, max, last mean),
+// updated as points arrive (O(new points)); when x outgrows the buckets their width doubles and
+// pairs merge. A redraw touches buckets, not points, so it costs the same at 100k points per run
+// as at 100 (`node scripts/bench_browser.mjs URL --plot` prints the figure).
 
 export const COLOURS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b'];
+const BUCKETS = 1024;
+
+/** Min, max and the last moving-average value of the points in each x bucket. */
+class Buckets {
+  constructor() {
+    this.width = 1;
+    this.lo = new Float64Array(BUCKETS).fill(Infinity);
+    this.hi = new Float64Array(BUCKETS).fill(-Infinity);
+    this.avg = new Float64Array(BUCKETS).fill(NaN);
+    this.avgX = new Float64Array(BUCKETS);
+    this.xmax = 0;
+  }
+
+  add(x, y, avg) {
+    while (x >= this.width * BUCKETS) this.grow();
+    const b = Math.floor(x / this.width);
+    if (y < this.lo[b]) this.lo[b] = y;
+    if (y > this.hi[b]) this.hi[b] = y;
+    this.avg[b] = avg;
+    this.avgX[b] = x;
+    if (x > this.xmax) this.xmax = x;
+  }
+
+  grow() {
+    this.width *= 2;
+    for (let i = 0; i < BUCKETS / 2; i++) {
+      const [a, b] = [2 * i, 2 * i + 1];
+      this.lo[i] = Math.min(this.lo[a], this.lo[b]);
+      this.hi[i] = Math.max(this.hi[a], this.hi[b]);
+      const later = Number.isNaN(this.avg[b]) ? a : b;
+      this.avg[i] = this.avg[later];
+      this.avgX[i] = this.avgX[later];
+    }
+    this.lo.fill(Infinity, BUCKETS / 2);
+    this.hi.fill(-Infinity, BUCKETS / 2);
+    this.avg.fill(NaN, BUCKETS / 2);
+  }
+}
 
 export class Series {
   constructor(label, colour) {
     this.label = label;
     this.colour = colour;
+    // Every episode, for the CSV and the runs table.
     this.x = [];
     this.it = [];
     this.y = [];
     this.avg = [];
     this.sum = 0;
+    this.buckets = { steps: new Buckets(), episodes: new Buckets(), iterations: new Buckets() };
   }
 
   /** Adds episodes: returns, the env step at which each ended and its iteration. */
@@ -25,7 +71,11 @@ export class Series {
       this.sum += returns[i];
       const n = this.y.length;
       if (n > 100) this.sum -= this.y[n - 101];
-      this.avg.push(this.sum / Math.min(n, 100));
+      const avg = this.sum / Math.min(n, 100);
+      this.avg.push(avg);
+      this.buckets.steps.add(steps[i], returns[i], avg);
+      this.buckets.episodes.add(n, returns[i], avg);
+      this.buckets.iterations.add(iterations[i] + 1, returns[i], avg);
     }
   }
 }
@@ -47,14 +97,15 @@ export class RewardPlot {
     const pad = { l: 48, r: 10, t: 10, b: 28 };
     ctx.fillStyle = '#fff';
     ctx.fillRect(0, 0, w, h);
-    const byEpisode = xMode === 'episodes';
-    const xOf = (s, i) => (byEpisode ? i + 1 : xMode === 'iterations' ? s.it[i] + 1 : s.x[i]);
+    const mode = xMode in { steps: 1, episodes: 1, iterations: 1 } ? xMode : 'steps';
     let xmax = 1, ymin = -150, ymax = 320;
     for (const s of this.series) {
-      const n = s.y.length;
-      if (n === 0) continue;
-      xmax = Math.max(xmax, xOf(s, n - 1));
-      for (let i = 0; i < n; i++) { if (s.y[i] < ymin) ymin = s.y[i]; if (s.y[i] > ymax) ymax = s.y[i]; }
+      const B = s.buckets[mode];
+      xmax = Math.max(xmax, B.xmax);
+      for (let i = 0; i < BUCKETS; i++) {
+        if (B.lo[i] < ymin) ymin = B.lo[i];
+        if (B.hi[i] > ymax) ymax = B.hi[i];
+      }
     }
     const px = (v) => pad.l + (v / xmax) * (w - pad.l - pad.r);
     const py = (v) => h - pad.b - ((v - ymin) / (ymax - ymin)) * (h - pad.t - pad.b);
@@ -66,39 +117,39 @@ export class RewardPlot {
       ctx.beginPath(); ctx.moveTo(pad.l, py(v)); ctx.lineTo(w - pad.r, py(v)); ctx.stroke();
       ctx.fillText(String(v), 6, py(v) + 4);
     }
-    const unit = byEpisode ? 'episodes' : xMode === 'iterations' ? 'iterations' : 'env steps';
+    const unit = { steps: 'env steps', episodes: 'episodes', iterations: 'iterations' }[mode];
     ctx.fillText(`${unit} (${xmax.toLocaleString()})`, w / 2 - 50, h - 8);
     ctx.setLineDash([6, 4]);
     ctx.strokeStyle = '#555';
     ctx.beginPath(); ctx.moveTo(pad.l, py(300)); ctx.lineTo(w - pad.r, py(300)); ctx.stroke();
     ctx.setLineDash([]);
     for (const s of this.series) {
-      const n = s.y.length;
-      const X = (i) => px(xOf(s, i));
-      // Episodes: one min–max column per pixel; the selected run's dots stronger.
-      const cols = new Map();
-      for (let i = 0; i < n; i++) {
-        const c = Math.round(X(i));
-        const m = cols.get(c);
-        if (m) { m[0] = Math.min(m[0], s.y[i]); m[1] = Math.max(m[1], s.y[i]); } else cols.set(c, [s.y[i], s.y[i]]);
-      }
+      const B = s.buckets[mode];
+      // Episodes: one min–max column per bucket; the selected run's stronger.
       ctx.globalAlpha = s === this.selected || this.series.length === 1 ? 0.45 : 0.15;
       ctx.fillStyle = s.colour;
-      for (const [c, [lo, hi]] of cols) ctx.fillRect(c, py(hi) - 1, 1.5, Math.max(2, py(lo) - py(hi) + 2));
+      for (let i = 0; i < BUCKETS; i++) {
+        if (B.hi[i] < B.lo[i]) continue;
+        const x = px((i + 0.5) * B.width);
+        ctx.fillRect(x - 0.75, py(B.hi[i]) - 1, 1.5, Math.max(2, py(B.lo[i]) - py(B.hi[i]) + 2));
+      }
       ctx.globalAlpha = 1;
       ctx.strokeStyle = s.colour;
       ctx.lineWidth = s === this.selected ? 3 : 2;
       ctx.beginPath();
-      const stride = Math.max(1, Math.floor(n / (w * 2)));
-      for (let i = 0; i < n; i += stride) { if (i === 0) ctx.moveTo(X(i), py(s.avg[i])); else ctx.lineTo(X(i), py(s.avg[i])); }
-      if (n > 0) ctx.lineTo(X(n - 1), py(s.avg[n - 1]));
+      let first = true;
+      for (let i = 0; i < BUCKETS; i++) {
+        if (Number.isNaN(B.avg[i])) continue;
+        if (first) ctx.moveTo(px(B.avgX[i]), py(B.avg[i])); else ctx.lineTo(px(B.avgX[i]), py(B.avg[i]));
+        first = false;
+      }
       ctx.stroke();
     }
     // Legend.
     ctx.font = '11px sans-serif';
     let ly = pad.t + 12;
     ctx.fillStyle = '#333';
-    ctx.fillText('dots: episode returns; lines: mean of the last 100; dashed: 300', pad.l + 6, ly);
+    ctx.fillText('columns: episode returns; lines: mean of the last 100; dashed: 300', pad.l + 6, ly);
     for (const s of this.series) {
       ly += 14;
       ctx.fillStyle = s.colour;
