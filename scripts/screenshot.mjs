@@ -9,7 +9,7 @@ import path from 'node:path';
 
 const [url = 'http://127.0.0.1:8080/', out = 'docs/screenshot.png', seconds = '40'] = process.argv.slice(2);
 const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
-  '--disable-sync', '--disable-quic', '--disable-gpu'];
+  '--disable-sync', '--disable-quic'];
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-shot-'));
 const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args, viewport: { width: 1560, height: 760 } });
 const page = ctx.pages()[0] ?? (await ctx.newPage());

@@ -147,9 +147,7 @@ export class RewardPlot {
     }
     // Legend.
     ctx.font = '11px sans-serif';
-    let ly = pad.t + 12;
-    ctx.fillStyle = '#333';
-    ctx.fillText('columns: episode returns; lines: mean of the last 100; dashed: 300', pad.l + 6, ly);
+    let ly = pad.t + 26;
     for (const s of this.series) {
       ly += 14;
       ctx.fillStyle = s.colour;

@@ -415,14 +415,18 @@ pub fn run(
                     std: s.std,
                     share_300: s.share_300,
                 };
-                bar.println(format!(
-                    "evaluation at iteration {} ({} steps): {:.1} ± {:.1}, ≥ 300 {:.0}%",
-                    point.iteration,
-                    point.global_step,
-                    s.mean,
-                    s.std,
-                    100.0 * s.share_300
-                ));
+                if progress {
+                    bar.suspend(|| {
+                        eprintln!(
+                            "evaluation at iteration {} ({} steps): {:.1} ± {:.1}, ≥ 300 {:.0}%",
+                            point.iteration,
+                            point.global_step,
+                            s.mean,
+                            s.std,
+                            100.0 * s.share_300
+                        )
+                    });
+                }
                 if s.mean >= 300.0 && s.episodes >= 100 && summary.first_iteration_eval_300.is_none() {
                     summary.first_iteration_eval_300 = Some(point.iteration);
                     summary.first_eval_300_steps = Some(point.global_step);
