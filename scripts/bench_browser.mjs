@@ -2,6 +2,8 @@
 // a fixed wall time, then the page's own env steps/s (steps / seconds inside Trainer.train).
 // With --plot instead: the reward chart with 6 runs × 100,000 episodes each — the time to add
 // them and the median and worst time of a full redraw, per x mode.
+// With --fps: the viewer's frame rate while the shipped walker plays, with one PPO run training,
+// and with the study's λ sweep (six workers) training.
 // Usage (with the page served): node scripts/bench_browser.mjs http://127.0.0.1:8080/ [seconds] [--json] [--plot]
 import { chromium } from 'playwright-core';
 import fs from 'node:fs';
@@ -16,6 +18,29 @@ const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-backgro
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-bench-'));
 const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args });
 const page = ctx.pages()[0] ?? (await ctx.newPage());
+if (process.argv.includes('--fps')) {
+  const measure = async (what) => {
+    await page.waitForTimeout(3000); // settle
+    await page.evaluate(() => window.walkerLab.takeFrameStats());
+    const t0 = Date.now();
+    await page.waitForTimeout(10000);
+    const r = await page.evaluate(() => window.walkerLab.takeFrameStats());
+    const fps = r.count / ((Date.now() - t0) / 1000);
+    if (json) console.log(JSON.stringify({ bench: 'browser_fps', what, fps, worstGapMs: r.worstGap }));
+    else console.log(`browser fps, ${what.padEnd(34)}: ${fps.toFixed(1)} frames/s, longest frame gap ${r.worstGap.toFixed(0)} ms`);
+  };
+  await page.goto(url);
+  await page.waitForFunction(() => document.getElementById('view-status').textContent.startsWith('watching'));
+  await measure('the shipped walker, no training');
+  await page.click('#start');
+  await measure('one PPO run training');
+  await page.click('#stop');
+  await page.click('#sweep');
+  await measure("the λ sweep (6 workers) training");
+  await ctx.close();
+  fs.rmSync(dir, { recursive: true, force: true });
+  process.exit(0);
+}
 if (process.argv.includes('--plot')) {
   await page.goto(url);
   const r = await page.evaluate(async () => {

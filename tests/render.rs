@@ -7,7 +7,7 @@
 #![cfg(feature = "gpu")]
 
 use walker_lab::env::{BipedalWalker, EnvConfig};
-use walker_lab::render::gpu::SceneRenderer;
+use walker_lab::render::gpu::{SceneRenderer, SAMPLES};
 use walker_lab::render::scene::{self, Rgba, Scene, SceneOptions};
 
 const W: u32 = 600;
@@ -31,7 +31,13 @@ fn device() -> Option<(wgpu::Device, wgpu::Queue, String)> {
 }
 
 /// Renders `scene` into a `W`×`H` texture of `format` and reads back its RGBA bytes, rows top down.
-fn render(device: &wgpu::Device, queue: &wgpu::Queue, format: wgpu::TextureFormat, scene: &Scene) -> Vec<u8> {
+fn render(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    format: wgpu::TextureFormat,
+    samples: u32,
+    scene: &Scene,
+) -> Vec<u8> {
     let texture = device.create_texture(&wgpu::TextureDescriptor {
         label: Some("target"),
         size: wgpu::Extent3d { width: W, height: H, depth_or_array_layers: 1 },
@@ -42,7 +48,7 @@ fn render(device: &wgpu::Device, queue: &wgpu::Queue, format: wgpu::TextureForma
         usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
     });
-    let mut renderer = SceneRenderer::new(device, format);
+    let mut renderer = SceneRenderer::new(device, format, samples);
     renderer.render(device, queue, &texture.create_view(&Default::default()), (W, H), scene);
     let row = (W * 4).div_ceil(256) * 256;
     let buffer = device.create_buffer(&wgpu::BufferDescriptor {
@@ -96,10 +102,14 @@ fn walker_scene(seed: u64, steps: usize) -> Scene {
 fn renders_the_walker_where_the_scene_puts_it() {
     let Some((device, queue, adapter)) = device() else { return };
     eprintln!("adapter: {adapter}");
-    for format in [wgpu::TextureFormat::Rgba8UnormSrgb, wgpu::TextureFormat::Rgba8Unorm] {
+    for (format, samples) in [
+        (wgpu::TextureFormat::Rgba8UnormSrgb, SAMPLES),
+        (wgpu::TextureFormat::Rgba8Unorm, SAMPLES),
+        (wgpu::TextureFormat::Rgba8Unorm, 1),
+    ] {
         for (seed, steps) in [(0, 0), (3, 60)] {
             let scene = walker_scene(seed, steps);
-            let rgba = render(&device, &queue, format, &scene);
+            let rgba = render(&device, &queue, format, samples, &scene);
             // The hull: the pixels in its fill colour fill the box the scene's hull polygon
             // projects to, and lie nowhere else.
             let hull = scene.polygons().find(|p| p.fill == scene::HULL_FILL).expect("a hull");
@@ -122,7 +132,7 @@ fn renders_the_walker_where_the_scene_puts_it() {
                     }
                 }
             }
-            let what = format!("{format:?}, seed {seed} after {steps} steps");
+            let what = format!("{format:?} × {samples} samples, seed {seed} after {steps} steps");
             assert!(n > 400, "{what}: only {n} hull pixels");
             assert_eq!(inside, n, "{what}: hull pixels outside the hull's box");
             for (got, want) in [(bx0 as f32, x0), (by0 as f32, y0), (bx1 as f32 + 1.0, x1), (by1 as f32 + 1.0, y1)] {
@@ -169,7 +179,10 @@ fn the_camera_follows_the_hull_and_lidar_is_drawn() {
             })
             .count()
     };
-    let (a, b) = (red(&render(&device, &queue, format, &with)), red(&render(&device, &queue, format, &without)));
+    let (a, b) = (
+        red(&render(&device, &queue, format, SAMPLES, &with)),
+        red(&render(&device, &queue, format, SAMPLES, &without)),
+    );
     assert!(a > b + 100, "lidar rays add red pixels: {a} with, {b} without");
     // Gymnasium's camera keeps the hull one fifth from the left.
     let hull = with.polygons().find(|p| p.fill == scene::HULL_FILL).unwrap();

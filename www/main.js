@@ -303,7 +303,8 @@ $('xmode').addEventListener('change', () => { plot.dirty = true; });
 
 const viewer = new Viewer($('hardcore').checked, 0);
 const renderer = await createRenderer($('view'), params.get('renderer') ?? 'auto');
-$('renderer').textContent = `Renderer: ${renderer.name} (${renderer.detail})`;
+const showRenderer = () => { $('renderer').textContent = `Renderer: ${renderer.name} (${renderer.detail()})`; };
+showRenderer();
 
 function loadIntoViewer(json, label) {
   try {
@@ -351,7 +352,12 @@ let lastStats = 0;
 let firstFrameMs = null;
 let last = performance.now();
 let owed = 0;
+// Frame statistics for scripts/bench_browser.mjs --fps: frames and the longest gap since the last read.
+const frames = { count: 0, worstGap: 0 };
 function frame(now) {
+  frames.count += 1;
+  frames.worstGap = Math.max(frames.worstGap, now - last);
+  if (renderer.frameTime(now - last)) showRenderer();
   owed += ((now - last) / 1000) * 50 * Number($('speed').value);
   last = now;
   owed = Math.min(owed, 50); // after a background tab, do not race to catch up
@@ -384,6 +390,8 @@ window.walkerLab = {
   get curves() { return plot.series.filter((s) => s.y.length > 0).length; },
   get firstFrameMs() { return firstFrameMs; },
   get renderer() { return renderer.name; },
+  /** Frames drawn and the longest gap between two (ms) since the last call. */
+  takeFrameStats() { const r = { ...frames }; frames.count = 0; frames.worstGap = 0; return r; },
 };
 // `?run=1` starts training at once, so a link reproduces a run, not just a form.
 if (params.get('run') === '1') $('start').click();

@@ -5,15 +5,33 @@ import { GpuView } from './pkg/walker_lab.js';
 
 /**
  * Sets up drawing on `canvas`. `choice` is 'auto' (WebGPU, else WebGL2, else 2D), 'webgl2' or
- * 'canvas2d'. Returns { name, detail, canvas, draw(viewer) }.
+ * 'canvas2d'. Returns { name, detail(), canvas, draw(viewer), frameTimes(ms) }; frameTimes is fed
+ * the interval between frames and turns 4× multisampling off if frames 5–35 average over
+ * 20 ms (software GPUs such as SwiftShader draw it slowly).
  */
 export async function createRenderer(canvas, choice = 'auto') {
   let why = 'asked for';
   if (choice !== 'canvas2d') {
     try {
       const gpu = await GpuView.create(canvas, choice !== 'webgl2');
-      const detail = `wgpu, ${gpu.format}${gpu.adapter ? `, ${gpu.adapter}` : ''}`;
-      return { name: gpu.backend, detail, canvas, draw: (viewer) => gpu.draw(viewer, true, true) };
+      const slow = { n: 0, sum: 0, dropped: false };
+      return {
+        name: gpu.backend,
+        canvas,
+        detail: () => `wgpu, ${gpu.format}, ${gpu.samples === 4 ? '4× MSAA' : slow.dropped ? 'MSAA off: frames were slow' : 'no MSAA'}${gpu.adapter ? `, ${gpu.adapter}` : ''}`,
+        draw: (viewer) => gpu.draw(viewer, true, true),
+        frameTime(ms) {
+          slow.n += 1;
+          if (slow.n <= 5 || slow.n > 35) return false; // the first frames include start-up
+          slow.sum += ms;
+          if (slow.n === 35 && slow.sum / 30 > 20 && gpu.samples === 4) {
+            gpu.samples = 1;
+            slow.dropped = true;
+            return true; // the detail changed
+          }
+          return false;
+        },
+      };
     } catch (e) {
       why = `no GPU: ${e.message ?? e}`;
     }
@@ -22,7 +40,7 @@ export async function createRenderer(canvas, choice = 'auto') {
   const fresh = canvas.cloneNode(false);
   canvas.replaceWith(fresh);
   const ctx = fresh.getContext('2d');
-  return { name: 'Canvas 2D', detail: why, canvas: fresh, draw: (viewer) => drawScene(ctx, viewer.scene(true, true)) };
+  return { name: 'Canvas 2D', detail: () => why, canvas: fresh, draw: (viewer) => drawScene(ctx, viewer.scene(true, true)), frameTime: () => false };
 }
 
 /** Draws a packed scene (see `Scene::pack`): world metres to pixels, filled and stroked in order. */

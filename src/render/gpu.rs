@@ -15,6 +15,7 @@ const VERTEX_BYTES: u64 = 24;
 
 pub struct SceneRenderer {
     format: wgpu::TextureFormat,
+    samples: u32,
     pipeline: wgpu::RenderPipeline,
     camera: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
@@ -24,7 +25,8 @@ pub struct SceneRenderer {
 }
 
 impl SceneRenderer {
-    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> SceneRenderer {
+    /// A renderer for targets of `format`, with `samples` per pixel (1, or 4 for smooth edges).
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, samples: u32) -> SceneRenderer {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("scene.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("scene.wgsl").into()),
@@ -73,7 +75,7 @@ impl SceneRenderer {
             },
             primitive: wgpu::PrimitiveState::default(),
             depth_stencil: None,
-            multisample: wgpu::MultisampleState { count: SAMPLES, ..Default::default() },
+            multisample: wgpu::MultisampleState { count: samples, ..Default::default() },
             fragment: Some(wgpu::FragmentState {
                 module: &shader,
                 entry_point: Some("fs_main"),
@@ -88,7 +90,7 @@ impl SceneRenderer {
             cache: None,
         });
         let vertices = vertex_buffer(device, 4096);
-        SceneRenderer { format, pipeline, camera, bind_group, vertices, msaa: None }
+        SceneRenderer { format, samples, pipeline, camera, bind_group, vertices, msaa: None }
     }
 
     pub fn format(&self) -> wgpu::TextureFormat {
@@ -116,22 +118,23 @@ impl SceneRenderer {
         let camera: Vec<u8> =
             [v.x0, v.y0, v.width, v.height, srgb, 0.0, 0.0, 0.0].iter().flat_map(|f| f.to_le_bytes()).collect();
         queue.write_buffer(&self.camera, 0, &camera);
-        if self.msaa.as_ref().is_none_or(|(_, s)| *s != size) {
-            self.msaa = Some((msaa_view(device, self.format, size), size));
+        if self.samples > 1 && self.msaa.as_ref().is_none_or(|(_, s)| *s != size) {
+            self.msaa = Some((msaa_view(device, self.format, self.samples, size), size));
         }
-        let msaa = &self.msaa.as_ref().expect("just built").0;
+        // Multisampled: draw into the MSAA buffer and resolve into the target; else straight in.
+        let (view, resolve_target, store) = match &self.msaa {
+            Some((msaa, _)) if self.samples > 1 => (msaa, Some(target), wgpu::StoreOp::Discard),
+            _ => (target, None, wgpu::StoreOp::Store),
+        };
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("scene") });
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("scene"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: msaa,
+                    view,
                     depth_slice: None,
-                    resolve_target: Some(target),
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-                        store: wgpu::StoreOp::Discard,
-                    },
+                    resolve_target,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::WHITE), store },
                 })],
                 depth_stencil_attachment: None,
                 timestamp_writes: None,
@@ -156,13 +159,18 @@ fn vertex_buffer(device: &wgpu::Device, size: u64) -> wgpu::Buffer {
     })
 }
 
-fn msaa_view(device: &wgpu::Device, format: wgpu::TextureFormat, (w, h): (u32, u32)) -> wgpu::TextureView {
+fn msaa_view(
+    device: &wgpu::Device,
+    format: wgpu::TextureFormat,
+    samples: u32,
+    (w, h): (u32, u32),
+) -> wgpu::TextureView {
     device
         .create_texture(&wgpu::TextureDescriptor {
             label: Some("scene msaa"),
             size: wgpu::Extent3d { width: w.max(1), height: h.max(1), depth_or_array_layers: 1 },
             mip_level_count: 1,
-            sample_count: SAMPLES,
+            sample_count: samples,
             dimension: wgpu::TextureDimension::D2,
             format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT,

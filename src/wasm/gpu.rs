@@ -6,7 +6,7 @@
 use wasm_bindgen::prelude::*;
 
 use super::{js_err, Viewer};
-use crate::render::gpu::SceneRenderer;
+use crate::render::gpu::{SceneRenderer, SAMPLES};
 use crate::render::{Scene, SceneOptions};
 
 #[wasm_bindgen]
@@ -18,6 +18,7 @@ pub struct GpuView {
     renderer: SceneRenderer,
     backend: &'static str,
     adapter: String,
+    samples: u32,
 }
 
 #[wasm_bindgen]
@@ -63,8 +64,8 @@ impl GpuView {
             color_space: wgpu::SurfaceColorSpace::Auto,
         };
         surface.configure(&device, &config);
-        let renderer = SceneRenderer::new(&device, format);
-        Ok(GpuView { surface, device, queue, config, renderer, backend, adapter: info.name })
+        let renderer = SceneRenderer::new(&device, format, SAMPLES);
+        Ok(GpuView { surface, device, queue, config, renderer, backend, adapter: info.name, samples: SAMPLES })
     }
 
     /// "WebGPU" or "WebGL2".
@@ -83,6 +84,25 @@ impl GpuView {
     #[wasm_bindgen(getter)]
     pub fn format(&self) -> String {
         format!("{:?}", self.renderer.format())
+    }
+
+    /// Samples per pixel: 4 (smooth edges, the default) or 1. Software GPUs (SwiftShader in
+    /// headless Chromium) draw 4× multisampling slowly; the page drops to 1 when frames lag.
+    #[wasm_bindgen(getter)]
+    pub fn samples(&self) -> u32 {
+        self.samples
+    }
+
+    #[wasm_bindgen(setter)]
+    pub fn set_samples(&mut self, samples: u32) -> Result<(), JsError> {
+        if samples != 1 && samples != 4 {
+            return Err(JsError::new(&format!("samples must be 1 or 4, got {samples}")));
+        }
+        if samples != self.samples {
+            self.samples = samples;
+            self.renderer = SceneRenderer::new(&self.device, self.config.format, samples);
+        }
+        Ok(())
     }
 
     /// Follows a change of the canvas's pixel size.
