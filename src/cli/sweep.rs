@@ -14,11 +14,12 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use clap::Args;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 use walker_lab::algo::policy_file::PolicyFile;
-use walker_lab::algo::{Algo, IterationMetrics};
+use walker_lab::algo::{Algo, AlgoConfig, IterationMetrics, Preset};
 use walker_lab::env::episodes::Summary;
+use walker_lab::env::EnvConfig;
 
 use super::plot::{line_chart, Series};
 use super::train::{default_budget, evaluate_parallel, run, Budget, RunArgs, RunSummary};
@@ -44,8 +45,8 @@ pub struct SweepArgs {
     /// Env steps per run instead of iterations.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
-    /// Evaluate every n iterations (100 episodes by default) until the mean first reaches 300;
-    /// 0 turns it off.
+    /// Evaluate every n iterations (100 episodes by default, on the selection seeds), for the
+    /// first iteration whose mean reaches 300 and the best policy; 0 turns it off.
     #[arg(long, default_value_t = 50)]
     pub eval_every: u64,
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
@@ -54,7 +55,8 @@ pub struct SweepArgs {
     #[arg(long, default_value_t = 2)]
     pub threads: usize,
     /// Output directory: sweep.svg (the study's statistic), sweep_mean.svg, table.md,
-    /// sweep.json, and runs/<param>=<value>/seed<n>/ per run (metrics, policy, summary).
+    /// sweep.json, and runs/<param>=<value>/seed<n>/ per run (metrics, policy, summary). A run
+    /// already finished there with the same settings is reused, so an interrupted sweep resumes.
     #[arg(long)]
     pub out: PathBuf,
     #[arg(long)]
@@ -62,13 +64,32 @@ pub struct SweepArgs {
 }
 
 /// One finished run of a sweep.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SweepRun {
     pub value: f64,
     pub summary: RunSummary,
     /// Per iteration: (iteration, best episode, mean episode) — the curves.
-    #[serde(skip)]
     pub curve: Vec<(u64, Option<f64>, Option<f64>)>,
+}
+
+/// One run to do: the swept value, the seed, the full config, where its files go.
+pub struct Job {
+    pub value: f64,
+    pub seed: u64,
+    pub config: AlgoConfig,
+    pub dir: PathBuf,
+}
+
+/// What every run of a batch shares.
+pub struct Batch<'a> {
+    pub env: EnvConfig,
+    pub preset: Preset,
+    pub budget: Budget,
+    pub eval_every: u64,
+    pub eval_episodes: u64,
+    /// Names the swept parameter in progress lines ("lambda", "alpha").
+    pub param: &'a str,
+    pub json: bool,
 }
 
 pub fn sweep(a: SweepArgs) -> Result<(), String> {
@@ -104,11 +125,45 @@ pub fn sweep(a: SweepArgs) -> Result<(), String> {
         },
     };
     fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
+    let jobs: Vec<Job> = jobs
+        .into_iter()
+        .map(|(value, seed, config)| Job {
+            value,
+            seed,
+            config,
+            dir: a.out.join("runs").join(format!("{param}={value}")).join(format!("seed{seed}")),
+        })
+        .collect();
+    let batch = Batch {
+        env,
+        preset: a.run.preset(),
+        budget,
+        eval_every: a.eval_every,
+        eval_episodes: a.eval_episodes,
+        param,
+        json: a.json,
+    };
+    eprintln!("sweep: {} runs ({} values × {} seeds) on {} threads", jobs.len(), values.len(), a.seeds, a.threads);
+    let runs = run_jobs(&jobs, &batch, a.threads)?;
+    let (table, summary) = write_outputs(&a.out, algo, a.run.preset().name(), param, &values, &runs, a.eval_episodes)?;
+    if a.json {
+        println!("{summary}");
+    } else {
+        print!("{table}");
+        println!("wrote {}", a.out.display());
+    }
+    Ok(())
+}
+
+/// Runs `jobs` on `threads` threads, each run on one thread; stops at the first failure. A run
+/// whose directory already holds the result of the same config and budget is not run again, so
+/// an interrupted batch resumes.
+pub fn run_jobs(jobs: &[Job], batch: &Batch, threads: usize) -> Result<Vec<SweepRun>, String> {
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<SweepRun>> = Mutex::new(Vec::new());
     let failure: Mutex<Option<String>> = Mutex::new(None);
-    let threads = a.threads.clamp(1, jobs.len());
-    eprintln!("sweep: {} runs ({} values × {} seeds) on {threads} threads", jobs.len(), values.len(), a.seeds);
+    let threads = threads.clamp(1, jobs.len().max(1));
+    let param = batch.param;
     std::thread::scope(|s| {
         for _ in 0..threads {
             s.spawn(|| loop {
@@ -116,16 +171,19 @@ pub fn sweep(a: SweepArgs) -> Result<(), String> {
                 if i >= jobs.len() || failure.lock().expect("lock").is_some() {
                     break;
                 }
-                let (v, seed, config) = &jobs[i];
-                let dir = a.out.join("runs").join(format!("{param}={v}")).join(format!("seed{seed}"));
-                match one_run(&dir, config, &env, *seed, budget, &a, *v) {
-                    Ok(r) => {
-                        if a.json {
-                            println!("{}", json!({ "run": &r }));
+                let job = &jobs[i];
+                let (v, seed) = (job.value, job.seed);
+                match one_run(job, batch) {
+                    Ok((r, resumed)) => {
+                        if batch.json {
+                            println!("{}", json!({ "run": { "value": r.value, "summary": &r.summary }, "resumed": resumed }));
                         } else {
                             let s = &r.summary;
                             eprintln!(
-                                "  {param} = {v}, seed {seed}: {} iterations in {:.1} s, best-episode 300 at {:?}, eval 300 at {:?}, final eval {:.1}",
+                                "  {} ({}) {param} = {v}, seed {seed}{}: {} iterations in {:.1} s, best-episode 300 at {:?}, eval 300 at {:?}, final eval {:.1}",
+                                s.algo,
+                                s.preset,
+                                if resumed { " (already done)" } else { "" },
                                 s.iterations,
                                 s.train_seconds,
                                 s.first_iteration_max_300,
@@ -145,30 +203,46 @@ pub fn sweep(a: SweepArgs) -> Result<(), String> {
     }
     let mut runs = results.into_inner().expect("lock");
     runs.sort_by(|x, y| x.value.total_cmp(&y.value).then(x.summary.seed.cmp(&y.summary.seed)));
-    write_outputs(&a.out, algo, a.run.preset().name(), param, &values, &runs, a.eval_episodes, a.json)
+    Ok(runs)
 }
 
-fn one_run(
-    dir: &Path,
-    config: &walker_lab::algo::AlgoConfig,
-    env: &walker_lab::env::EnvConfig,
-    seed: u64,
-    budget: Budget,
-    a: &SweepArgs,
-    value: f64,
-) -> Result<SweepRun, String> {
+/// The file a finished run leaves in its directory: what it was, and what it measured.
+#[derive(Serialize, Deserialize)]
+struct Stored {
+    config: serde_json::Value,
+    budget: String,
+    eval_every: u64,
+    eval_episodes: u64,
+    run: SweepRun,
+}
+
+fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
+    let dir = &job.dir;
+    let (config, env, seed) = (&job.config, &batch.env, job.seed);
+    let key = |stored: &Stored| {
+        stored.config == config.to_json()
+            && stored.budget == format!("{:?}", batch.budget)
+            && stored.eval_every == batch.eval_every
+            && stored.eval_episodes == batch.eval_episodes
+    };
+    let result_file = dir.join("result.json");
+    if let Some(stored) =
+        fs::read_to_string(&result_file).ok().and_then(|t| serde_json::from_str::<Stored>(&t).ok()).filter(key)
+    {
+        return Ok((stored.run, true));
+    }
     fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut metrics =
         fs::File::create(dir.join("metrics.jsonl")).map(std::io::BufWriter::new).map_err(|e| e.to_string())?;
     let mut curve = Vec::new();
     // Evaluation during the run uses this run's thread only, so runs stay independent.
-    let super::train::RunOutput { trainer, mut summary, .. } = run(
+    let super::train::RunOutput { trainer, mut summary, best, .. } = run(
         config,
         env,
         seed,
-        budget,
-        a.eval_every,
-        a.eval_episodes,
+        batch.budget,
+        batch.eval_every,
+        batch.eval_episodes,
         1,
         false,
         |m: &IterationMetrics| {
@@ -178,16 +252,34 @@ fn one_run(
         |_| Ok(()),
     )?;
     metrics.flush().map_err(|e| e.to_string())?;
-    summary.preset = a.run.preset().name();
-    let file = PolicyFile::from_trainer(&trainer, Some(a.run.preset()), env, seed)?;
+    summary.preset = batch.preset.name().to_string();
+    let file = PolicyFile::from_trainer(&trainer, Some(batch.preset), env, seed)?;
     fs::write(dir.join("policy.json"), file.to_json()).map_err(|e| e.to_string())?;
-    let reports = evaluate_parallel(&trainer.policy(), env, 0..a.eval_episodes, 1)?;
+    if let Some(mut best) = best {
+        best.preset = Some(batch.preset);
+        fs::write(dir.join("best-policy.json"), best.to_json()).map_err(|e| e.to_string())?;
+        if let Some(b) = summary.best.as_mut() {
+            let s = Summary::of(&evaluate_parallel(&best.policy()?, env, 0..batch.eval_episodes, 1)?);
+            b.solved = s.episodes >= 100 && s.mean >= 300.0;
+            b.eval = Some(s);
+        }
+    }
+    let reports = evaluate_parallel(&trainer.policy(), env, 0..batch.eval_episodes, 1)?;
     let s = Summary::of(&reports);
     summary.solved = s.episodes >= 100 && s.mean >= 300.0;
     summary.eval = Some(s);
     fs::write(dir.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json"))
         .map_err(|e| e.to_string())?;
-    Ok(SweepRun { value, summary, curve })
+    let run = SweepRun { value: job.value, summary, curve };
+    let stored = Stored {
+        config: config.to_json(),
+        budget: format!("{:?}", batch.budget),
+        eval_every: batch.eval_every,
+        eval_episodes: batch.eval_episodes,
+        run,
+    };
+    fs::write(&result_file, serde_json::to_string(&stored).expect("json")).map_err(|e| e.to_string())?;
+    Ok((stored.run, false))
 }
 
 /// Mean and min–max band over seeds at each iteration every run of the group reached.
@@ -216,7 +308,7 @@ fn mean_sd(xs: &[f64]) -> (f64, f64) {
 }
 
 #[allow(clippy::too_many_arguments)] // the sweep's results and how to label them
-fn write_outputs(
+pub fn write_outputs(
     out: &Path,
     algo: Algo,
     preset: &str,
@@ -224,8 +316,7 @@ fn write_outputs(
     values: &[f64],
     runs: &[SweepRun],
     eval_episodes: u64,
-    json_out: bool,
-) -> Result<(), String> {
+) -> Result<(String, serde_json::Value), String> {
     let symbol = if param == "alpha" { "α" } else { "λ" };
     let unit = if algo == Algo::QLearning { "episode" } else { "iteration" };
     let mut best_series = Vec::new();
@@ -284,11 +375,5 @@ fn write_outputs(
         "runs": runs.iter().map(|r| json!({ "value": r.value, "run": r.summary })).collect::<Vec<_>>() });
     fs::write(out.join("sweep.json"), serde_json::to_string_pretty(&summary).expect("json"))
         .map_err(|e| e.to_string())?;
-    if json_out {
-        println!("{summary}");
-    } else {
-        print!("{table}");
-        println!("wrote {}", out.display());
-    }
-    Ok(())
+    Ok((table, summary))
 }

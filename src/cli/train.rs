@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use walker_lab::algo::policy_file::PolicyFile;
 use walker_lab::algo::{
@@ -147,17 +147,17 @@ pub struct TrainArgs {
 }
 
 /// How a run ends.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Budget {
     Iterations(u64),
     Steps(u64),
 }
 
 /// What a finished run measured.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RunSummary {
-    pub algo: &'static str,
-    pub preset: &'static str,
+    pub algo: String,
+    pub preset: String,
     pub seed: u64,
     pub iterations: u64,
     pub env_steps: u64,
@@ -191,7 +191,7 @@ pub struct RunSummary {
 pub const SELECTION_SEEDS: u64 = 1_000_000;
 
 /// One periodic evaluation.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EvalPoint {
     pub iteration: u64,
     pub global_step: u64,
@@ -201,7 +201,7 @@ pub struct EvalPoint {
     pub share_300: f64,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct BestPolicy {
     /// When it was taken, and its score on the selection seeds.
     pub at: EvalPoint,
@@ -255,7 +255,7 @@ pub fn train(a: TrainArgs) -> Result<(), String> {
     metrics_file.flush().map_err(io)?;
     episodes_file.flush().map_err(io)?;
     let RunOutput { trainer, mut summary, episodes, iterations, best } = result;
-    summary.preset = a.run.preset().name();
+    summary.preset = a.run.preset().name().to_string();
 
     // Policies first: an evaluation or plotting failure must not lose the trained weights.
     let file = PolicyFile::from_trainer(&trainer, Some(a.run.preset()), &env, a.seed)?;
@@ -341,8 +341,8 @@ pub fn run(
     let mut episodes = Vec::new();
     let mut iterations: Vec<IterationMetrics> = Vec::new();
     let mut summary = RunSummary {
-        algo: config.algo().name(),
-        preset: "",
+        algo: config.algo().name().to_string(),
+        preset: String::new(),
         seed,
         iterations: 0,
         env_steps: 0,

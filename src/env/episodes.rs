@@ -2,7 +2,7 @@
 //! the zero-action and random baselines, the motor check, and the open-loop replay of
 //! Gymnasium's recorded trace. Shared by the tests, the CLI and the wasm API.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::bipedal_walker::{Action, BipedalWalker, EnvConfig, EnvError, Observation, FINISH_X};
 use super::heuristic::{Heuristic, HeuristicParams};
@@ -70,7 +70,7 @@ pub fn zero_episode(env: &mut BipedalWalker, seed: u64) -> EpisodeReport {
 }
 
 /// Mean, median and shares over a set of episodes.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Summary {
     pub episodes: usize,
     pub mean: f64,
