@@ -27,6 +27,9 @@ enum Command {
     Train(TrainArgs),
     /// The study's experiment, properly: λ (or α) × seeds, a fresh agent per run, in parallel.
     Sweep(SweepArgs),
+    /// Re-run the study's experiments (paper presets, fresh agents, 3 seeds) and the tuned
+    /// presets, and write docs/REPORT.md with its figures and tables.
+    Report(cli::report::ReportArgs),
     /// Evaluate a policy file deterministically (mean or greedy action) on unseen seeds.
     Eval(EvalArgs),
     /// Print a preset's full config as JSON (the fields `--set` accepts, with their values).
@@ -58,6 +61,7 @@ fn main() {
     let result = match cli.command {
         Command::Train(a) => train_cmd::train(a),
         Command::Sweep(a) => sweep::sweep(a),
+        Command::Report(a) => cli::report::report(a),
         Command::Eval(a) => eval_cmd::eval(a),
         Command::Config(a) => eval_cmd::config(a),
         Command::Heuristic(a) => env_cmds::heuristic(a),

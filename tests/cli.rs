@@ -145,3 +145,36 @@ fn a_tiny_sweep_writes_the_plot_and_the_table() {
     assert!(out.join("sweep.svg").exists() && out.join("runs/alpha=0.5/seed2/policy.json").exists());
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn report_quick_runs_the_whole_pipeline_and_resumes() {
+    let runs = tmp("report-runs");
+    let doc = tmp("report-doc");
+    let out = doc.join("REPORT.md");
+    let args = ["report", "--quick", "--seeds", "1", "--runs", runs.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    let o = wl(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    for needle in [
+        "## Figure 3",
+        "## Table 1",
+        "| ppo | λ = 0.99 | 10377.0 |", // the study's own number beside ours
+        "| a2c | λ = 0.99 | iteration 1 |",
+        "## The tuned presets: solving",
+        "ppo (hardcore)",
+        "## What agrees with the study",
+        "This is a `--quick` report",
+    ] {
+        assert!(text.contains(needle), "REPORT.md lacks {needle:?}:\n{text}");
+    }
+    for fig in ["q-learning-paper/sweep.svg", "a2c-paper/sweep_mean.svg", "ppo-paper/sweep.svg", "ppo-tuned/table.md"] {
+        assert!(doc.join("report").join(fig).exists(), "{fig} missing");
+    }
+    // 8 α + 6 λ + 6 λ + 2 tuned + 1 hardcore runs, one seed each; a second call reuses them all.
+    let o = wl(&args);
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.matches("(already done)").count(), 23, "{err}");
+    let _ = std::fs::remove_dir_all(&runs);
+    let _ = std::fs::remove_dir_all(&doc);
+}

@@ -4,5 +4,6 @@ pub mod bench;
 pub mod env_cmds;
 pub mod eval;
 pub mod plot;
+pub mod report;
 pub mod sweep;
 pub mod train;

@@ -209,7 +209,9 @@ pub fn run_jobs(jobs: &[Job], batch: &Batch, threads: usize) -> Result<Vec<Sweep
 /// The file a finished run leaves in its directory: what it was, and what it measured.
 #[derive(Serialize, Deserialize)]
 struct Stored {
-    config: serde_json::Value,
+    /// The config as JSON text: compared as text, since numbers parsed back from JSON may
+    /// differ in the last bit.
+    config: String,
     budget: String,
     eval_every: u64,
     eval_episodes: u64,
@@ -220,7 +222,7 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
     let dir = &job.dir;
     let (config, env, seed) = (&job.config, &batch.env, job.seed);
     let key = |stored: &Stored| {
-        stored.config == config.to_json()
+        stored.config == config.to_json().to_string()
             && stored.budget == format!("{:?}", batch.budget)
             && stored.eval_every == batch.eval_every
             && stored.eval_episodes == batch.eval_episodes
@@ -272,7 +274,7 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
         .map_err(|e| e.to_string())?;
     let run = SweepRun { value: job.value, summary, curve };
     let stored = Stored {
-        config: config.to_json(),
+        config: config.to_json().to_string(),
         budget: format!("{:?}", batch.budget),
         eval_every: batch.eval_every,
         eval_episodes: batch.eval_episodes,
