@@ -221,8 +221,9 @@ struct Stored {
 fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
     let dir = &job.dir;
     let (config, env, seed) = (&job.config, &batch.env, job.seed);
+    let config_text = config.to_json().to_string();
     let key = |stored: &Stored| {
-        stored.config == config.to_json().to_string()
+        stored.config == config_text
             && stored.budget == format!("{:?}", batch.budget)
             && stored.eval_every == batch.eval_every
             && stored.eval_episodes == batch.eval_episodes
@@ -274,7 +275,7 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
         .map_err(|e| e.to_string())?;
     let run = SweepRun { value: job.value, summary, curve };
     let stored = Stored {
-        config: config.to_json().to_string(),
+        config: config_text.clone(),
         budget: format!("{:?}", batch.budget),
         eval_every: batch.eval_every,
         eval_episodes: batch.eval_episodes,
