@@ -149,6 +149,20 @@ fn batch_norm_updates_running_statistics_like_pytorch() {
 }
 
 #[test]
+fn acting_in_eval_mode_uses_and_keeps_the_running_statistics() {
+    // What the training loops act with: the batch is one observation per env, so batch norm
+    // must not normalise by it, nor fold it into the running statistics.
+    let mut n = Mlp::new(1, vec![LayerSpec::BatchNorm { features: 1, momentum: 0.5, eps: 1e-5 }]).unwrap();
+    n.buffers.copy_from_slice(&[1.0, 4.0]);
+    let y = n.forward_eval(&[1.0, 3.0], 2).to_vec();
+    assert_eq!(n.buffers, vec![1.0, 4.0], "running statistics untouched");
+    assert_eq!(y, n.infer(&[1.0, 3.0], 2), "the same as inference");
+    assert!(n.training, "training mode restored");
+    let s = 1.0 / (4.0f32 + 1e-5).sqrt();
+    assert_eq!(y, vec![0.0, 2.0 * s]);
+}
+
+#[test]
 fn gaussian_log_prob_and_entropy_match_closed_forms() {
     let mean = [0.3f32, -0.7, 0.0, 1.2];
     let log_std = [-1.0f32, -0.5, 0.0, 0.4];

@@ -333,8 +333,8 @@ impl Ppo {
     fn collect_step(&mut self) -> Result<(), String> {
         let n = self.config.num_envs;
         let t0 = (self.clock)();
-        let means = self.actor.net.forward(&self.obs, n).to_vec();
-        let values = self.critic.forward(&self.obs, n).to_vec();
+        let means = self.actor.net.forward_eval(&self.obs, n).to_vec();
+        let values = self.critic.forward_eval(&self.obs, n).to_vec();
         let mut actions = vec![0.0f32; n * ACT_DIM];
         for e in 0..n {
             let (m, a) = (&means[e * ACT_DIM..(e + 1) * ACT_DIM], &mut actions[e * ACT_DIM..(e + 1) * ACT_DIM]);

@@ -251,6 +251,16 @@ impl Mlp {
         &cache.acts[self.layers.len()]
     }
 
+    /// As [`Mlp::forward`] but in eval mode: batch norm uses its running statistics and leaves
+    /// them alone. For acting during training, where the batch is one observation per env and
+    /// must not be normalised by the other envs' observations.
+    pub fn forward_eval(&mut self, x: &[f32], batch: usize) -> &[f32] {
+        let training = std::mem::replace(&mut self.training, false);
+        let _ = self.forward(x, batch);
+        self.training = training;
+        &self.cache.acts[self.layers.len()]
+    }
+
     /// Inference without touching the cache (so `&self`): batch norm uses its running statistics.
     /// For acting in evaluation and in the viewer.
     pub fn infer(&self, x: &[f32], batch: usize) -> Vec<f32> {
