@@ -2,6 +2,9 @@
 // a fixed wall time, then the page's own env steps/s (steps / seconds inside Trainer.train).
 // With --plot instead: the reward chart with 6 runs × 100,000 episodes each — the time to add
 // them and the median and worst time of a full redraw, per x mode.
+// With --milestones [algo] [limit-s]: one run of the tuned preset (PPO by default) in one worker
+// until the mean of its last 100 training episodes passes 0 and then 200 (or the time limit):
+// wall time, training time and env steps at each.
 // With --fps: the viewer's frame rate while the shipped walker plays, with one PPO run training,
 // and with the study's λ sweep (six workers) training.
 // Usage (with the page served): node scripts/bench_browser.mjs http://127.0.0.1:8080/ [seconds] [--json] [--plot]
@@ -18,6 +21,31 @@ const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-backgro
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-bench-'));
 const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args });
 const page = ctx.pages()[0] ?? (await ctx.newPage());
+if (process.argv.includes('--milestones')) {
+  const [algo = 'ppo', limit = '1800'] = argv.slice(1);
+  await page.goto(`${url}?algo=${algo}&preset=tuned&seed=1&run=1`);
+  const t0 = Date.now();
+  const marks = [0, 200];
+  const found = [];
+  while (found.length < marks.length && (Date.now() - t0) / 1000 < Number(limit)) {
+    await page.waitForTimeout(1000);
+    const r = await page.evaluate(() => {
+      const run = window.walkerLab.run;
+      const s = run.series;
+      return { n: s.avg.length, avg: s.y.length >= 100 ? s.avg[s.avg.length - 1] : null, steps: run.steps, seconds: run.seconds };
+    });
+    while (found.length < marks.length && r.avg !== null && r.avg > marks[found.length]) {
+      const m = { mark: marks[found.length], wallSeconds: (Date.now() - t0) / 1000, trainSeconds: r.seconds, steps: r.steps, episodes: r.n };
+      found.push(m);
+      if (json) console.log(JSON.stringify({ bench: 'browser_milestone', algo, ...m }));
+      else console.log(`browser ${algo} tuned, one worker: mean of 100 episodes > ${m.mark} after ${m.wallSeconds.toFixed(0)} s (${m.trainSeconds.toFixed(0)} s training, ${m.steps.toLocaleString()} env steps, ${m.episodes} episodes)`);
+    }
+  }
+  if (found.length < marks.length) console.log(`browser ${algo} tuned: mean > ${marks[found.length]} not reached within ${limit} s`);
+  await ctx.close();
+  fs.rmSync(dir, { recursive: true, force: true });
+  process.exit(0);
+}
 if (process.argv.includes('--fps')) {
   const measure = async (what) => {
     await page.waitForTimeout(3000); // settle
