@@ -26,9 +26,10 @@ pub struct ReportArgs {
     /// Seeds per value (the study ran one).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=10))]
     pub seeds: u64,
-    /// Where the runs go. A run already finished there with the same settings is not run again,
-    /// so an interrupted report resumes.
-    #[arg(long, default_value = "runs/report")]
+    /// Where the runs go: per run its result (summary and curve) and, for the tuned presets,
+    /// its final and best policies; small enough to commit. A run already finished there with
+    /// the same settings is not run again, so an interrupted report resumes.
+    #[arg(long, default_value = "docs/report/runs")]
     pub runs: PathBuf,
     /// The report; its figures go to a `report/` folder beside it.
     #[arg(long, default_value = "docs/REPORT.md")]
@@ -172,6 +173,10 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
             eval_episodes,
             param: e.param,
             json: false,
+            // Kept small enough to commit: no per-iteration metrics; policies only for the
+            // tuned runs (64-64 networks), whose best policy may be shipped.
+            metrics: false,
+            policies: e.preset == Preset::Tuned,
         };
         eprintln!("{}: {} runs", e.name, jobs.len());
         let mut runs = run_jobs(&jobs, &batch, a.threads)?;

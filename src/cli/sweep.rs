@@ -90,6 +90,24 @@ pub struct Batch<'a> {
     /// Names the swept parameter in progress lines ("lambda", "alpha").
     pub param: &'a str,
     pub json: bool,
+    /// Also write metrics.jsonl and the policy files (the report keeps only what it commits).
+    pub metrics: bool,
+    pub policies: bool,
+}
+
+/// Curves longer than this are thinned (every k-th iteration, and the last) before they are
+/// stored: a plot cannot show more, and A2C's 39,000 iterations would make megabytes.
+const CURVE_POINTS: usize = 2000;
+
+fn thin<T: Clone>(v: Vec<T>) -> Vec<T> {
+    if v.len() <= CURVE_POINTS {
+        return v;
+    }
+    let k = v.len().div_ceil(CURVE_POINTS);
+    let last = v.last().cloned();
+    let mut out: Vec<T> = v.into_iter().step_by(k).collect();
+    out.extend(last);
+    out
 }
 
 pub fn sweep(a: SweepArgs) -> Result<(), String> {
@@ -142,6 +160,8 @@ pub fn sweep(a: SweepArgs) -> Result<(), String> {
         eval_episodes: a.eval_episodes,
         param,
         json: a.json,
+        metrics: true,
+        policies: true,
     };
     eprintln!("sweep: {} runs ({} values × {} seeds) on {} threads", jobs.len(), values.len(), a.seeds, a.threads);
     let runs = run_jobs(&jobs, &batch, a.threads)?;
@@ -235,8 +255,11 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
         return Ok((stored.run, true));
     }
     fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let mut metrics =
-        fs::File::create(dir.join("metrics.jsonl")).map(std::io::BufWriter::new).map_err(|e| e.to_string())?;
+    let mut metrics: Box<dyn Write> = if batch.metrics {
+        Box::new(fs::File::create(dir.join("metrics.jsonl")).map(std::io::BufWriter::new).map_err(|e| e.to_string())?)
+    } else {
+        Box::new(std::io::sink())
+    };
     let mut curve = Vec::new();
     // Evaluation during the run uses this run's thread only, so runs stay independent.
     let super::train::RunOutput { trainer, mut summary, best, .. } = run(
@@ -256,11 +279,15 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
     )?;
     metrics.flush().map_err(|e| e.to_string())?;
     summary.preset = batch.preset.name().to_string();
-    let file = PolicyFile::from_trainer(&trainer, Some(batch.preset), env, seed)?;
-    fs::write(dir.join("policy.json"), file.to_json()).map_err(|e| e.to_string())?;
+    if batch.policies {
+        let file = PolicyFile::from_trainer(&trainer, Some(batch.preset), env, seed)?;
+        fs::write(dir.join("policy.json"), file.to_json()).map_err(|e| e.to_string())?;
+    }
     if let Some(mut best) = best {
         best.preset = Some(batch.preset);
-        fs::write(dir.join("best-policy.json"), best.to_json()).map_err(|e| e.to_string())?;
+        if batch.policies {
+            fs::write(dir.join("best-policy.json"), best.to_json()).map_err(|e| e.to_string())?;
+        }
         if let Some(b) = summary.best.as_mut() {
             let s = Summary::of(&evaluate_parallel(&best.policy()?, env, 0..batch.eval_episodes, 1)?);
             b.solved = s.episodes >= 100 && s.mean >= 300.0;
@@ -273,7 +300,7 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
     summary.eval = Some(s);
     fs::write(dir.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json"))
         .map_err(|e| e.to_string())?;
-    let run = SweepRun { value: job.value, summary, curve };
+    let run = SweepRun { value: job.value, summary, curve: thin(curve) };
     let stored = Stored {
         config: config_text.clone(),
         budget: format!("{:?}", batch.budget),
