@@ -8,9 +8,12 @@
 //! batch-wide advantage standardisation, no entropy bonus. Unlike the study, a time-limit
 //! truncation bootstraps from V(s_T) (`bootstrap_truncation`).
 //!
-//! `tuned` follows what is known to work for this env (CleanRL / RL Zoo): 16 envs, observation
-//! and reward normalisation, γ 0.999, λ 0.95, clip 0.18, lr 3e-4 annealed to 0, orthogonal init,
-//! 64-64 tanh, per-minibatch advantage normalisation, gradient norm 0.5.
+//! `tuned` starts from what is known to work for this env (CleanRL / RL Zoo): 16 envs,
+//! observation and reward normalisation, λ 0.95, clip 0.18, lr 3e-4 annealed to 0, orthogonal
+//! init, per-minibatch advantage normalisation, gradient norm 0.5. Four changes from those
+//! settings make it solve (`docs/LEARNING.md`, *Solving*): γ 0.99 instead of 0.999, a tanh on the
+//! mean (bounded actions, so the torque cost has a gradient), log-std starting at −1 instead
+//! of 0, and 128-128 tanh networks instead of 64-64.
 
 use serde::{Deserialize, Serialize};
 
@@ -149,14 +152,14 @@ impl PpoConfig {
     /// Our preset for learning to walk (see the module docs).
     pub fn tuned() -> Self {
         let net = |head_gain| NetConfig {
-            hidden: vec![64, 64],
+            hidden: vec![128, 128],
             activation: Activation::Tanh,
             norm: Norm::None,
             init: Init::Orthogonal,
             head_gain,
         };
         Self {
-            gamma: 0.999,
+            gamma: 0.99,
             lambda: 0.95,
             actor_lr: 3e-4,
             critic_lr: 3e-4,
@@ -177,8 +180,8 @@ impl PpoConfig {
             obs_clip: 10.0,
             normalize_reward: true,
             bootstrap_truncation: true,
-            init_log_std: 0.0,
-            tanh_mean: false,
+            init_log_std: -1.0,
+            tanh_mean: true,
             actor: net(0.01),
             critic: net(1.0),
         }
