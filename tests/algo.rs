@@ -461,3 +461,18 @@ fn tuned_ppo_lifts_the_return_well_above_random_within_400k_steps() {
     let mean = last.iter().sum::<f64>() / last.len() as f64;
     assert!(mean > 0.0, "mean of the last 20 episodes {mean:.1}");
 }
+
+#[test]
+fn the_shipped_walker_loads_and_walks() {
+    // www/pretrained/ is what the page plays first: a valid, current policy file that finishes
+    // the course. Its full evaluation (100 held-out seeds) is in the README; here, five of them.
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/www/pretrained/ppo-tuned.json"))
+        .expect("the shipped policy file");
+    let file = walker_lab::algo::policy_file::PolicyFile::from_json(&text).expect("a valid policy file");
+    assert_eq!(file.algo, walker_lab::algo::Algo::Ppo);
+    let policy = file.policy().expect("a policy");
+    let mut env = walker_lab::env::BipedalWalker::new(walker_lab::env::EnvConfig::default());
+    let reports = walker_lab::algo::evaluate(&policy, &mut env, 0..5).expect("evaluation");
+    let mean = reports.iter().map(|r| r.ret).sum::<f64>() / 5.0;
+    assert!(mean > 280.0, "the shipped walker averages {mean:.1} on seeds 0–4");
+}

@@ -7,7 +7,7 @@ import { COLOURS, RewardPlot, Series, drawWeights } from './plot.js';
 import { createRenderer } from './view.js';
 
 const $ = (id) => document.getElementById(id);
-const PRETRAINED = 'www/pretrained/ppo-tuned-1m.json';
+const PRETRAINED = 'www/pretrained/ppo-tuned.json';
 
 await init();
 
