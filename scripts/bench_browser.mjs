@@ -18,6 +18,9 @@ const json = process.argv.includes('--json');
 const [url = 'http://127.0.0.1:8080/', seconds = '20'] = argv;
 const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
   '--disable-sync', '--disable-quic', '--enable-unsafe-webgpu', '--enable-features=Vulkan', '--use-vulkan=swiftshader', '--use-angle=swiftshader'];
+// RENDERER=canvas2d (or webgl2) forces the viewer's renderer: with a software GPU (SwiftShader)
+// the viewer's drawing competes with the worker for this machine's two cores.
+const renderer = process.env.RENDERER ? `&renderer=${process.env.RENDERER}` : '';
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-bench-'));
 const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args });
 const page = ctx.pages()[0] ?? (await ctx.newPage());
@@ -110,7 +113,7 @@ if (process.argv.includes('--plot')) {
 }
 for (const algo of ['q-learning', 'a2c', 'ppo']) {
   for (const preset of ['paper', 'tuned']) {
-    await page.goto(`${url}?algo=${algo}&preset=${preset}&seed=1&run=1`);
+    await page.goto(`${url}?algo=${algo}&preset=${preset}&seed=1&run=1${renderer}`);
     await page.waitForTimeout(Number(seconds) * 1000);
     const r = await page.evaluate(() => ({ steps: window.walkerLab.run.steps, seconds: window.walkerLab.run.seconds, sps: window.walkerLab.run.sps }));
     if (json) console.log(JSON.stringify({ bench: 'browser_train', algo, preset, ...r }));
