@@ -247,6 +247,19 @@ fn markdown(a: &ReportArgs, done: &[(Experiment, Vec<SweepRun>)], eval_episodes:
         );
     }
     let find = |name: &str| done.iter().find(|(e, _)| e.name == name);
+    let missing: Vec<&str> =
+        ["q-learning-paper", "a2c-paper", "ppo-paper", "ppo-tuned", "a2c-tuned", "ppo-tuned-hardcore"]
+            .into_iter()
+            .filter(|n| find(n).is_none())
+            .collect();
+    if !missing.is_empty() {
+        let _ = writeln!(
+            w,
+            "> **Partial report.** Not run yet: {}. `walker-lab report` runs them and keeps what is \
+             here.\n",
+            missing.join(", ")
+        );
+    }
 
     // Figure 3.
     let _ = writeln!(w, "## Figure 3: reward per iteration\n");
@@ -422,19 +435,25 @@ fn markdown(a: &ReportArgs, done: &[(Experiment, Vec<SweepRun>)], eval_episodes:
             worst.1
         );
     }
-    let _ = writeln!(
-        w,
-        "- **Why the study's early 300s do not reproduce.** Its code trained λ = 0.5, 0.7, … in one \
+    let lambda_parts = find("a2c-paper").is_some() || find("ppo-paper").is_some();
+    if lambda_parts {
+        let _ = writeln!(
+            w,
+            "- **Why the study's early 300s do not reproduce.** Its code trained λ = 0.5, 0.7, … in one \
          process and carried the networks, optimisers and normaliser from each λ to the next, so \
          λ = 0.99 started from 5000 iterations of training: its \"300 at iteration 1\" measures \
          the earlier runs. And the best episode of an iteration is a maximum over several episodes \
          of a stochastic policy: it crosses 300 long before the policy does on average.\n\
          - **Truncation.** The study treated the 1600-step time limit as a fall (no bootstrap from \
          the last state); ours bootstraps from V(s_T) at a truncation and only a fall ends the \
-         return. A policy that stands still until the limit is valued correctly here.\n\
-         - **Time.** Table 1's ratios: the same 1000 iterations in minutes instead of hours. Part \
-         of the gap is what the study timed (plots saved every iteration, float64 PyTorch, \
-         Python's Box2D env); the rest is a Rust env and MLP on one core."
+         return. A policy that stands still until the limit is valued correctly here."
+        );
+    }
+    let _ = writeln!(
+        w,
+        "- **Time.** Table 1's ratios. Part of the gap is what the study timed (plots saved every \
+         iteration, float64 PyTorch, Python's Box2D env); the rest is a Rust env and MLP on one \
+         core. Our times are only comparable when the machine runs nothing else."
     );
     if !tuned.is_empty() {
         let all: Vec<&SweepRun> = tuned.iter().filter(|(e, _)| !e.hardcore).flat_map(|(_, r)| r.iter()).collect();
