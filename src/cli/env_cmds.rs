@@ -180,20 +180,7 @@ pub fn heuristic(a: HeuristicArgs) -> Result<(), String> {
         if a.json {
             println!("{}", serde_json::to_string(r).expect("serialises"));
         } else {
-            println!(
-                "seed {:>5}  return {:>8.2}  length {:>4}  final x {:>6.2} m  {}",
-                r.seed,
-                r.ret,
-                r.length,
-                r.final_x,
-                if r.fell {
-                    "fell"
-                } else if r.finished {
-                    "finished"
-                } else {
-                    "time limit"
-                }
-            );
+            println!("{}", episode_line(r));
         }
     }
     print_summary(label, &Summary::of(&reports), a.json);
@@ -383,4 +370,16 @@ pub fn tune(a: TuneArgs) -> Result<(), String> {
         print_summary("held-out seeds", &summary, false);
     }
     Ok(())
+}
+
+/// One episode as a line of text: seed, return, length, how far, how it ended.
+pub fn episode_line(r: &EpisodeReport) -> String {
+    let end = if r.fell {
+        "fell"
+    } else if r.finished {
+        "finished"
+    } else {
+        "time limit"
+    };
+    format!("seed {:>5}  return {:>8.2}  length {:>4}  final x {:>6.2} m  {end}", r.seed, r.ret, r.length, r.final_x)
 }

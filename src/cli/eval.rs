@@ -52,20 +52,7 @@ pub fn eval(a: EvalArgs) -> Result<(), String> {
         );
     } else {
         for r in &reports {
-            println!(
-                "seed {:>5}  return {:>8.2}  length {:>4}  final x {:>6.2} m  {}",
-                r.seed,
-                r.ret,
-                r.length,
-                r.final_x,
-                if r.fell {
-                    "fell"
-                } else if r.finished {
-                    "finished"
-                } else {
-                    "time limit"
-                }
-            );
+            println!("{}", super::env_cmds::episode_line(r));
         }
         println!(
             "{} policy ({} steps trained), {} episodes{}: mean {:.1} ± {:.1}, median {:.1}, ≥ 300 {:.0}%, fell {:.0}% — {}",

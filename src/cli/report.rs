@@ -15,7 +15,7 @@ use serde_json::json;
 use walker_lab::algo::{Algo, AlgoConfig, Preset};
 use walker_lab::env::EnvConfig;
 
-use super::sweep::{run_jobs, write_outputs, Batch, Job, SweepRun, STUDY_ALPHAS, STUDY_LAMBDAS};
+use super::sweep::{mean_sd, run_jobs, write_outputs, Batch, Job, SweepRun, STUDY_ALPHAS, STUDY_LAMBDAS};
 use super::train::Budget;
 
 #[derive(Args)]
@@ -193,13 +193,6 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
     fs::write(&a.out, text).map_err(|err| format!("{}: {err}", a.out.display()))?;
     println!("wrote {} and its figures in {}", a.out.display(), figures.display());
     Ok(())
-}
-
-fn mean_sd(xs: &[f64]) -> (f64, f64) {
-    let n = xs.len().max(1) as f64;
-    let m = xs.iter().sum::<f64>() / n;
-    let sd = if xs.len() > 1 { (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { 0.0 };
-    (m, sd)
 }
 
 fn firsts(runs: &[&SweepRun], f: impl Fn(&SweepRun) -> Option<u64>) -> String {

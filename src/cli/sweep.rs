@@ -330,7 +330,8 @@ fn band(runs: &[&SweepRun], pick: impl Fn(&(u64, Option<f64>, Option<f64>)) -> O
     Series { label: String::new(), points, band: Some(b) }
 }
 
-fn mean_sd(xs: &[f64]) -> (f64, f64) {
+/// Mean and sample standard deviation (0 for a single value).
+pub fn mean_sd(xs: &[f64]) -> (f64, f64) {
     let n = xs.len().max(1) as f64;
     let m = xs.iter().sum::<f64>() / n;
     let sd = if xs.len() > 1 { (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { 0.0 };
