@@ -10,6 +10,13 @@ use walker_lab::nn::init::orthogonal;
 use walker_lab::nn::math::standard_normal;
 use walker_lab::nn::{init_mlp, Adam, GaussianPolicy, Init, LayerSpec, Mlp};
 
+include!("common/gemm_oracle.rs");
+
+#[test]
+fn the_matrix_kernel_sums_like_a_naive_loop_bit_for_bit() {
+    check_gemm_against_naive_loop();
+}
+
 fn random_vec(rng: &mut Rng, n: usize, scale: f32) -> Vec<f32> {
     (0..n).map(|_| scale * standard_normal(rng)).collect()
 }

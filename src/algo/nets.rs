@@ -112,11 +112,6 @@ impl NetConfig {
 /// penalty in the loss). Adds its gradient into `critic.grads` (zero them first) and returns
 /// the mean squared error.
 pub fn value_loss(critic: &mut Mlp, obs: &[f32], returns: &[f32], l2: f32) -> f64 {
-    value_loss_parts(critic, obs, returns, l2).0
-}
-
-/// As [`value_loss`], returning (mean squared error, mean squared error + L2 penalty).
-pub fn value_loss_parts(critic: &mut Mlp, obs: &[f32], returns: &[f32], l2: f32) -> (f64, f64) {
     let b = returns.len();
     let v = critic.forward(obs, b).to_vec();
     let mut dv = vec![0.0f32; b];
@@ -130,5 +125,12 @@ pub fn value_loss_parts(critic: &mut Mlp, obs: &[f32], returns: &[f32], l2: f32)
     if l2 > 0.0 {
         add_l2(&mut critic.grads, &critic.params, l2);
     }
+    mse
+}
+
+/// As [`value_loss`], returning (mean squared error, mean squared error + L2 penalty). The
+/// penalty is a sum over every parameter, so training (which only reports the error) skips it.
+pub fn value_loss_parts(critic: &mut Mlp, obs: &[f32], returns: &[f32], l2: f32) -> (f64, f64) {
+    let mse = value_loss(critic, obs, returns, l2);
     (mse, mse + l2_penalty(&critic.params, l2) as f64)
 }

@@ -107,6 +107,12 @@ fn bench_mlp(json_out: bool) {
     // but the first: 2 × forward − first layer.
     let backward_macs = 2 * macs - 24 * 128;
 
+    // Warm up first (caches, the core's clock), so the first timed loop is not penalised.
+    for _ in 0..reps / 4 {
+        net.zero_grad();
+        net.forward(&x, batch);
+        net.backward_params(&g);
+    }
     let t = Instant::now();
     for _ in 0..reps {
         std::hint::black_box(net.forward(&x, batch));

@@ -24,9 +24,11 @@ pub fn exp(x: f32) -> f32 {
         + r * (1.0
             + r * (0.5
                 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
-    // 2^k by building the exponent bits; k ∈ [−126, 127] after the clamp.
-    let scale = f32::from_bits(((k as i32 + 127) as u32) << 23);
-    p * scale
+    // 2^k by building the exponent bits; k ∈ [−126, 127] after the clamp. k + 127 + 2²³ is an
+    // f32 whose low mantissa bits are the integer k + 127: no float-to-int conversion, which
+    // keeps a loop over `exp` vectorised on every target (SSE2 has no packed one that saturates).
+    let biased = (k + (127.0 + 8_388_608.0)).to_bits() & 0x7f_ffff;
+    p * f32::from_bits(biased << 23)
 }
 
 /// tanh x = 1 − 2 / (e^{2|x|} + 1), with the sign of x; exactly ±1 beyond |x| = 9.
@@ -38,6 +40,16 @@ pub fn tanh(x: f32) -> f32 {
     // tanh 9 = 1 − 3e-8, which is 1 in f32; make it exact rather than leave it to rounding.
     let t = if a >= 9.0 { 1.0 } else { t };
     t.copysign(x)
+}
+
+/// `out[i] = tanh(x[i])`: the loop the network's tanh layers run, written to vectorise (an
+/// edge may compile it for wider vectors; it is the same arithmetic, so the same bits).
+#[inline(always)]
+pub fn tanh_slice(x: &[f32], out: &mut [f32]) {
+    assert_eq!(x.len(), out.len(), "tanh_slice: lengths differ");
+    for (o, &v) in out.iter_mut().zip(x) {
+        *o = tanh(v);
+    }
 }
 
 /// One draw from N(0, 1) (Box–Muller; one of the pair is discarded so each call is independent

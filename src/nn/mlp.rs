@@ -24,7 +24,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::math;
+use super::kernels::{gemm_acc, gemm_acc_at, kernels};
 
 /// `BatchNorm1d`'s ε in the study (PyTorch's default).
 pub const BN_EPS: f32 = 1e-5;
@@ -122,7 +122,6 @@ struct Cache {
     grad_a: Vec<f32>,
     grad_b: Vec<f32>,
     /// Scratch for the transposes of the linear layers' backward pass, kept between calls.
-    transposed_x: Vec<f32>,
     transposed_w: Vec<f32>,
 }
 
@@ -219,9 +218,7 @@ impl Mlp {
                 LayerSpec::Linear { inputs, outputs } => linear_forward(p, inputs, outputs, input, batch, output),
                 LayerSpec::Tanh => {
                     output.resize(input.len(), 0.0);
-                    for (o, &v) in output.iter_mut().zip(input.iter()) {
-                        *o = math::tanh(v);
-                    }
+                    (kernels().tanh)(input, output);
                 }
                 LayerSpec::Relu => {
                     output.clear();
@@ -272,8 +269,8 @@ impl Mlp {
             match self.layers[l] {
                 LayerSpec::Linear { inputs, outputs } => linear_forward(p, inputs, outputs, &a, batch, &mut b),
                 LayerSpec::Tanh => {
-                    b.clear();
-                    b.extend(a.iter().map(|&v| math::tanh(v)));
+                    b.resize(a.len(), 0.0);
+                    (kernels().tanh)(&a, &mut b);
                 }
                 LayerSpec::Relu => {
                     b.clear();
@@ -331,8 +328,8 @@ impl Mlp {
             next.clear();
             match self.layers[l] {
                 LayerSpec::Linear { inputs, outputs } => {
-                    let scratch = (&mut cache.transposed_x, &mut cache.transposed_w);
-                    linear_backward(p, gp, inputs, outputs, input, &g, batch, &mut next, input_grad || l > 0, scratch)
+                    let wt = &mut cache.transposed_w;
+                    linear_backward(p, gp, inputs, outputs, input, &g, batch, &mut next, input_grad || l > 0, wt)
                 }
                 LayerSpec::Tanh => next.extend(g.iter().zip(output).map(|(&d, &y)| d * (1.0 - y * y))),
                 LayerSpec::Relu => next.extend(g.iter().zip(input).map(|(&d, &x)| if x > 0.0 { d } else { 0.0 })),
@@ -359,14 +356,6 @@ impl Mlp {
     }
 }
 
-/// `y += a · x`, element-wise.
-#[inline(always)]
-fn axpy(y: &mut [f32], a: f32, x: &[f32]) {
-    for (yi, &xi) in y.iter_mut().zip(x) {
-        *yi += a * xi;
-    }
-}
-
 fn linear_forward(p: &[f32], inputs: usize, outputs: usize, x: &[f32], batch: usize, y: &mut Vec<f32>) {
     let (w, b) = p[..inputs * outputs + outputs].split_at(inputs * outputs);
     y.clear();
@@ -376,88 +365,21 @@ fn linear_forward(p: &[f32], inputs: usize, outputs: usize, x: &[f32], batch: us
     gemm_acc(batch, inputs, outputs, x, w, y);
 }
 
-/// A matrix kernel `c += a · b` (m, k, n, a, b, c); see [`gemm_acc`].
-pub type GemmKernel = fn(usize, usize, usize, &[f32], &[f32], &mut [f32]);
-
-/// The kernel in use: the portable build of [`gemm_acc_blocked`] unless an edge installed a
-/// build of the same code for wider vectors (`walker_lab::native::install_fastest_kernel`).
-static KERNEL: std::sync::OnceLock<GemmKernel> = std::sync::OnceLock::new();
-
-/// Installs `kernel` for every later matrix product (once per process; later calls are
-/// ignored). It must compute exactly what [`gemm_acc_blocked`] computes, bit for bit.
-pub fn set_gemm_kernel(kernel: GemmKernel) -> bool {
-    KERNEL.set(kernel).is_ok()
-}
-
-fn portable_kernel(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
-    gemm_acc_blocked::<8>(m, k, n, a, b, c);
-}
-
-/// `c += a · b` for row-major `a` (m × k), `b` (k × n), `c` (m × n), with the installed kernel.
-pub fn gemm_acc(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
-    (KERNEL.get().copied().unwrap_or(portable_kernel))(m, k, n, a, b, c)
-}
-
-/// Rows of `c` that the kernel keeps in registers.
-const MR: usize = 4;
-
-/// `c += a · b` with an MR × NR block of `c` held in registers while `b` streams past once per
-/// MR rows, which is what makes it several times faster than row-by-row updates.
-///
-/// Every element is `c + Σ_kk a[i][kk] · b[kk][j]` summed in increasing `kk`, whatever the block
-/// width NR, so the result depends neither on NR nor on the platform (Rust never fuses a multiply
-/// and an add). An edge may therefore compile this same body for wider vectors (NR = 16 with
-/// AVX-512) and get the same bits.
-#[inline(always)]
-pub fn gemm_acc_blocked<const NR: usize>(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
-    assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n, "gemm_acc: operand too short");
-    let (m_full, n_full) = (m / MR * MR, n / NR * NR);
-    for i0 in (0..m_full).step_by(MR) {
-        let a_rows: [&[f32]; MR] = std::array::from_fn(|r| &a[(i0 + r) * k..(i0 + r + 1) * k]);
-        for j0 in (0..n_full).step_by(NR) {
-            let mut acc = [[0.0f32; NR]; MR];
-            for (r, row) in acc.iter_mut().enumerate() {
-                row.copy_from_slice(&c[(i0 + r) * n + j0..(i0 + r) * n + j0 + NR]);
-            }
-            for (kk, b_row) in b.chunks_exact(n).take(k).enumerate() {
-                let bv: &[f32; NR] = b_row[j0..j0 + NR].try_into().expect("NR");
-                for (row, a_row) in acc.iter_mut().zip(&a_rows) {
-                    let av = a_row[kk];
-                    for j in 0..NR {
-                        row[j] += av * bv[j];
-                    }
-                }
-            }
-            for (r, row) in acc.iter().enumerate() {
-                c[(i0 + r) * n + j0..(i0 + r) * n + j0 + NR].copy_from_slice(row);
-            }
-        }
-    }
-    // Columns left over from the NR blocks (all rows), then rows left over from the MR blocks
-    // (all columns): row updates, in the same kk order.
-    if n_full < n {
-        for r in 0..m_full {
-            let row = &mut c[r * n + n_full..(r + 1) * n];
-            for (kk, b_row) in b.chunks_exact(n).take(k).enumerate() {
-                axpy(row, a[r * k + kk], &b_row[n_full..]);
-            }
-        }
-    }
-    for r in m_full..m {
-        let row = &mut c[r * n..(r + 1) * n];
-        for (kk, b_row) in b.chunks_exact(n).take(k).enumerate() {
-            axpy(row, a[r * k + kk], b_row);
-        }
-    }
-}
-
-/// `out = transpose(a)` for row-major `a` (rows × cols).
+/// `out = transpose(a)` for row-major `a` (rows × cols), in 32 × 32 tiles written a column of
+/// `a` at a time (a plain double loop is 4× slower on 128 × 128: its stores stride by a power
+/// of two and keep evicting each other).
 fn transpose(a: &[f32], rows: usize, cols: usize, out: &mut Vec<f32>) {
+    const T: usize = 32;
     out.clear();
     out.resize(rows * cols, 0.0);
-    for r in 0..rows {
-        for c in 0..cols {
-            out[c * rows + r] = a[r * cols + c];
+    for r0 in (0..rows).step_by(T) {
+        let r1 = (r0 + T).min(rows);
+        for c0 in (0..cols).step_by(T) {
+            for c in c0..(c0 + T).min(cols) {
+                for (r, o) in (r0..r1).zip(&mut out[c * rows + r0..c * rows + r1]) {
+                    *o = a[r * cols + c];
+                }
+            }
         }
     }
 }
@@ -473,13 +395,12 @@ fn linear_backward(
     batch: usize,
     dx: &mut Vec<f32>,
     need_dx: bool,
-    (xt, wt): (&mut Vec<f32>, &mut Vec<f32>),
+    wt: &mut Vec<f32>,
 ) {
     let w = &p[..inputs * outputs];
     let (gw, gb) = gp.split_at_mut(inputs * outputs);
-    // ∂W += xᵀ · dy, ∂b += Σ_rows dy.
-    transpose(x, batch, inputs, xt);
-    gemm_acc(inputs, batch, outputs, xt, dy, gw);
+    // ∂W += xᵀ · dy (x read in place, batch × inputs), ∂b += Σ_rows dy.
+    gemm_acc_at(inputs, batch, outputs, x, dy, gw);
     for d in dy.chunks_exact(outputs) {
         for (g, &di) in gb.iter_mut().zip(d) {
             *g += di;

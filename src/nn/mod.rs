@@ -6,6 +6,8 @@
 //! - [`adam`]: Adam, the study's L2 penalty, gradient-norm clipping.
 //! - [`gaussian`]: the diagonal Gaussian policy head (sample, log-prob, entropy).
 //! - [`math`]: `exp` and `tanh` from basic arithmetic, so every platform gives the same bits.
+//! - [`kernels`]: the hot loops (matrix product, tanh layer, Adam update), which an edge may
+//!   swap for wider-vector builds of the same source.
 //!
 //! Everything is `f32`. Gradients are checked against finite differences and the Gaussian's
 //! log-prob and entropy against closed forms (`tests/nn.rs`).
@@ -13,6 +15,7 @@
 pub mod adam;
 pub mod gaussian;
 pub mod init;
+pub mod kernels;
 pub mod math;
 pub mod mlp;
 

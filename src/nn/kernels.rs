@@ -1,0 +1,172 @@
+//! The loops where training spends its arithmetic, each written once as plain Rust with a
+//! fixed order of operations: the matrix product ([`gemm_blocked`]) and the tanh layer
+//! ([`math::tanh_slice`]). (Adam's update is bound by its divisions and square roots, which
+//! wider vectors do not speed up; it stays a plain loop in `adam.rs`.)
+//!
+//! The core calls them through [`kernels`]: the portable builds, unless an edge installed builds
+//! of the same source for wider vectors ([`set_kernels`]; `walker_lab::native` does it for AVX2
+//! and AVX-512). No fused multiply-add anywhere, so every build gives the same bits.
+
+use super::math;
+
+/// How the kernel reads `a`: row-major m × k ([`gemm_acc`]), or stored transposed, k × m
+/// ([`gemm_acc_at`], for the weight gradient `xᵀ · dy` without transposing `x`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ALayout {
+    RowMajor,
+    Transposed,
+}
+
+/// A matrix kernel `c += op(a) · b` (layout, m, k, n, a, b, c); see [`gemm_blocked`].
+pub type GemmKernel = fn(ALayout, usize, usize, usize, &[f32], &[f32], &mut [f32]);
+
+/// One build of each hot loop. Each must compute exactly what the portable function it names
+/// computes, bit for bit.
+#[derive(Clone, Copy)]
+pub struct Kernels {
+    /// [`gemm_blocked`].
+    pub gemm: GemmKernel,
+    /// [`math::tanh_slice`].
+    pub tanh: fn(&[f32], &mut [f32]),
+}
+
+/// The portable builds: 8-wide blocks, which the baseline target (SSE2, wasm SIMD128)
+/// vectorises four lanes at a time.
+const PORTABLE: Kernels =
+    Kernels { gemm: |layout, m, k, n, a, b, c| gemm_blocked::<8>(layout, m, k, n, a, b, c), tanh: math::tanh_slice };
+
+/// The kernels in use: the portable builds unless an edge installed builds of the same code for
+/// wider vectors (`walker_lab::native::install_fastest_kernel`).
+static KERNELS: std::sync::OnceLock<Kernels> = std::sync::OnceLock::new();
+
+/// Installs `kernels` for the rest of the process (once; later calls are ignored and return
+/// false).
+pub fn set_kernels(kernels: Kernels) -> bool {
+    KERNELS.set(kernels).is_ok()
+}
+
+/// The kernels in use.
+pub fn kernels() -> Kernels {
+    KERNELS.get().copied().unwrap_or(PORTABLE)
+}
+
+/// `c += a · b` for row-major `a` (m × k), `b` (k × n), `c` (m × n), with the installed kernel.
+pub fn gemm_acc(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
+    (kernels().gemm)(ALayout::RowMajor, m, k, n, a, b, c)
+}
+
+/// `c += aᵀ · b` where `a` is stored k × m (row-major), with the installed kernel: the same sums
+/// as `gemm_acc` on the transposed matrix.
+pub fn gemm_acc_at(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
+    (kernels().gemm)(ALayout::Transposed, m, k, n, a, b, c)
+}
+
+/// `c += op(a) · b`, one register block at a time.
+///
+/// Every element is `c + Σ_kk a[i][kk] · b[kk][j]` summed in increasing `kk`, whatever the block
+/// shape, the layout of `a` or the vector width NR, so the result depends on none of them nor on
+/// the platform (Rust never fuses a multiply and an add). An edge may therefore compile this same
+/// body for wider vectors (NR = 64 with AVX-512) and get the same bits.
+///
+/// Columns go in panels: NR wide while that many are left, then 16, 8, 4 and 1. Each panel's
+/// block of rows is as tall as keeps its accumulators in registers (4 rows of NR; 16 rows of a
+/// narrow output such as a policy's 4 means or a critic's 1 value), with `b` streaming past once
+/// per block; rows left over go one at a time.
+#[inline(always)]
+pub fn gemm_blocked<const NR: usize>(
+    layout: ALayout,
+    m: usize,
+    k: usize,
+    n: usize,
+    a: &[f32],
+    b: &[f32],
+    c: &mut [f32],
+) {
+    assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n, "gemm: operand too short");
+    match layout {
+        ALayout::RowMajor => panels::<false, NR>(m, k, n, a, b, c),
+        ALayout::Transposed => panels::<true, NR>(m, k, n, a, b, c),
+    }
+}
+
+#[inline(always)]
+fn panels<const AT: bool, const NR: usize>(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
+    let mut j0 = 0;
+    while j0 < n {
+        let left = n - j0;
+        j0 += if left >= NR {
+            panel::<AT, 4, NR>(m, j0, k, n, a, b, c)
+        } else if left >= 16 {
+            panel::<AT, 4, 16>(m, j0, k, n, a, b, c)
+        } else if left >= 8 {
+            panel::<AT, 8, 8>(m, j0, k, n, a, b, c)
+        } else if left >= 4 {
+            panel::<AT, 16, 4>(m, j0, k, n, a, b, c)
+        } else {
+            panel::<AT, 16, 1>(m, j0, k, n, a, b, c)
+        };
+    }
+}
+
+/// Columns `j0..j0 + W` of every row: blocks of R rows, then single rows. Returns W.
+#[inline(always)]
+fn panel<const AT: bool, const R: usize, const W: usize>(
+    m: usize,
+    j0: usize,
+    k: usize,
+    n: usize,
+    a: &[f32],
+    b: &[f32],
+    c: &mut [f32],
+) -> usize {
+    let m_full = m / R * R;
+    for i0 in (0..m_full).step_by(R) {
+        block::<AT, R, W>(i0, j0, (m, k, n), a, b, c);
+    }
+    for i in m_full..m {
+        block::<AT, 1, W>(i, j0, (m, k, n), a, b, c);
+    }
+    W
+}
+
+/// The R × W block of `c` at row i0, column j0, held in registers while `k` runs.
+#[inline(always)]
+fn block<const AT: bool, const R: usize, const W: usize>(
+    i0: usize,
+    j0: usize,
+    (m, k, n): (usize, usize, usize),
+    a: &[f32],
+    b: &[f32],
+    c: &mut [f32],
+) {
+    let mut acc = [[0.0f32; W]; R];
+    for (r, row) in acc.iter_mut().enumerate() {
+        row.copy_from_slice(&c[(i0 + r) * n + j0..(i0 + r) * n + j0 + W]);
+    }
+    if AT {
+        // a[i][kk] is stored at kk · m + i: the block's R values for one kk are contiguous.
+        for kk in 0..k {
+            let bv: &[f32; W] = b[kk * n + j0..kk * n + j0 + W].try_into().expect("W");
+            let av: &[f32; R] = a[kk * m + i0..kk * m + i0 + R].try_into().expect("R");
+            for (row, &av) in acc.iter_mut().zip(av) {
+                for j in 0..W {
+                    row[j] += av * bv[j];
+                }
+            }
+        }
+    } else {
+        let a_rows: [&[f32]; R] = std::array::from_fn(|r| &a[(i0 + r) * k..(i0 + r + 1) * k]);
+        for kk in 0..k {
+            let bv: &[f32; W] = b[kk * n + j0..kk * n + j0 + W].try_into().expect("W");
+            for (row, a_row) in acc.iter_mut().zip(&a_rows) {
+                let av = a_row[kk];
+                for j in 0..W {
+                    row[j] += av * bv[j];
+                }
+            }
+        }
+    }
+    for (r, row) in acc.iter().enumerate() {
+        c[(i0 + r) * n + j0..(i0 + r) * n + j0 + W].copy_from_slice(row);
+    }
+}
