@@ -7,6 +7,7 @@ use clap::Args;
 use serde_json::json;
 use walker_lab::algo::{Algo, AlgoConfig, Preset, Timings, Trainer};
 use walker_lab::env::{episodes, BipedalWalker, Rng};
+use walker_lab::nn::kernels::{gemm_acc, gemm_acc_at};
 use walker_lab::nn::math::standard_normal;
 use walker_lab::nn::{init_mlp, Adam, Init, LayerSpec, Mlp};
 
@@ -37,6 +38,7 @@ pub fn bench(a: BenchArgs) -> Result<(), String> {
     }
     if all || a.only == "mlp" {
         bench_mlp(a.json);
+        bench_gemm(a.json);
     }
     if all || a.only == "train" {
         bench_train(&a)?;
@@ -206,4 +208,50 @@ fn bench_train(a: &BenchArgs) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// The matrix kernel alone on the products a minibatch of 64 makes in the study's PPO networks
+/// (24→128→128→4 actor, →1 critic): best of 20 timings each, so the figure is the kernel's
+/// speed, not the machine's noise.
+fn bench_gemm(json_out: bool) {
+    // (what, transposed a, m, k, n)
+    let shapes = [
+        ("forward 24→128", false, 64, 24, 128),
+        ("forward 128→128", false, 64, 128, 128),
+        ("forward 128→4 (policy mean)", false, 64, 128, 4),
+        ("forward 128→1 (value)", false, 64, 128, 1),
+        ("weight gradient 128×128 (xᵀ·dy)", true, 128, 64, 128),
+        ("weight gradient 128×4", true, 128, 64, 4),
+        ("input gradient 128←128", false, 64, 128, 128),
+        ("acting, batch 1, 128→128", false, 1, 128, 128),
+    ];
+    let mut rng = Rng::new(2);
+    for (what, transposed, m, k, n) in shapes {
+        let a: Vec<f32> = (0..m * k).map(|_| standard_normal(&mut rng)).collect();
+        let b: Vec<f32> = (0..k * n).map(|_| standard_normal(&mut rng)).collect();
+        let mut c = vec![0.0f32; m * n];
+        let reps = (4_000_000 / (m * k * n)).max(10);
+        let mut best = f64::INFINITY;
+        for _ in 0..20 {
+            let t = Instant::now();
+            for _ in 0..reps {
+                if transposed {
+                    gemm_acc_at(m, k, n, &a, &b, &mut c);
+                } else {
+                    gemm_acc(m, k, n, &a, &b, &mut c);
+                }
+                std::hint::black_box(&mut c);
+            }
+            best = best.min(t.elapsed().as_secs_f64() / reps as f64);
+        }
+        let gmacs = (m * k * n) as f64 / best / 1e9;
+        if json_out {
+            println!(
+                "{}",
+                json!({ "bench": "gemm", "what": what, "m": m, "k": k, "n": n, "us": best * 1e6, "gmacs": gmacs })
+            );
+        } else {
+            println!("gemm {what:<34} ({m:>3}×{k:>3}×{n:>3}): {:>6.2} µs, {gmacs:>5.1} GMAC/s", best * 1e6);
+        }
+    }
 }

@@ -38,8 +38,8 @@ pub struct ReportArgs {
     #[arg(long, default_value_t = 2)]
     pub threads: usize,
     /// Only these parts (the report then covers what has been run so far): q-learning, a2c,
-    /// ppo, tuned, hardcore.
-    #[arg(long, value_delimiter = ',', value_parser = ["q-learning", "a2c", "ppo", "tuned", "hardcore"])]
+    /// ppo, tuned (PPO), a2c-tuned, hardcore.
+    #[arg(long, value_delimiter = ',', value_parser = ["q-learning", "a2c", "ppo", "tuned", "a2c-tuned", "hardcore"])]
     pub only: Option<Vec<String>>,
 }
 
@@ -122,7 +122,7 @@ fn experiments(a: &ReportArgs) -> Vec<Experiment> {
         paper("ppo-paper", "ppo", Algo::Ppo, "lambda", &STUDY_LAMBDAS, 2, 50),
         // Periodic evaluation every ~100k env steps: 25 PPO iterations of 4096, 800 A2C ones of 128.
         tuned("ppo-tuned", "tuned", Algo::Ppo, 5_000_000, 25, false, a.seeds),
-        tuned("a2c-tuned", "tuned", Algo::A2c, 5_000_000, 800, false, a.seeds),
+        tuned("a2c-tuned", "a2c-tuned", Algo::A2c, 5_000_000, 800, false, a.seeds),
         tuned("ppo-tuned-hardcore", "hardcore", Algo::Ppo, 5_000_000, 25, true, 1),
     ]
 }
@@ -302,6 +302,32 @@ fn markdown(a: &ReportArgs, done: &[(Experiment, Vec<SweepRun>)], eval_episodes:
             );
         }
     }
+    // A run far slower than its experiment's others is named, not averaged away.
+    let mut slow = Vec::new();
+    for name in ["q-learning-paper", "a2c-paper", "ppo-paper"] {
+        let Some((e, runs)) = find(name) else { continue };
+        let sps = |r: &SweepRun| r.summary.env_steps as f64 / r.summary.train_seconds.max(1e-9);
+        let mut all: Vec<f64> = runs.iter().map(sps).collect();
+        all.sort_by(f64::total_cmp);
+        let Some(&median) = all.get(all.len() / 2) else { continue };
+        let symbol = if e.param == "alpha" { "α" } else { "λ" };
+        for r in runs.iter().filter(|r| sps(r) < 0.5 * median) {
+            slow.push(format!(
+                "{} {symbol} = {}, seed {}: {:.0} env steps/s against the experiment's median {median:.0}",
+                e.algo.name(),
+                r.value,
+                r.summary.seed,
+                sps(r)
+            ));
+        }
+    }
+    if !slow.is_empty() {
+        let _ = writeln!(
+            w,
+            "\nSlower than half its experiment's median speed, and included in the means above: {}.",
+            slow.join("; ")
+        );
+    }
 
     // Reaching 300.
     let _ = writeln!(w, "\n## When was 300 first reached?\n");
@@ -348,9 +374,9 @@ fn markdown(a: &ReportArgs, done: &[(Experiment, Vec<SweepRun>)], eval_episodes:
         );
         let _ = writeln!(
             w,
-            "| run | seed | env steps | training s | first evaluation ≥ 300 (steps, s) | best policy: held-out mean ± sd, ≥ 300, fell | solved | final policy: held-out mean |"
+            "| run | seed | env steps | training s | first evaluation ≥ 300 (steps, s) | best policy taken at (steps, s) | best policy: held-out mean ± sd, ≥ 300, fell | solved | final policy: held-out mean |"
         );
-        let _ = writeln!(w, "|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|");
         for (e, runs) in &tuned {
             for r in runs {
                 let s = &r.summary;
@@ -359,9 +385,11 @@ fn markdown(a: &ReportArgs, done: &[(Experiment, Vec<SweepRun>)], eval_episodes:
                     _ => "never".into(),
                 };
                 let best = s.best.as_ref().and_then(|b| b.eval.as_ref().map(|ev| (b, ev)));
+                let taken =
+                    best.map_or("—".into(), |(b, _)| format!("{}, {:.0}", b.at.global_step, b.at.train_seconds));
                 let _ = writeln!(
                     w,
-                    "| {}{} | {} | {} | {:.0} | {first} | {} | {} | {:.1} |",
+                    "| {}{} | {} | {} | {:.0} | {first} | {taken} | {} | {} | {:.1} |",
                     e.algo.name(),
                     if e.hardcore { " (hardcore)" } else { "" },
                     s.seed,
@@ -412,16 +440,42 @@ fn markdown(a: &ReportArgs, done: &[(Experiment, Vec<SweepRun>)], eval_episodes:
         let worst = by_lambda.iter().cloned().fold((f64::NAN, f64::INFINITY), |b, x| if x.1 < b.1 { x } else { b });
         let study_claims: Vec<String> =
             STUDY_300.iter().filter(|s| s.0 == e.algo).map(|s| format!("λ {} at iteration {}", s.1, s.2)).collect();
+        let study_values: Vec<f64> = STUDY_300.iter().filter(|s| s.0 == e.algo).map(|s| s.1).collect();
+        // The λ values where at least one seed met the study's rule, with the iterations.
+        let ours: Vec<(f64, Vec<u64>)> = e
+            .values
+            .iter()
+            .map(|&v| {
+                (v, runs.iter().filter(|r| r.value == v).filter_map(|r| r.summary.first_iteration_max_300).collect())
+            })
+            .filter(|(_, its): &(f64, Vec<u64>)| !its.is_empty())
+            .collect();
+        let ours_values: Vec<f64> = ours.iter().map(|(v, _)| *v).collect();
+        let which = if ours.is_empty() {
+            String::new()
+        } else {
+            let list: Vec<String> = ours
+                .iter()
+                .map(|(v, its)| {
+                    let its: Vec<String> = its.iter().map(|i| i.to_string()).collect();
+                    format!("λ {v} (iterations {})", its.join(", "))
+                })
+                .collect();
+            let same = if ours_values == study_values { ": the same λ values as the study's" } else { "" };
+            format!(" — {}{same}", list.join(", "))
+        };
+        let eval_300 = count(runs, |r| r.summary.first_iteration_eval_300.is_some());
         let _ = writeln!(
             w,
             "- **{} (`paper`)**: the study reports 300 for {}. With a fresh agent per run, {} of {} runs \
-             had a training episode ≥ 300 (the study's rule) and {} were solved by Gymnasium's rule at \
-             some evaluation. By final evaluation the best λ is {} ({:.1}) and the worst {} ({:.1}).",
+             had a training episode ≥ 300 (the study's rule){which}; {eval_300} of {} met Gymnasium's \
+             rule at some periodic evaluation. By final evaluation the best λ is {} ({:.1}) and the \
+             worst {} ({:.1}).",
             e.algo.name(),
             study_claims.join(", "),
             count(runs, |r| r.summary.first_iteration_max_300.is_some()),
             runs.len(),
-            count(runs, |r| r.summary.first_iteration_eval_300.is_some()),
+            runs.len(),
             best.0,
             best.1,
             worst.0,
