@@ -29,7 +29,8 @@ if (process.argv.includes('--train')) {
     for (const preset of ['paper', 'tuned']) {
       const t = new pkg.Trainer(algo, preset, '', false, 1);
       const t0 = process.hrtime.bigint();
-      while (t.globalStep < trainSteps || t.iteration === 0) t.train(2048);
+      // Whole iterations, each to the end of its update, as in `walker-lab bench`.
+      while (t.globalStep < trainSteps || t.iteration === 0) t.trainIteration();
       const s = Number(process.hrtime.bigint() - t0) / 1e9;
       const sps = t.globalStep / s;
       if (json) {

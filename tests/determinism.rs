@@ -38,11 +38,13 @@ fn the_wide_native_kernel_gives_the_same_training_bits() {
 
 include!("common/gemm_oracle.rs");
 
-/// The widest native kernel, on every shape class, against the naive loop.
+/// The widest native kernels, on every shape class, against the naive loop and the definition
+/// of a transpose.
 #[test]
 fn the_wide_native_kernel_sums_like_a_naive_loop_bit_for_bit() {
     walker_lab::native::install_fastest_kernel();
     check_gemm_against_naive_loop();
+    check_transpose_against_definition();
 }
 
 #[test]

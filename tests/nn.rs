@@ -4,7 +4,7 @@
 //! gradients, closed forms for the Gaussian's log-prob and entropy, hand-computed Adam steps.
 
 use walker_lab::env::Rng;
-use walker_lab::nn::adam::{add_l2, clip_grad_norm, l2_penalty};
+use walker_lab::nn::adam::{add_l2, clip_grad_norm, clip_grad_norm_sequential, l2_penalty};
 use walker_lab::nn::gaussian::{entropy, log_prob, log_prob_grad, HALF_LN_2PI};
 use walker_lab::nn::init::orthogonal;
 use walker_lab::nn::math::standard_normal;
@@ -15,6 +15,11 @@ include!("common/gemm_oracle.rs");
 #[test]
 fn the_matrix_kernel_sums_like_a_naive_loop_bit_for_bit() {
     check_gemm_against_naive_loop();
+}
+
+#[test]
+fn the_weight_transpose_moves_every_element_to_its_place() {
+    check_transpose_against_definition();
 }
 
 fn random_vec(rng: &mut Rng, n: usize, scale: f32) -> Vec<f32> {
@@ -256,12 +261,77 @@ fn l2_penalty_gradient_is_twice_coef_theta() {
 fn clip_grad_norm_scales_to_the_limit_and_only_above_it() {
     let (mut a, mut b) = (vec![3.0f32], vec![4.0f32]);
     let norm = clip_grad_norm(&mut [&mut a, &mut b], 1.0);
-    assert_eq!(norm, 5.0);
+    assert_eq!(norm, Some(5.0));
     let after = (a[0] * a[0] + b[0] * b[0]).sqrt();
     assert!((after - 1.0).abs() < 1e-5, "{after}");
     let (mut a, mut b) = (vec![0.3f32], vec![0.4f32]);
-    clip_grad_norm(&mut [&mut a, &mut b], 1.0);
+    assert_eq!(clip_grad_norm(&mut [&mut a, &mut b], 1.0), None);
     assert_eq!((a[0], b[0]), (0.3, 0.4));
+}
+
+/// The lane-summed shortcut must give the sequential sum's bits in every case, above all for
+/// norms within rounding of the limit, where only the sequential sum can decide.
+#[test]
+fn clip_grad_norm_gives_the_sequential_sums_bits_at_and_around_the_limit() {
+    let mut rng = Rng::new(11);
+    let mut near = 0;
+    for trial in 0..400 {
+        let len = [1, 7, 16, 33, 20_228][trial % 5];
+        let g: Vec<f32> = random_vec(&mut rng, len, 1.0);
+        let tail: Vec<f32> = random_vec(&mut rng, 4, 1.0);
+        let sq: f64 = g.iter().chain(&tail).map(|&v| (v as f64) * (v as f64)).sum();
+        let norm = sq.sqrt() as f32;
+        // Limits far below, far above, and within a few ulps of the norm (either side), and
+        // within 1e-6 of it, where the additive 1e-6 of PyTorch's coefficient decides.
+        let ulps = (trial % 9) as i32 - 4;
+        let max_norm = match trial % 4 {
+            0 => norm * 0.5,
+            1 => norm * 2.0,
+            2 => f32::from_bits((norm.to_bits() as i32 + ulps) as u32),
+            _ => norm + 1e-6 + ulps as f32 * 1e-7,
+        };
+        let (mut a1, mut b1) = (g.clone(), tail.clone());
+        let (mut a2, mut b2) = (g.clone(), tail.clone());
+        let fast = clip_grad_norm(&mut [&mut a1, &mut b1], max_norm);
+        let exact = clip_grad_norm_sequential(&mut [&mut a2, &mut b2], max_norm);
+        assert_eq!(fast.map(f32::to_bits), exact.map(f32::to_bits), "trial {trial}");
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!((bits(&a1), bits(&b1)), (bits(&a2), bits(&b2)), "trial {trial}");
+        near += usize::from(trial % 4 >= 2 && exact.is_some());
+    }
+    assert!(near > 50, "the near-limit cases must include clipped ones ({near})");
+    let mut nan = vec![1.0f32, f32::NAN];
+    assert!(clip_grad_norm(&mut [&mut nan], 1.0).is_none(), "a NaN norm does not clip, as before");
+}
+
+/// Past t ≈ 16,600 Adam skips a division by the bias correction, which is then exactly 1:
+/// the steps must stay PyTorch's formula, bit for bit, on both sides of that point.
+#[test]
+fn adam_matches_its_formula_bit_for_bit_over_twenty_thousand_steps() {
+    let mut rng = Rng::new(3);
+    let n = 9;
+    let mut adam = Adam::new(n, 1e-3);
+    let mut params = random_vec(&mut rng, n, 1.0);
+    let mut reference = params.clone();
+    let (mut m, mut v) = (vec![0.0f32; n], vec![0.0f32; n]);
+    let (mut b1t, mut b2t) = (1.0f64, 1.0f64);
+    for t in 1..=20_000 {
+        let mut grads = random_vec(&mut rng, n, 0.1);
+        grads[0] = 0.0; // a parameter whose gradient is always zero: v decays towards 0
+        adam.step(&mut params, &grads);
+        b1t *= 0.9f32 as f64;
+        b2t *= 0.999f32 as f64;
+        let step_size = (1e-3f32 as f64 / (1.0 - b1t)) as f32;
+        let bias2_sqrt = (1.0 - b2t).sqrt() as f32;
+        for i in 0..n {
+            m[i] = 0.9 * m[i] + (1.0 - 0.9) * grads[i];
+            v[i] = 0.999 * v[i] + (1.0 - 0.999) * grads[i] * grads[i];
+            reference[i] -= step_size * (m[i] / (v[i].sqrt() / bias2_sqrt + 1e-8));
+        }
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&params), bits(&reference), "step {t}");
+    }
+    assert_eq!(((1.0 - b2t).sqrt() as f32), 1.0, "the test must reach the shortcut");
 }
 
 #[test]

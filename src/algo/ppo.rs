@@ -337,7 +337,6 @@ impl Ppo {
         let n = self.config.num_envs;
         let t0 = (self.clock)();
         let means = self.actor.net.forward_eval(&self.obs, n).to_vec();
-        let values = self.critic.forward_eval(&self.obs, n).to_vec();
         let mut actions = vec![0.0f32; n * ACT_DIM];
         for e in 0..n {
             let (m, a) = (&means[e * ACT_DIM..(e + 1) * ACT_DIM], &mut actions[e * ACT_DIM..(e + 1) * ACT_DIM]);
@@ -366,12 +365,13 @@ impl Ppo {
                 0.0
             };
             let obs_e = &self.obs[e * OBS_DIM..(e + 1) * OBS_DIM];
+            // V(s_t) is filled in for the whole rollout at once by `update` (see there).
             self.buffer.push(
                 obs_e,
                 &action,
                 logp,
                 reward,
-                values[e],
+                f32::NAN,
                 s.step.terminated,
                 s.step.truncated && !s.step.terminated,
                 truncation_value,
@@ -400,7 +400,11 @@ impl Ppo {
         let update_start = (self.clock)();
         let cfg = self.config.clone();
         let n = self.buffer.len();
-        // --- bootstrap value and GAE ---
+        // --- values, bootstrap value and GAE ---
+        // The critic does not change while a rollout is collected, and the matrix kernel gives
+        // each row the same bits whatever the batch, so one batched pass over the rollout
+        // equals a pass per step, at a fraction of the cost.
+        self.buffer.values = self.critic.infer(&self.buffer.obs, n);
         let last_values = self.critic.infer(&self.obs, cfg.num_envs);
         let (mut adv, returns) =
             compute_gae(&self.buffer, &last_values, cfg.gamma, cfg.lambda, cfg.bootstrap_truncation);

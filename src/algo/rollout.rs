@@ -20,7 +20,7 @@ pub struct RolloutBuffer {
     pub log_probs: Vec<f32>,
     /// Rewards as the learner sees them (scaled, if reward scaling is on).
     pub rewards: Vec<f32>,
-    /// V(s_t) under the critic that acted.
+    /// V(s_t) under the critic that acted (PPO fills in a whole rollout in one batched pass).
     pub values: Vec<f32>,
     pub terminated: Vec<bool>,
     pub truncated: Vec<bool>,

@@ -6,7 +6,7 @@ use std::time::Instant;
 use clap::Args;
 use serde_json::json;
 use walker_lab::algo::{Algo, AlgoConfig, Preset, Timings, Trainer};
-use walker_lab::env::{episodes, BipedalWalker, Rng};
+use walker_lab::env::{episodes, BipedalWalker, EnvConfig, Rng};
 use walker_lab::nn::kernels::{gemm_acc, gemm_acc_at};
 use walker_lab::nn::math::standard_normal;
 use walker_lab::nn::{init_mlp, Adam, Init, LayerSpec, Mlp};
@@ -27,6 +27,16 @@ pub struct BenchArgs {
     /// iteration).
     #[arg(long, default_value_t = 40_000, value_parser = clap::value_parser!(u64).range(1..))]
     pub train_steps: u64,
+    /// Time only this algorithm's training loops (q-learning, a2c or ppo).
+    #[arg(long, value_parser = ["q-learning", "a2c", "ppo"])]
+    pub algo: Option<String>,
+    /// Time only this preset's training loops (paper or tuned).
+    #[arg(long, value_parser = ["paper", "tuned"])]
+    pub preset: Option<String>,
+    /// Time each training loop this many times, each from a fresh agent, and report the best and
+    /// the median (a shared machine's noise only ever slows a run down), 1..=100.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub repeat: u32,
     #[arg(long)]
     pub json: bool,
 }
@@ -165,49 +175,84 @@ fn bench_mlp(json_out: bool) {
 
 fn bench_train(a: &BenchArgs) -> Result<(), String> {
     let env = a.env.config()?;
-    for algo in [Algo::QLearning, Algo::A2c, Algo::Ppo] {
-        for preset in [Preset::Paper, Preset::Tuned] {
+    let algos = match &a.algo {
+        Some(name) => vec![Algo::parse(name)?],
+        None => vec![Algo::QLearning, Algo::A2c, Algo::Ppo],
+    };
+    let presets = match &a.preset {
+        Some(name) => vec![Preset::parse(name)?],
+        None => vec![Preset::Paper, Preset::Tuned],
+    };
+    for &algo in &algos {
+        for &preset in &presets {
             let config = AlgoConfig::preset(algo, preset);
-            let mut t = Trainer::new(&config, &env, 1)?;
-            let t0 = Instant::now();
-            t.set_clock(Box::new(move || t0.elapsed().as_secs_f64()));
-            let start = Instant::now();
-            let mut timings = Timings::default();
-            // Whole iterations only, so the update's cost is counted.
-            while t.global_step() < a.train_steps || t.iteration() == 0 {
-                let r = t.train_until(a.train_steps.saturating_sub(t.global_step()).max(1), t.iteration() + 1)?;
-                for m in &r.iterations {
-                    timings += m.timings;
-                }
-            }
-            let secs = start.elapsed().as_secs_f64();
-            let steps = t.global_step();
-            let sps = steps as f64 / secs;
-            let share = |x: f64| 100.0 * x / secs;
+            let mut runs =
+                (0..a.repeat).map(|_| time_training(&config, &env, a.train_steps)).collect::<Result<Vec<_>, _>>()?;
+            runs.sort_by(|x, y| y.sps().total_cmp(&x.sps()));
+            let (best, median) = (&runs[0], runs[runs.len() / 2].sps());
+            let share = |x: f64| 100.0 * x / best.secs;
             if a.json {
                 println!(
                     "{}",
-                    json!({ "bench": "train", "algo": algo.name(), "preset": preset.name(), "env_steps": steps,
-                        "iterations": t.iteration(), "seconds": secs, "env_steps_per_second": sps,
-                        "env_seconds": timings.env, "policy_seconds": timings.policy, "update_seconds": timings.update })
+                    json!({ "bench": "train", "algo": algo.name(), "preset": preset.name(), "env_steps": best.steps,
+                        "iterations": best.iterations, "seconds": best.secs, "env_steps_per_second": best.sps(),
+                        "repeats": runs.len(), "median_env_steps_per_second": median,
+                        "env_seconds": best.timings.env, "policy_seconds": best.timings.policy,
+                        "update_seconds": best.timings.update })
                 );
             } else {
+                let of = if runs.len() > 1 {
+                    format!(" (best of {}; median {median:.0})", runs.len())
+                } else {
+                    String::new()
+                };
                 println!(
-                    "train {:<10} {:<5}: {:>7} env steps, {:>4} iterations in {:>6.2} s: {:>6.0} env steps/s (env {:.0}%, acting {:.0}%, learning {:.0}%)",
+                    "train {:<10} {:<5}: {:>7} env steps, {:>4} iterations in {:>6.2} s: {:>6.0} env steps/s{of} (env {:.0}%, acting {:.0}%, learning {:.0}%)",
                     algo.name(),
                     preset.name(),
-                    steps,
-                    t.iteration(),
-                    secs,
-                    sps,
-                    share(timings.env),
-                    share(timings.policy),
-                    share(timings.update)
+                    best.steps,
+                    best.iterations,
+                    best.secs,
+                    best.sps(),
+                    share(best.timings.env),
+                    share(best.timings.policy),
+                    share(best.timings.update)
                 );
             }
         }
     }
     Ok(())
+}
+
+/// One timed training loop from a fresh agent.
+struct TrainTiming {
+    steps: u64,
+    iterations: u64,
+    secs: f64,
+    timings: Timings,
+}
+
+impl TrainTiming {
+    fn sps(&self) -> f64 {
+        self.steps as f64 / self.secs
+    }
+}
+
+fn time_training(config: &AlgoConfig, env: &EnvConfig, train_steps: u64) -> Result<TrainTiming, String> {
+    let mut t = Trainer::new(config, env, 1)?;
+    let t0 = Instant::now();
+    t.set_clock(Box::new(move || t0.elapsed().as_secs_f64()));
+    let start = Instant::now();
+    let mut timings = Timings::default();
+    // Whole iterations only, each run to its end, so every step counted was also learned from
+    // (the last iteration's update included).
+    while t.global_step() < train_steps || t.iteration() == 0 {
+        let r = t.train_until(u64::MAX / 2, t.iteration() + 1)?;
+        for m in &r.iterations {
+            timings += m.timings;
+        }
+    }
+    Ok(TrainTiming { steps: t.global_step(), iterations: t.iteration(), secs: start.elapsed().as_secs_f64(), timings })
 }
 
 /// The matrix kernel alone on the products a minibatch of 64 makes in the study's PPO networks

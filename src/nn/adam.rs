@@ -52,6 +52,18 @@ impl Adam {
         let step_size = (self.lr as f64 / bias1) as f32;
         let bias2_sqrt = bias2.sqrt() as f32;
         let (b1, b2, eps) = (self.beta1, self.beta2, self.eps);
+        // The loop is bound by its divisions. Once β₂ᵗ is too small to move 1 − β₂ᵗ in f32
+        // (t ≳ 16,600 at β₂ = 0.999), the first one divides by exactly 1, which changes nothing:
+        // dropping it then gives the same bits, faster.
+        if bias2_sqrt == 1.0 {
+            for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(&mut self.m).zip(&mut self.v) {
+                *m = b1 * *m + (1.0 - b1) * g;
+                *v = b2 * *v + (1.0 - b2) * g * g;
+                let denom = v.sqrt() + eps;
+                *p -= step_size * (*m / denom);
+            }
+            return;
+        }
         for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(&mut self.m).zip(&mut self.v) {
             *m = b1 * *m + (1.0 - b1) * g;
             *v = b2 * *v + (1.0 - b2) * g * g;
@@ -74,14 +86,49 @@ pub fn l2_penalty(params: &[f32], coef: f32) -> f32 {
 }
 
 /// Scales the gradients in place so their joint L2 norm is at most `max_norm` (PyTorch:
-/// coefficient `max_norm / (norm + 1e-6)`, applied only when below 1). Returns the norm before
-/// clipping.
-pub fn clip_grad_norm(grads: &mut [&mut [f32]], max_norm: f32) -> f32 {
+/// coefficient `max_norm / (norm + 1e-6)`, applied only when below 1). Returns the norm when it
+/// clipped, `None` when the norm was within the limit.
+///
+/// The norm is the square root of a sequential f64 sum of squares, a fixed order that every
+/// build repeats bit for bit. That sum is one long dependency chain (a quarter of the actor's
+/// update time in PPO `paper`), and its exact bits matter only when clipping, since they set the
+/// coefficient. So a 16-lane sum comes first, and it decides alone when it puts the norm
+/// clearly below the limit: both sums are within n·2⁻⁵³ (relative) of the true one, far inside
+/// the 10⁻⁶ margin, so the sequential sum would not have clipped either, and the result is the
+/// same bits as always taking the sequential path ([`clip_grad_norm_sequential`], tested).
+pub fn clip_grad_norm(grads: &mut [&mut [f32]], max_norm: f32) -> Option<f32> {
+    let fast = grads.iter().map(|g| sum_squares_lanes(g)).sum::<f64>().sqrt();
+    let margin = 1e-6;
+    if fast * (1.0 + margin) + 1e-6 * (1.0 + margin) < max_norm as f64 * (1.0 - margin) {
+        return None;
+    }
+    clip_grad_norm_sequential(grads, max_norm)
+}
+
+/// [`clip_grad_norm`] always through the sequential sum: the definition it must match.
+pub fn clip_grad_norm_sequential(grads: &mut [&mut [f32]], max_norm: f32) -> Option<f32> {
     let sq: f64 = grads.iter().flat_map(|g| g.iter()).map(|&g| (g as f64) * (g as f64)).sum();
     let norm = sq.sqrt() as f32;
     let coef = max_norm / (norm + 1e-6);
     if coef < 1.0 {
         grads.iter_mut().for_each(|g| g.iter_mut().for_each(|v| *v *= coef));
+        Some(norm)
+    } else {
+        None
     }
-    norm
+}
+
+/// Σ g² in f64, in 16 interleaved lanes (independent chains the compiler keeps in vector
+/// registers); for deciding, not for bits.
+fn sum_squares_lanes(g: &[f32]) -> f64 {
+    const L: usize = 16;
+    let mut acc = [0.0f64; L];
+    let chunks = g.chunks_exact(L);
+    let tail: f64 = chunks.remainder().iter().map(|&v| (v as f64) * (v as f64)).sum();
+    for c in chunks {
+        for (a, &v) in acc.iter_mut().zip(c) {
+            *a += (v as f64) * (v as f64);
+        }
+    }
+    acc.iter().sum::<f64>() + tail
 }

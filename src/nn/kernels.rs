@@ -20,6 +20,9 @@ pub enum ALayout {
 /// A matrix kernel `c += op(a) · b` (layout, m, k, n, a, b, c); see [`gemm_blocked`].
 pub type GemmKernel = fn(ALayout, usize, usize, usize, &[f32], &[f32], &mut [f32]);
 
+/// `out = transpose(a)` for row-major `a` (rows, cols); see [`transpose`].
+pub type TransposeKernel = fn(&[f32], usize, usize, &mut [f32]);
+
 /// One build of each hot loop. Each must compute exactly what the portable function it names
 /// computes, bit for bit.
 #[derive(Clone, Copy)]
@@ -28,12 +31,17 @@ pub struct Kernels {
     pub gemm: GemmKernel,
     /// [`math::tanh_slice`].
     pub tanh: fn(&[f32], &mut [f32]),
+    /// [`transpose`] (a data move, so any build gives the same bits).
+    pub transpose: TransposeKernel,
 }
 
 /// The portable builds: 8-wide blocks, which the baseline target (SSE2, wasm SIMD128)
 /// vectorises four lanes at a time.
-const PORTABLE: Kernels =
-    Kernels { gemm: |layout, m, k, n, a, b, c| gemm_blocked::<8>(layout, m, k, n, a, b, c), tanh: math::tanh_slice };
+const PORTABLE: Kernels = Kernels {
+    gemm: |layout, m, k, n, a, b, c| gemm_blocked::<8>(layout, m, k, n, a, b, c),
+    tanh: math::tanh_slice,
+    transpose,
+};
 
 /// The kernels in use: the portable builds unless an edge installed builds of the same code for
 /// wider vectors (`walker_lab::native::install_fastest_kernel`).
@@ -59,6 +67,31 @@ pub fn gemm_acc(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32
 /// as `gemm_acc` on the transposed matrix.
 pub fn gemm_acc_at(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     (kernels().gemm)(ALayout::Transposed, m, k, n, a, b, c)
+}
+
+/// `out = transpose(a)` (row-major `a`, rows × cols; `out` cols × rows), with the installed
+/// kernel.
+pub fn transpose_into(a: &[f32], rows: usize, cols: usize, out: &mut [f32]) {
+    (kernels().transpose)(a, rows, cols, out)
+}
+
+/// `out = transpose(a)` for row-major `a` (rows × cols), in 32 × 32 tiles written a column of
+/// `a` at a time (a plain double loop is 4× slower on 128 × 128: its stores stride by a power
+/// of two and keep evicting each other). The backward pass transposes each hidden layer's
+/// weights once per minibatch, for `dy · Wᵀ`.
+pub fn transpose(a: &[f32], rows: usize, cols: usize, out: &mut [f32]) {
+    const T: usize = 32;
+    assert!(a.len() >= rows * cols && out.len() >= rows * cols, "transpose: operand too short");
+    for r0 in (0..rows).step_by(T) {
+        let r1 = (r0 + T).min(rows);
+        for c0 in (0..cols).step_by(T) {
+            for c in c0..(c0 + T).min(cols) {
+                for (r, o) in (r0..r1).zip(&mut out[c * rows + r0..c * rows + r1]) {
+                    *o = a[r * cols + c];
+                }
+            }
+        }
+    }
 }
 
 /// `c += op(a) · b`, one register block at a time.

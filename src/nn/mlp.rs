@@ -24,7 +24,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::kernels::{gemm_acc, gemm_acc_at, kernels};
+use super::kernels::{gemm_acc, gemm_acc_at, kernels, transpose_into};
 
 /// `BatchNorm1d`'s ε in the study (PyTorch's default).
 pub const BN_EPS: f32 = 1e-5;
@@ -365,25 +365,6 @@ fn linear_forward(p: &[f32], inputs: usize, outputs: usize, x: &[f32], batch: us
     gemm_acc(batch, inputs, outputs, x, w, y);
 }
 
-/// `out = transpose(a)` for row-major `a` (rows × cols), in 32 × 32 tiles written a column of
-/// `a` at a time (a plain double loop is 4× slower on 128 × 128: its stores stride by a power
-/// of two and keep evicting each other).
-fn transpose(a: &[f32], rows: usize, cols: usize, out: &mut Vec<f32>) {
-    const T: usize = 32;
-    out.clear();
-    out.resize(rows * cols, 0.0);
-    for r0 in (0..rows).step_by(T) {
-        let r1 = (r0 + T).min(rows);
-        for c0 in (0..cols).step_by(T) {
-            for c in c0..(c0 + T).min(cols) {
-                for (r, o) in (r0..r1).zip(&mut out[c * rows + r0..c * rows + r1]) {
-                    *o = a[r * cols + c];
-                }
-            }
-        }
-    }
-}
-
 #[allow(clippy::too_many_arguments)] // one kernel, its operands spelled out
 fn linear_backward(
     p: &[f32],
@@ -408,7 +389,9 @@ fn linear_backward(
     }
     if need_dx {
         // ∂x = dy · Wᵀ.
-        transpose(w, inputs, outputs, wt);
+        // Every element is overwritten: resizing (a no-op after the first minibatch) is enough.
+        wt.resize(inputs * outputs, 0.0);
+        transpose_into(w, inputs, outputs, wt);
         dx.clear();
         dx.resize(batch * inputs, 0.0);
         gemm_acc(batch, outputs, inputs, dy, wt, dx);

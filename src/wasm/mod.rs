@@ -185,6 +185,15 @@ impl JsTrainer {
         Ok(self.last.episodes.len() as u32)
     }
 
+    /// Trains until the current iteration (rollout and update) is complete; returns how many
+    /// episodes ended. For benchmarks that must count only steps already learned from.
+    #[wasm_bindgen(js_name = trainIteration)]
+    pub fn train_iteration(&mut self) -> Result<u32, JsError> {
+        let next = self.inner.iteration() + 1;
+        self.last = self.inner.train_until(u64::MAX / 2, next).map_err(js_err)?;
+        Ok(self.last.episodes.len() as u32)
+    }
+
     /// Returns of the episodes that ended in the last slice.
     #[wasm_bindgen(js_name = episodeReturns)]
     pub fn episode_returns(&self) -> Float64Array {

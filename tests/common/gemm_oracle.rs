@@ -55,3 +55,21 @@ fn check_gemm_against_naive_loop() {
     }
     assert_eq!(shapes, 9 * 5 * 13);
 }
+
+/// The installed transpose against the definition, on shapes below, at and past its 8 × 8 and
+/// 32 × 32 blocks; `out` starts full of NaN so an element it misses cannot pass.
+fn check_transpose_against_definition() {
+    use walker_lab::nn::kernels::transpose_into;
+    for rows in [1, 3, 7, 8, 9, 16, 24, 33, 64, 128] {
+        for cols in [1, 4, 5, 8, 15, 16, 31, 32, 65, 128] {
+            let a: Vec<f32> = (0..rows * cols).map(|i| i as f32 + 0.5).collect();
+            let mut out = vec![f32::NAN; rows * cols];
+            transpose_into(&a, rows, cols, &mut out);
+            for r in 0..rows {
+                for c in 0..cols {
+                    assert_eq!(out[c * rows + r], a[r * cols + c], "transpose {rows} × {cols} at ({r}, {c})");
+                }
+            }
+        }
+    }
+}
