@@ -134,9 +134,9 @@ fn panels<const AT: bool, const NR: usize>(m: usize, k: usize, n: usize, a: &[f3
         } else if left >= 8 {
             panel::<AT, 8, 8>(m, j0, k, n, a, b, c)
         } else if left >= 4 {
-            panel::<AT, 16, 4>(m, j0, k, n, a, b, c)
+            narrow::<AT, NR, 4>(m, j0, k, n, a, b, c)
         } else {
-            panel::<AT, 16, 1>(m, j0, k, n, a, b, c)
+            narrow::<AT, NR, 1>(m, j0, k, n, a, b, c)
         };
     }
 }
@@ -160,6 +160,87 @@ fn panel<const AT: bool, const R: usize, const W: usize>(
         block::<AT, 1, W>(i, j0, (m, k, n), a, b, c);
     }
     W
+}
+
+/// A panel of W ≤ 4 columns. With `a` stored transposed (the weight gradient `xᵀ · dy` of a
+/// layer with 4 or 1 outputs), a block's rows are contiguous in `a` for each kk, so the block
+/// is held column by column, each column a vector over rows ([`block_by_columns`]); otherwise
+/// row blocks as for wider panels.
+#[inline(always)]
+fn narrow<const AT: bool, const NR: usize, const W: usize>(
+    m: usize,
+    j0: usize,
+    k: usize,
+    n: usize,
+    a: &[f32],
+    b: &[f32],
+    c: &mut [f32],
+) -> usize {
+    if !AT {
+        return panel::<AT, 16, W>(m, j0, k, n, a, b, c);
+    }
+    // As many rows as keep W columns of accumulators in a few vector registers.
+    if NR >= 64 {
+        by_columns::<32, W>(m, j0, k, n, a, b, c)
+    } else {
+        by_columns::<8, W>(m, j0, k, n, a, b, c)
+    }
+}
+
+/// Columns `j0..j0 + W` of every row, `a` stored transposed: blocks of R rows held by column,
+/// then single rows. Returns W.
+#[inline(always)]
+fn by_columns<const R: usize, const W: usize>(
+    m: usize,
+    j0: usize,
+    k: usize,
+    n: usize,
+    a: &[f32],
+    b: &[f32],
+    c: &mut [f32],
+) -> usize {
+    let m_full = m / R * R;
+    for i0 in (0..m_full).step_by(R) {
+        block_by_columns::<R, W>(i0, j0, (m, k, n), a, b, c);
+    }
+    for i in m_full..m {
+        block::<true, 1, W>(i, j0, (m, k, n), a, b, c);
+    }
+    W
+}
+
+/// The R × W block of `c` at row i0, column j0, `a` stored transposed, held as W columns of R:
+/// each kk adds `a[i0..i0 + R][kk] · b[kk][j]` to column j, a vector times a scalar. The same
+/// sums in the same order as [`block`], only the registers are arranged differently.
+#[inline(always)]
+fn block_by_columns<const R: usize, const W: usize>(
+    i0: usize,
+    j0: usize,
+    (m, k, n): (usize, usize, usize),
+    a: &[f32],
+    b: &[f32],
+    c: &mut [f32],
+) {
+    let mut acc = [[0.0f32; R]; W];
+    for (j, col) in acc.iter_mut().enumerate() {
+        for (r, v) in col.iter_mut().enumerate() {
+            *v = c[(i0 + r) * n + j0 + j];
+        }
+    }
+    for kk in 0..k {
+        let av: &[f32; R] = a[kk * m + i0..kk * m + i0 + R].try_into().expect("R");
+        let bv: &[f32; W] = b[kk * n + j0..kk * n + j0 + W].try_into().expect("W");
+        for (col, &bj) in acc.iter_mut().zip(bv) {
+            for r in 0..R {
+                col[r] += av[r] * bj;
+            }
+        }
+    }
+    for (j, col) in acc.iter().enumerate() {
+        for (r, &v) in col.iter().enumerate() {
+            c[(i0 + r) * n + j0 + j] = v;
+        }
+    }
 }
 
 /// The R × W block of `c` at row i0, column j0, held in registers while `k` runs.
