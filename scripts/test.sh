@@ -18,8 +18,10 @@ step "cargo clippy --all-targets -- -D warnings"
 cargo clippy --all-targets -- -D warnings
 step "cargo test"
 cargo test
-step "wasm-pack test --node"
-wasm-pack test --node
+step "wasm-pack test --node --release"
+# --release: the wasm tests then share their dependencies' build with the nodejs package below
+# (a dev build of wgpu and naga for wasm32 took 13 of CI's 50 minutes; this saves about 9).
+wasm-pack test --node --release
 step "Node: the nodejs package (WalkerEnv from JavaScript)"
 wasm-pack build --target nodejs --release --out-dir target/pkg-node --no-pack
 node tests/node/smoke.mjs target/pkg-node
