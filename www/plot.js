@@ -1,6 +1,7 @@
 // The live reward chart for up to six runs: each run's episode returns as faint min–max
-// columns and the mean of its last 100 episodes as a line in the run's colour, the 300 line, a
-// legend; x is env steps, episodes or iterations.
+// columns and the mean of its last 100 episodes as a line in the run's colour, the solved line
+// (300), a legend; x is env steps, episodes or iterations. The threshold and the window of the
+// mean are Rust's (`solvedThreshold()`, `solvedEpisodes()`), as in the runs table.
 //
 // Hand-made rather than uPlot: uPlot wants one x array shared by every series, but each run has
 // its own x (env steps at which its episodes ended), so every update would re-join up to 600k
@@ -8,9 +9,12 @@
 // updated as points arrive (O(new points)); when x outgrows the buckets their width doubles and
 // pairs merge. A redraw touches buckets, not points, so it costs the same at 100k points per run
 // as at 100 (`node scripts/bench_browser.mjs URL --plot` prints the figure).
+import { solvedThreshold, solvedEpisodes } from './wasm.js';
 
 export const COLOURS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b'];
 const BUCKETS = 1024;
+const SOLVED = solvedThreshold();
+const WINDOW = solvedEpisodes();
 
 /** Min, max and the last moving-average value of the points in each x bucket. */
 class Buckets {
@@ -53,9 +57,7 @@ export class Series {
   constructor(label, colour) {
     this.label = label;
     this.colour = colour;
-    // Every episode, for the CSV and the runs table.
-    this.x = [];
-    this.it = [];
+    // Every episode's return (for the moving mean's window) and the moving mean after it.
     this.y = [];
     this.avg = [];
     this.sum = 0;
@@ -65,13 +67,11 @@ export class Series {
   /** Adds episodes: returns, the env step at which each ended and its iteration. */
   add(returns, steps, iterations) {
     for (let i = 0; i < returns.length; i++) {
-      this.x.push(steps[i]);
-      this.it.push(iterations[i]);
       this.y.push(returns[i]);
       this.sum += returns[i];
       const n = this.y.length;
-      if (n > 100) this.sum -= this.y[n - 101];
-      const avg = this.sum / Math.min(n, 100);
+      if (n > WINDOW) this.sum -= this.y[n - WINDOW - 1];
+      const avg = this.sum / Math.min(n, WINDOW);
       this.avg.push(avg);
       this.buckets.steps.add(steps[i], returns[i], avg);
       this.buckets.episodes.add(n, returns[i], avg);
@@ -98,7 +98,7 @@ export class RewardPlot {
     ctx.fillStyle = '#fff';
     ctx.fillRect(0, 0, w, h);
     const mode = xMode in { steps: 1, episodes: 1, iterations: 1 } ? xMode : 'steps';
-    let xmax = 1, ymin = -150, ymax = 320;
+    let xmax = 1, ymin = -150, ymax = SOLVED + 20;
     for (const s of this.series) {
       const B = s.buckets[mode];
       xmax = Math.max(xmax, B.xmax);
@@ -121,7 +121,7 @@ export class RewardPlot {
     ctx.fillText(`${unit} (${xmax.toLocaleString()})`, w / 2 - 50, h - 8);
     ctx.setLineDash([6, 4]);
     ctx.strokeStyle = '#555';
-    ctx.beginPath(); ctx.moveTo(pad.l, py(300)); ctx.lineTo(w - pad.r, py(300)); ctx.stroke();
+    ctx.beginPath(); ctx.moveTo(pad.l, py(SOLVED)); ctx.lineTo(w - pad.r, py(SOLVED)); ctx.stroke();
     ctx.setLineDash([]);
     for (const s of this.series) {
       const B = s.buckets[mode];

@@ -1,13 +1,14 @@
 // The viewer's renderer. The scene is built in Rust (src/render/scene.rs); it is drawn by the
 // wgpu renderer (src/render/gpu.rs) through WebGPU where the browser has it, else WebGL2, and
 // — only when the browser gives neither — by drawScene below on a 2D canvas.
-import { GpuView } from './pkg/walker_lab.js';
+import { GpuView } from './wasm.js';
 
 /**
  * Sets up drawing on `canvas`. `choice` is 'auto' (WebGPU, else WebGL2, else 2D), 'webgl2' or
- * 'canvas2d'. Returns { name, detail(), canvas, draw(viewer), frameTimes(ms) }; frameTimes is fed
- * the interval between frames and turns 4× multisampling off if frames 5–35 average over
- * 20 ms (software GPUs such as SwiftShader draw it slowly).
+ * 'canvas2d'. Returns { name, detail(), draw(viewer), frameTime(ms) }; frameTime is fed the
+ * interval between frames and turns 4× multisampling off if frames 5–35 average over 20 ms
+ * (software GPUs such as SwiftShader draw it slowly); it returns true when detail() changed.
+ * The 2D fallback draws on a fresh copy of `canvas`, which takes its place in the page.
  */
 export async function createRenderer(canvas, choice = 'auto') {
   let why = 'asked for';
@@ -17,7 +18,6 @@ export async function createRenderer(canvas, choice = 'auto') {
       const slow = { n: 0, sum: 0, dropped: false };
       return {
         name: gpu.backend,
-        canvas,
         detail: () => `wgpu, ${gpu.format}, ${gpu.samples === 4 ? '4× MSAA' : slow.dropped ? 'MSAA off: frames were slow' : 'no MSAA'}${gpu.adapter ? `, ${gpu.adapter}` : ''}`,
         draw: (viewer) => gpu.draw(viewer, true, true),
         frameTime(ms) {
@@ -40,7 +40,7 @@ export async function createRenderer(canvas, choice = 'auto') {
   const fresh = canvas.cloneNode(false);
   canvas.replaceWith(fresh);
   const ctx = fresh.getContext('2d');
-  return { name: 'Canvas 2D', detail: () => why, canvas: fresh, draw: (viewer) => drawScene(ctx, viewer.scene(true, true)), frameTime: () => false };
+  return { name: 'Canvas 2D', detail: () => why, draw: (viewer) => drawScene(ctx, viewer.scene(true, true)), frameTime: () => false };
 }
 
 /** Draws a packed scene (see `Scene::pack`): world metres to pixels, filled and stroked in order. */

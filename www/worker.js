@@ -3,14 +3,17 @@
 //   { type: 'pause' } / { type: 'resume' }
 //   { type: 'set', overrides }                                  → replies 'set' or 'error'
 //   { type: 'policy' }                                          → replies 'policy' (a download)
-// and receives, as training runs, { type: 'progress', ... } with the finished episodes as typed
-// arrays, the finished iterations (CleanRL's metric names), and every second or so the newest
-// policy file for the viewer. All the maths is in Rust (the wasm Trainer).
+// and receives, as training runs, { type: 'progress', ... } with the episodes that ended in the
+// slice (typed arrays for the chart, CSV rows in the CLI's schema for the download), the
+// iterations at which 300 was first reached (by an iteration's best episode and by the mean of
+// the last 100; undefined until then), and every second or so the newest policy file for the
+// viewer. All the maths is in Rust (the wasm Trainer).
 import init, { Trainer } from './pkg/walker_lab.js';
 
 let trainer = null;
 let running = false;
 let lastPolicyPost = 0;
+let policyIteration = 0; // the iteration of the last policy posted
 const SLICE = 1024; // env steps per slice: small enough to answer messages within ~0.1 s
 
 const ready = init();
@@ -31,7 +34,6 @@ async function loop() {
       return;
     }
     const seconds = (performance.now() - t0) / 1000;
-    const iterations = JSON.parse(trainer.iterationsJson());
     const msg = {
       type: 'progress',
       globalStep: trainer.globalStep,
@@ -39,18 +41,19 @@ async function loop() {
       sliceSeconds: seconds,
       episodes: ended,
       returns: trainer.episodeReturns(),
-      lengths: trainer.episodeLengths(),
       steps: trainer.episodeSteps(),
       episodeIterations: trainer.episodeIterations(),
-      fell: trainer.episodeFell(),
-      iterations,
+      csv: trainer.episodesCsv(),
+      firstMax300: trainer.firstMax300,
+      firstMean300: trainer.firstMean300,
     };
     const now = performance.now();
-    if (iterations.length > 0 && now - lastPolicyPost > 1000) {
+    if (trainer.iteration !== policyIteration && now - lastPolicyPost > 1000) {
       msg.policy = trainer.exportPolicy();
       lastPolicyPost = now;
+      policyIteration = trainer.iteration;
     }
-    post(msg, [msg.returns.buffer, msg.lengths.buffer, msg.steps.buffer, msg.episodeIterations.buffer, msg.fell.buffer]);
+    post(msg, [msg.returns.buffer, msg.steps.buffer, msg.episodeIterations.buffer]);
     // Yield so that messages (pause, a new λ) are handled between slices.
     await new Promise((r) => setTimeout(r, 0));
   }
@@ -64,6 +67,7 @@ self.onmessage = async (ev) => {
       running = false;
       trainer?.free();
       trainer = new Trainer(m.algo, m.preset, JSON.stringify(m.overrides ?? {}), !!m.hardcore, m.seed);
+      policyIteration = trainer.iteration;
       post({ type: 'started', config: JSON.parse(trainer.configJson()), policy: trainer.exportPolicy() });
       running = true;
       loop();

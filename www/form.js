@@ -1,0 +1,158 @@
+// The run form: its fields with the range and default of the knob behind each (from Rust's
+// tables, `knobs(algo)`), reading it as config overrides checked by the same Rust code as the
+// CLI (`checkConfig`), its messages, the URL that holds it, and the GAE-weights picture.
+// Which config knob a field sets, per algorithm, comes from Rust too (`formFields(algo)`).
+import { knobs, formFields, checkConfig, gaeWeights } from './wasm.js';
+import { drawWeights } from './plot.js';
+
+const $ = (id) => document.getElementById(id);
+
+/** Configs hold f32 values: show them as the short decimals they were written as. */
+export const short = (v) => (v === undefined || v === null ? '–' : Number(Number(v).toPrecision(6)));
+
+/** The labels of the learning-rate field, by the knob it sets. */
+const LR_LABELS = { alpha: 'α (learning rate)', actor_lr: 'learning rate (actor)' };
+
+/** The form field ids and the config knob each sets for `algo` (null: the algorithm has none). */
+export const knobFields = (algo) => JSON.parse(formFields(algo));
+
+/** What a field is called on the page, without its notes: "λ" for "λ (GAE)". */
+const fieldLabel = (id) => document.querySelector(`[data-knob="${id}"] label`).textContent.replace(/\(.*\)/, '').trim();
+
+export class RunForm {
+  /** The form's elements, by id: every input and select in #controls (they are also the URL's keys). */
+  #inputs = [...document.querySelectorAll('#controls input[id], #controls select[id]')];
+  /** The URL's query at load; a field given there keeps its value when the preset changes. */
+  #params = new URLSearchParams(location.search);
+  /** Field id → knob name for the current algorithm. */
+  #fields = {};
+
+  constructor() {
+    // A link fills the form.
+    for (const el of this.#inputs) {
+      if (!this.#params.has(el.id)) continue;
+      if (el.type === 'checkbox') el.checked = this.#params.get(el.id) === '1';
+      else el.value = this.#params.get(el.id);
+    }
+    for (const id of ['algo', 'preset']) {
+      $(id).addEventListener('change', () => {
+        for (const f of Object.keys(this.#fields)) this.#params.delete(f);
+        this.#describeKnobs();
+        this.saveUrl();
+      });
+    }
+    for (const el of this.#inputs) {
+      if (el.tagName === 'INPUT') el.addEventListener('input', () => { this.#redrawWeights(); this.saveUrl(); });
+    }
+    this.#describeKnobs();
+  }
+
+  /** `?run=1`: the link asks to start training at once. */
+  get autorun() { return this.#params.get('run') === '1'; }
+
+  /** `?renderer=…`: the viewer's renderer ('auto' unless forced). */
+  get renderer() { return this.#params.get('renderer') ?? 'auto'; }
+
+  get hardcore() { return $('hardcore').checked; }
+
+  /** Shows each knob field's range and the preset's default, and enables the fields the algorithm has. */
+  #describeKnobs() {
+    const algo = $('algo').value, preset = $('preset').value;
+    const table = Object.fromEntries(JSON.parse(knobs(algo)).map((k) => [k.name, k]));
+    this.#fields = knobFields(algo);
+    for (const [id, name] of Object.entries(this.#fields)) {
+      const box = document.querySelector(`[data-knob="${id}"] .range`);
+      $(id).disabled = name === null;
+      if (name === null) { box.textContent = `${$('algo').selectedOptions[0].text} has no ${fieldLabel(id)}`; continue; }
+      if (id === 'lr') $('lr-label').textContent = LR_LABELS[name] ?? name;
+      const k = table[name];
+      $(id).title = k.doc;
+      const lo = k.min_inclusive ? '[' : '(', hi = k.max_inclusive ? ']' : ')';
+      const def = short(k[preset]);
+      box.textContent = `in ${lo}${k.min}, ${k.max}${hi}; default ${def} (${preset})`;
+      if (!this.#params.has(id) && document.activeElement !== $(id)) $(id).placeholder = String(def);
+    }
+    this.#redrawWeights();
+  }
+
+  /** Shows a message next to the field `id`, or under the form if `id` is null. */
+  showError(id, message) {
+    const el = id ? document.querySelector(`[data-knob="${id}"] .err`) : $('form-error');
+    el.textContent = message;
+    if (!id) el.className = 'err';
+  }
+
+  /** A note under the form that is not an error (what a button did). */
+  showInfo(message) {
+    $('form-error').textContent = message;
+    $('form-error').className = 'info';
+  }
+
+  #clearErrors() {
+    document.querySelectorAll('#controls .err').forEach((e) => (e.textContent = ''));
+  }
+
+  /**
+   * The knob fields `ids` as config overrides ({ knob: number }; an empty field is the preset's
+   * default) and a message for each field that is not a number.
+   */
+  #parse(ids = Object.keys(this.#fields)) {
+    const overrides = {}, errors = [];
+    for (const id of ids) {
+      const name = this.#fields[id];
+      const text = $(id).value.trim();
+      if (name === null || text === '') continue;
+      const v = Number(text);
+      if (Number.isFinite(v)) overrides[name] = v;
+      else errors.push([id, `"${text}" is not a number`]);
+    }
+    return { overrides, errors };
+  }
+
+  /** The form as { algo, preset, overrides, seed, hardcore }, checked by Rust; null (with messages shown) if invalid. */
+  read() {
+    this.#clearErrors();
+    const algo = $('algo').value, preset = $('preset').value;
+    const { overrides, errors } = this.#parse();
+    const seed = Number($('seed').value.trim() || '1');
+    if (!Number.isInteger(seed) || seed < 0) errors.push(['seed', 'the seed must be a whole number ≥ 0']);
+    for (const [id, message] of errors) this.showError(id, message);
+    if (errors.length > 0) return null;
+    const check = this.#check(algo, preset, overrides);
+    if (!check.ok) {
+      const id = Object.keys(this.#fields).find((i) => check.field !== null && this.#fields[i] === check.field);
+      this.showError(id ?? null, check.error);
+      return null;
+    }
+    return { algo, preset, overrides, seed, hardcore: this.hardcore };
+  }
+
+  /** Rust's verdict on overrides of a preset: { ok, config } or { ok: false, error, field }. */
+  #check(algo, preset, overrides) {
+    try {
+      return JSON.parse(checkConfig(algo, preset, JSON.stringify(overrides)));
+    } catch (e) {
+      return { ok: false, error: String(e.message ?? e), field: null };
+    }
+  }
+
+  /** Puts the form in the URL, so that a link reproduces it. */
+  saveUrl() {
+    const p = new URLSearchParams();
+    for (const el of this.#inputs) {
+      if (el.type === 'checkbox') { if (el.checked) p.set(el.id, '1'); } else if (el.value.trim() !== '') p.set(el.id, el.value.trim());
+    }
+    if (this.autorun) p.set('run', '1');
+    history.replaceState(null, '', `${location.pathname}?${p}`);
+  }
+
+  /** GAE's weights for the λ and γ in the form (or the preset's), if the algorithm has a λ and both are valid. */
+  #redrawWeights() {
+    const { lambda, gamma } = this.#fields;
+    if (!lambda || !gamma) return;
+    const { overrides, errors } = this.#parse(['lambda', 'gamma']);
+    if (errors.length > 0) return;
+    const check = this.#check($('algo').value, $('preset').value, overrides);
+    if (check.ok) drawWeights($('weights'), gaeWeights(check.config[gamma], check.config[lambda], 50));
+  }
+}
