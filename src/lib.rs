@@ -9,7 +9,10 @@
 pub mod algo;
 pub mod detmath;
 pub mod env;
+pub mod hash;
+pub mod knobs;
 pub mod nn;
+pub mod random;
 pub mod render;
 pub mod tune;
 

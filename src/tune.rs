@@ -2,7 +2,7 @@
 //! heuristic controller's constants. Deterministic for a seed; the caller evaluates each
 //! generation's candidates however it likes (the CLI uses both cores).
 
-use crate::env::rng::{Draws, Rng};
+use crate::random::Rng;
 
 /// Maximises `fitness` over real vectors.
 pub struct SepCmaEs {
@@ -46,19 +46,12 @@ impl SepCmaEs {
         }
     }
 
-    fn gaussian(&mut self) -> f64 {
-        // Box–Muller with libm: the same bits on every platform.
-        let u1 = self.rng.random().max(1e-300);
-        let u2 = self.rng.random();
-        libm::sqrt(-2.0 * libm::log(u1)) * libm::cos(2.0 * std::f64::consts::PI * u2)
-    }
-
     /// Draws a generation: `(z, x)` pairs, `x = mean + sigma · scale · sqrt(c) · z`.
     pub fn ask(&mut self) -> Vec<(Vec<f64>, Vec<f64>)> {
         let n = self.mean.len();
         (0..self.lambda)
             .map(|_| {
-                let z: Vec<f64> = (0..n).map(|_| self.gaussian()).collect();
+                let z: Vec<f64> = (0..n).map(|_| self.rng.normal()).collect();
                 let x = (0..n).map(|i| self.mean[i] + self.sigma * self.scale[i] * self.c[i].sqrt() * z[i]).collect();
                 (z, x)
             })

@@ -12,8 +12,9 @@ use walker_lab::algo::ppo::surrogate_loss;
 use walker_lab::algo::q_learning::QTable;
 use walker_lab::algo::rollout::{compute_gae, RolloutBuffer};
 use walker_lab::algo::{evaluate, Algo, AlgoConfig, Preset, Trainer};
-use walker_lab::env::{BipedalWalker, EnvConfig, Rng};
-use walker_lab::nn::math::{standard_normal, uniform01};
+use walker_lab::env::{BipedalWalker, EnvConfig};
+use walker_lab::random::Rng;
+
 use walker_lab::nn::{init_mlp, GaussianPolicy, Init, LayerSpec, Mlp};
 
 // ---------- GAE ----------
@@ -55,18 +56,9 @@ fn random_buffer(envs: usize, steps: usize, seed: u64) -> RolloutBuffer {
     let mut rng = Rng::new(seed);
     let mut buf = RolloutBuffer::new(envs, 1, 1);
     for _ in 0..steps * envs {
-        let u = uniform01(&mut rng);
+        let u = rng.uniform01();
         let (term, trunc) = (u < 0.08, (0.08..0.14).contains(&u));
-        buf.push(
-            &[0.0],
-            &[0.0],
-            0.0,
-            standard_normal(&mut rng),
-            standard_normal(&mut rng),
-            term,
-            trunc,
-            standard_normal(&mut rng),
-        );
+        buf.push(&[0.0], &[0.0], 0.0, rng.normal() as f32, rng.normal() as f32, term, trunc, rng.normal() as f32);
     }
     buf
 }
@@ -120,7 +112,7 @@ fn small_policy(seed: u64) -> GaussianPolicy {
 }
 
 fn randoms(rng: &mut Rng, n: usize) -> Vec<f32> {
-    (0..n).map(|_| standard_normal(rng)).collect()
+    (0..n).map(|_| rng.normal() as f32).collect()
 }
 
 /// Parameter k of a policy: its network's weights, then its log-std.
@@ -169,7 +161,7 @@ fn ppo_surrogate_gradient_matches_finite_differences() {
     let means = policy.net.infer(&obs, b);
     // Actions near the means, and old log-probs that put some ratios well inside the clip range
     // and some well outside it (away from the kinks at 1 ± ε, where the loss is not smooth).
-    let actions: Vec<f32> = means.iter().map(|m| m + 0.3 * standard_normal(&mut rng)).collect();
+    let actions: Vec<f32> = means.iter().map(|m| m + 0.3 * (rng.normal() as f32)).collect();
     let current: Vec<f32> = (0..b)
         .map(|k| {
             walker_lab::nn::gaussian::log_prob(&means[k * 4..k * 4 + 4], &policy.log_std, &actions[k * 4..k * 4 + 4])
@@ -234,13 +226,13 @@ fn the_sparse_q_table_acts_exactly_like_a_dense_zero_initialised_one() {
     let mut sparse = QTable::new(actions);
     let mut dense = vec![vec![0.0f32; actions]; 5];
     for step in 0..3000 {
-        let s = (uniform01(&mut rng) * 5.0) as usize;
-        let a = (uniform01(&mut rng) * actions as f64) as usize;
+        let s = (rng.uniform01() * 5.0) as usize;
+        let a = (rng.uniform01() * actions as f64) as usize;
         // Mostly negative values (as in the env), sometimes exactly 0 or positive.
         let v = match step % 7 {
             0 => 0.0,
-            1 => 0.5 * uniform01(&mut rng) as f32,
-            _ => -(uniform01(&mut rng) as f32),
+            1 => 0.5 * rng.uniform01() as f32,
+            _ => -(rng.uniform01() as f32),
         };
         sparse.set(s as u128, a, v);
         dense[s][a] = v;

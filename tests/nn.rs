@@ -3,11 +3,11 @@
 //! The MLP against independent oracles: central finite differences for every layer's
 //! gradients, closed forms for the Gaussian's log-prob and entropy, hand-computed Adam steps.
 
-use walker_lab::env::Rng;
 use walker_lab::nn::adam::{add_l2, clip_grad_norm, clip_grad_norm_sequential, l2_penalty};
 use walker_lab::nn::gaussian::{entropy, log_prob, log_prob_grad, HALF_LN_2PI};
 use walker_lab::nn::init::orthogonal;
-use walker_lab::nn::math::standard_normal;
+use walker_lab::random::Rng;
+
 use walker_lab::nn::{init_mlp, Adam, GaussianPolicy, Init, LayerSpec, Mlp};
 
 include!("common/gemm_oracle.rs");
@@ -23,7 +23,7 @@ fn the_weight_transpose_moves_every_element_to_its_place() {
 }
 
 fn random_vec(rng: &mut Rng, n: usize, scale: f32) -> Vec<f32> {
-    (0..n).map(|_| scale * standard_normal(rng)).collect()
+    (0..n).map(|_| scale * (rng.normal() as f32)).collect()
 }
 
 /// L = Σ c ⊙ f(x): its gradient with respect to the output is c.
@@ -76,7 +76,7 @@ fn net(inputs: usize, layers: Vec<LayerSpec>, seed: u64) -> Mlp {
         if let LayerSpec::Affine { .. } | LayerSpec::BatchNorm { .. } = net.layers()[l] {
             let range = net.layer_params(l);
             for p in &mut net.params[range] {
-                *p += 0.3 * standard_normal(&mut rng);
+                *p += 0.3 * (rng.normal() as f32);
             }
         }
     }

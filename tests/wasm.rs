@@ -10,13 +10,19 @@ use wasm_bindgen_test::*;
 include!("common/golden.rs");
 
 #[wasm_bindgen_test]
-fn reset_and_step() {
-    let mut env = BipedalWalker::new(EnvConfig::default());
-    let obs = env.reset(0);
-    assert_eq!(obs.len(), 24);
-    let s = env.step(&[0.5, -0.5, 0.5, -0.5]).unwrap();
+fn the_js_env_hands_over_exactly_the_core_envs_observations_and_rewards() {
+    let mut core = BipedalWalker::new(EnvConfig::default());
+    let mut js = walker_lab::wasm::WalkerEnv::new(false);
+    let obs = js.reset(0.0).ok().expect("reset").to_vec();
+    assert_eq!(obs, core.reset(0).to_vec());
+    let action = [0.5, -0.5, 0.5, -0.5];
+    let s = core.step(&action).unwrap();
     assert!(!s.terminated && !s.truncated);
-    assert!(s.reward.is_finite());
+    let out = js.step(&action).ok().expect("step");
+    let get = |k: &str| js_sys::Reflect::get(&out, &k.into()).expect("a field");
+    assert_eq!(js_sys::Float32Array::from(get("obs")).to_vec(), s.obs.to_vec());
+    assert_eq!(get("reward").as_f64(), Some(s.reward));
+    assert_eq!(get("terminated").as_bool(), Some(false));
 }
 
 #[wasm_bindgen_test]
@@ -94,8 +100,20 @@ fn js_trainer_trains_in_slices_changes_knobs_and_exports_a_policy_the_viewer_pla
 
 #[wasm_bindgen_test]
 fn js_config_surface_validates_and_describes_the_knobs() {
-    use walker_lab::wasm::{knobs, preset_config, validate_config, JsTrainer};
-    assert!(preset_config("a2c", "paper").ok().expect("preset").contains("\"lambda\":0.99"));
+    use walker_lab::wasm::{check_config, form_fields, knobs, validate_config, JsTrainer};
+    assert!(validate_config("a2c", "paper", "").ok().expect("preset").contains("\"lambda\":0.99"));
+    let ok: serde_json::Value = serde_json::from_str(&check_config("ppo", "tuned", r#"{"lambda": 0.8}"#)).unwrap();
+    assert_eq!(ok["ok"].as_bool(), Some(true));
+    assert!((ok["config"]["lambda"].as_f64().unwrap() - 0.8).abs() < 1e-6, "{ok}");
+    // The field at fault is found by name: "actor_lr must be …" is about actor_lr, not lambda.
+    let bad: serde_json::Value =
+        serde_json::from_str(&check_config("ppo", "tuned", r#"{"lambda": 0.8, "actor_lr": 2}"#)).unwrap();
+    assert_eq!((bad["ok"].as_bool(), bad["field"].as_str()), (Some(false), Some("actor_lr")), "{bad}");
+    assert!(bad["error"].as_str().unwrap().contains("actor_lr must be in (0, 1], got 2"), "{bad}");
+    let unknown: serde_json::Value = serde_json::from_str(&check_config("sarsa", "tuned", "")).unwrap();
+    assert_eq!((unknown["ok"].as_bool(), unknown["field"].as_str()), (Some(false), None));
+    let q: serde_json::Value = serde_json::from_str(&form_fields("q-learning").ok().expect("fields")).unwrap();
+    assert_eq!(q, serde_json::json!({ "lambda": null, "lr": "alpha", "gamma": "gamma" }));
     assert!(validate_config("ppo", "paper", r#"{"gamma": 0}"#).is_err());
     assert!(validate_config("ppo", "paper", "not json").is_err());
     assert!(validate_config("sarsa", "paper", "").is_err());

@@ -3,17 +3,12 @@
 
 use super::metrics::EpisodeRecord;
 use crate::env::{Action, BipedalWalker, EnvConfig, EnvError, Observation, Step};
+use crate::random::splitmix64;
 
 /// Seed of training episode `k` of a run seeded `run_seed`: always ≥ 2⁶³, so training never
 /// meets an evaluation seed (evaluation uses 0, 1, 2, …).
 pub fn training_episode_seed(run_seed: u64, k: u64) -> u64 {
-    let mix = |mut z: u64| {
-        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    };
-    mix(run_seed ^ mix(k)) | (1 << 63)
+    splitmix64(run_seed ^ splitmix64(k)) | (1 << 63)
 }
 
 /// What one env step produced.

@@ -19,6 +19,19 @@ pub struct EpisodeRecord {
     pub terminated: bool,
 }
 
+impl EpisodeRecord {
+    /// The columns of an episodes CSV (`wl train`'s `episodes.csv`, the page's download).
+    pub const CSV_HEADER: &'static str = "episode,global_step,iteration,episodic_return,episodic_length,terminated";
+
+    /// This episode as a CSV row of [`EpisodeRecord::CSV_HEADER`]'s columns (no newline).
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{},{},{},{},{}",
+            self.episode, self.global_step, self.iteration, self.episodic_return, self.episodic_length, self.terminated
+        )
+    }
+}
+
 /// One iteration: a rollout and the update that followed (for Q-learning, one episode).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct IterationMetrics {
@@ -102,7 +115,42 @@ pub(crate) fn episode_stats(records: &[EpisodeRecord]) -> (Option<f64>, Option<f
 /// the browser): the core never reads the time itself, and timing never changes a result.
 pub type Clock = Box<dyn Fn() -> f64 + Send>;
 
-/// The clock of a run that does not measure time.
-pub fn no_clock() -> Clock {
-    Box::new(|| 0.0)
+/// A run's time keeping: its clock, when it and the current iteration started, and where the
+/// current iteration's time went. Without a clock every reading is 0.
+pub struct RunClock {
+    clock: Clock,
+    started_at: f64,
+    /// (time, env steps) when the current iteration started.
+    iteration_started: (f64, u64),
+    /// Where this iteration's time went so far.
+    pub timings: Timings,
+}
+
+impl Default for RunClock {
+    fn default() -> Self {
+        Self { clock: Box::new(|| 0.0), started_at: 0.0, iteration_started: (0.0, 0), timings: Timings::default() }
+    }
+}
+
+impl RunClock {
+    /// Starts timing with `clock`, the run being at `global_step`.
+    pub fn set(&mut self, clock: Clock, global_step: u64) {
+        self.started_at = clock();
+        self.iteration_started = (self.started_at, global_step);
+        self.clock = clock;
+    }
+
+    pub fn now(&self) -> f64 {
+        (self.clock)()
+    }
+
+    /// Ends the current iteration at time `now` and `global_step`: fills in the metrics'
+    /// `sps`, `wall_time` and `timings`, and starts the next iteration.
+    pub fn end_iteration(&mut self, now: f64, global_step: u64, m: &mut IterationMetrics) {
+        let (t0, s0) = self.iteration_started;
+        m.sps = if now > t0 { (global_step - s0) as f64 / (now - t0) } else { 0.0 };
+        m.wall_time = now - self.started_at;
+        m.timings = std::mem::take(&mut self.timings);
+        self.iteration_started = (now, global_step);
+    }
 }

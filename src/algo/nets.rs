@@ -2,9 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::env::Rng;
+use crate::knobs::{check_knobs, Knob};
 use crate::nn::adam::{add_l2, l2_penalty};
 use crate::nn::{init_mlp, GaussianPolicy, Init, LayerSpec, Mlp};
+use crate::random::Rng;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -24,16 +25,22 @@ pub enum Norm {
     BatchNorm,
 }
 
+/// A network's numeric knobs and their ranges.
+pub const NET_KNOBS: &[Knob] = &[
+    Knob::int("hidden", 1.0, 1024.0, "hidden layer widths").list(1, 4),
+    Knob::real("head_gain", 0.0, 10.0, false, true, "scale of the head's initial weights"),
+];
+
 /// A multi-layer perceptron: linear → [norm] → activation per hidden layer, then a linear head.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NetConfig {
-    /// Hidden widths: 1 to 4 layers of 1 to 1024 units.
+    /// Hidden widths.
     pub hidden: Vec<usize>,
     pub activation: Activation,
     pub norm: Norm,
     pub init: Init,
-    /// The head's initial weights are scaled by this (0 < gain ≤ 10).
+    /// The head's initial weights are scaled by this.
     pub head_gain: f32,
 }
 
@@ -51,17 +58,9 @@ impl Default for NetConfig {
 }
 
 impl NetConfig {
+    /// Checks [`NET_KNOBS`]; `what` names the network in messages.
     pub fn validate(&self, what: &str) -> Result<(), String> {
-        if self.hidden.is_empty() || self.hidden.len() > 4 {
-            return Err(format!("{what}.hidden: need 1 to 4 hidden layers, got {}", self.hidden.len()));
-        }
-        if let Some(w) = self.hidden.iter().find(|&&w| w == 0 || w > 1024) {
-            return Err(format!("{what}.hidden: widths must be 1 to 1024, got {w}"));
-        }
-        if !(self.head_gain > 0.0 && self.head_gain <= 10.0) {
-            return Err(format!("{what}.head_gain must be in (0, 10], got {}", self.head_gain));
-        }
-        Ok(())
+        check_knobs(what, NET_KNOBS, self)
     }
 
     /// The layer list for `inputs → outputs`, with a tanh after the head if `tanh_head`.

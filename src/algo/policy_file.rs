@@ -14,6 +14,7 @@ use super::q_learning::{Discretizer, QTable, TabularPolicy};
 use super::{Algo, AlgoConfig, Policy, Preset, Trainer};
 use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
 use crate::env::EnvConfig;
+use crate::hash::Fnv1a;
 use crate::nn::{LayerSpec, Mlp};
 
 pub const FORMAT: &str = "walker-lab-policy";
@@ -59,14 +60,6 @@ pub enum PolicyData {
         table: String,
         checksum: String,
     },
-}
-
-fn fnv(bytes: &[u8]) -> String {
-    let mut h = 0xcbf2_9ce4_8422_2325u64;
-    for &b in bytes {
-        h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
 }
 
 fn f32_bytes(v: &[f32]) -> Vec<u8> {
@@ -150,7 +143,7 @@ impl PolicyData {
                     return Err("the policy has non-finite weights (training diverged); not saved".into());
                 }
                 let (p, b) = (f32_bytes(&actor.params), f32_bytes(&actor.buffers));
-                let checksum = fnv(&[p.as_slice(), b.as_slice()].concat());
+                let checksum = Fnv1a::hex_of(&[p.as_slice(), b.as_slice()].concat());
                 Ok(PolicyData::Gaussian {
                     obs_norm: obs_norm.clone(),
                     inputs: actor.inputs(),
@@ -181,7 +174,7 @@ impl PolicyData {
                     discretizer: t.discretizer.clone(),
                     actions: t.table.actions,
                     rows: keys.len(),
-                    checksum: fnv(&bytes),
+                    checksum: Fnv1a::hex_of(&bytes),
                     table: B64.encode(bytes),
                 })
             }
@@ -194,7 +187,7 @@ impl PolicyData {
         match self {
             PolicyData::Gaussian { obs_norm, inputs, layers, params, buffers, log_std, checksum } => {
                 let (p, b) = (decode(params, "params")?, decode(buffers, "buffers")?);
-                if fnv(&[p.as_slice(), b.as_slice()].concat()) != *checksum {
+                if Fnv1a::hex_of(&[p.as_slice(), b.as_slice()].concat()) != *checksum {
                     return Err("policy file: the weights do not match their checksum (corrupt file)".into());
                 }
                 let mut actor = Mlp::new(*inputs, layers.clone()).map_err(|e| format!("policy file: layers: {e}"))?;
@@ -226,7 +219,7 @@ impl PolicyData {
             }
             PolicyData::Tabular { discretizer, actions, rows, table, checksum } => {
                 let bytes = decode(table, "table")?;
-                if fnv(&bytes) != *checksum {
+                if Fnv1a::hex_of(&bytes) != *checksum {
                     return Err("policy file: the Q-table does not match its checksum (corrupt file)".into());
                 }
                 if discretizer.levels < 2 || discretizer.levels.pow(ACT_DIM as u32) != *actions {

@@ -19,27 +19,34 @@
 //! Values are f32 (the study: float64; returns are O(100), so 7 digits are plenty).
 
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+use std::hash::BuildHasherDefault;
 
 use serde::{Deserialize, Serialize};
 
 use super::envs::EnvPool;
-use super::metrics::{no_clock, Clock, IterationMetrics, Timings, TrainReport};
-use super::{check_knobs, check_range, Knob, Policy};
+use super::metrics::{Clock, IterationMetrics, RunClock, Timings, TrainReport};
+use super::policy::Policy;
 use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
-use crate::env::{Action, EnvConfig, Observation, Rng};
-use crate::nn::math::uniform01;
+use crate::env::{Action, EnvConfig, Observation};
+use crate::hash::Fnv1a;
+use crate::knobs::{check_knobs, Knob};
+use crate::random::Rng;
+
+/// A feature's knobs (its bounds are checked as a pair).
+pub const FEATURE_KNOBS: &[Knob] = &[
+    Knob::int("index", 0.0, (OBS_DIM - 1) as f64, "observation index"),
+    Knob::int("bins", 1.0, 255.0, "bins over [low, high]"),
+];
 
 /// One observation feature and how it is binned.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Feature {
-    /// Observation index, 0 to 23.
+    /// Observation index.
     pub index: usize,
     /// Values ≤ `low` fall in bin 0, values ≥ `high` in the last bin.
     pub low: f64,
     pub high: f64,
-    /// 1 to 255.
     pub bins: usize,
 }
 
@@ -53,6 +60,14 @@ pub enum Epsilon {
     Exponential { start: f64, end: f64, decay: f64 },
 }
 
+/// The exploration schedules' knobs.
+pub const INVERSE_EPSILON_KNOBS: &[Knob] = &[Knob::real("c", 0.0, 1.0, true, true, "ε = c / episode")];
+pub const EXPONENTIAL_EPSILON_KNOBS: &[Knob] = &[
+    Knob::real("start", 0.0, 1.0, true, true, "ε of the first episode"),
+    Knob::real("end", 0.0, 1.0, true, true, "the floor ε decays to"),
+    Knob::real("decay", 0.0, 1.0, false, true, "ε's factor per episode"),
+];
+
 /// The numeric knobs and their ranges (checked by `validate`, shown by the page).
 pub const KNOBS: &[Knob] = &[
     Knob::real("alpha", 0.0, 1.0, false, true, "learning rate α (the study labels it λ in its plots)"),
@@ -63,13 +78,13 @@ pub const KNOBS: &[Knob] = &[
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct QLearningConfig {
-    /// Learning rate α, in (0, 1] (the study calls it λ in its plots).
+    /// Learning rate α (the study calls it λ in its plots).
     pub alpha: f64,
-    /// Discount γ, in (0, 1].
+    /// Discount γ.
     pub gamma: f64,
     /// The discretised state: 1 to 16 features whose bin counts multiply to at most 2¹²⁸.
     pub features: Vec<Feature>,
-    /// Action levels per joint, 2 to 16 (level k of L is −1 + 2k/(L − 1)).
+    /// Action levels per joint (level k of L is −1 + 2k/(L − 1)).
     pub levels: usize,
     pub epsilon: Epsilon,
 }
@@ -135,33 +150,26 @@ impl QLearningConfig {
     }
 
     pub fn validate(&self) -> Result<(), String> {
-        check_knobs(KNOBS, self)?;
+        check_knobs("", KNOBS, self)?;
         if self.features.is_empty() || self.features.len() > 16 {
             return Err(format!("features: need 1 to 16, got {}", self.features.len()));
         }
         let mut bits = 0u32;
         for (i, f) in self.features.iter().enumerate() {
-            if f.index >= OBS_DIM {
-                return Err(format!("features[{i}].index must be 0 to 23, got {}", f.index));
-            }
+            check_knobs(&format!("features[{i}]"), FEATURE_KNOBS, f)?;
             if !(f.low.is_finite() && f.high.is_finite() && f.low < f.high) {
                 return Err(format!("features[{i}]: need finite low < high, got {} and {}", f.low, f.high));
             }
-            check_range(&format!("features[{i}].bins"), f.bins as f64, 1.0, 255.0, true, true)?;
             bits += usize::BITS - (f.bins - 1).leading_zeros();
         }
         if bits > 128 {
             return Err(format!("features: the state needs {bits} bits, more than the 128 a key holds"));
         }
-        match self.epsilon {
-            Epsilon::Inverse { c } => check_range("epsilon.c", c, 0.0, 1.0, true, true)?,
-            Epsilon::Exponential { start, end, decay } => {
-                check_range("epsilon.start", start, 0.0, 1.0, true, true)?;
-                check_range("epsilon.end", end, 0.0, 1.0, true, true)?;
-                check_range("epsilon.decay", decay, 0.0, 1.0, false, true)?;
-            }
-        }
-        Ok(())
+        let table = match self.epsilon {
+            Epsilon::Inverse { .. } => INVERSE_EPSILON_KNOBS,
+            Epsilon::Exponential { .. } => EXPONENTIAL_EPSILON_KNOBS,
+        };
+        check_knobs("epsilon", table, &self.epsilon)
     }
 
     pub fn actions(&self) -> usize {
@@ -211,29 +219,11 @@ impl Discretizer {
     }
 }
 
-/// FNV-1a over the key's bytes: deterministic, unlike std's randomly seeded hasher.
-#[derive(Default)]
-pub struct FnvHasher(u64);
-
-impl Hasher for FnvHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-
-    fn write(&mut self, bytes: &[u8]) {
-        let mut h = if self.0 == 0 { 0xcbf2_9ce4_8422_2325 } else { self.0 };
-        for &b in bytes {
-            h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        self.0 = h;
-    }
-}
-
 /// A sparse Q-table: per state, the updated actions (sorted) and their values; the rest are 0.
 #[derive(Clone, Debug, Default)]
 pub struct QTable {
     pub actions: usize,
-    pub rows: HashMap<u128, Vec<(u16, f32)>, BuildHasherDefault<FnvHasher>>,
+    pub rows: HashMap<u128, Vec<(u16, f32)>, BuildHasherDefault<Fnv1a>>,
 }
 
 impl QTable {
@@ -287,6 +277,23 @@ impl QTable {
         self.rows.capacity() * slot
             + self.rows.values().map(|r| r.capacity() * std::mem::size_of::<(u16, f32)>()).sum::<usize>()
     }
+
+    pub fn stats(&self) -> QTableStats {
+        QTableStats { states: self.rows.len(), entries: self.entries(), bytes: self.bytes(), actions: self.actions }
+    }
+}
+
+/// How big a Q-table has grown.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct QTableStats {
+    /// States seen.
+    pub states: usize,
+    /// (state, action) values stored (the rest are 0).
+    pub entries: usize,
+    /// Heap bytes held by the table.
+    pub bytes: usize,
+    /// Joint actions per state.
+    pub actions: usize,
 }
 
 /// The greedy policy of a table.
@@ -310,10 +317,7 @@ pub struct QLearning {
     rng: Rng,
     /// Iterations are episodes.
     iteration: u64,
-    clock: Clock,
-    started_at: f64,
-    iteration_started: (f64, u64),
-    timings: Timings,
+    clock: RunClock,
 }
 
 impl QLearning {
@@ -328,18 +332,13 @@ impl QLearning {
             pool: EnvPool::new(env, 1, seed)?,
             rng: Rng::new(seed ^ 0x5eed_0003),
             iteration: 0,
-            clock: no_clock(),
-            started_at: 0.0,
-            iteration_started: (0.0, 0),
-            timings: Timings::default(),
+            clock: RunClock::default(),
             config,
         })
     }
 
     pub fn set_clock(&mut self, clock: Clock) {
-        self.started_at = clock();
-        self.iteration_started = (self.started_at, self.pool.global_step);
-        self.clock = clock;
+        self.clock.set(clock, self.pool.global_step);
     }
 
     pub fn global_step(&self) -> u64 {
@@ -368,29 +367,25 @@ impl QLearning {
         &self.policy.table
     }
 
-    pub fn train(&mut self, env_steps: u64) -> Result<TrainReport, String> {
-        self.train_until(env_steps, u64::MAX)
-    }
-
     /// As `train`, but also stops once `iterations` iterations (episodes) have been completed.
     pub fn train_until(&mut self, env_steps: u64, iterations: u64) -> Result<TrainReport, String> {
         let mut report = TrainReport::default();
         let start = self.pool.global_step;
         while self.pool.global_step < start + env_steps && self.iteration < iterations {
             // --- ε-greedy: the action is drawn once, and that action is the one updated ---
-            let t0 = (self.clock)();
+            let t0 = self.clock.now();
             let disc = &self.policy.discretizer;
             let key = disc.key(self.pool.obs(0));
             let eps = self.config.epsilon_at(self.iteration + 1);
-            let a = if uniform01(&mut self.rng) < eps {
-                ((uniform01(&mut self.rng) * self.config.actions() as f64) as usize).min(self.config.actions() - 1)
+            let a = if self.rng.uniform01() < eps {
+                ((self.rng.uniform01() * self.config.actions() as f64) as usize).min(self.config.actions() - 1)
             } else {
                 self.policy.table.best(key).0
             };
             let action = disc.action(a);
-            let t1 = (self.clock)();
+            let t1 = self.clock.now();
             let s = self.pool.step(0, &action, self.iteration).map_err(|e| e.to_string())?;
-            let t2 = (self.clock)();
+            let t2 = self.clock.now();
 
             // --- update: Q(s,a) += α (r + γ max Q(s') − Q(s,a)); no future after a fall ---
             let future = if s.step.terminated {
@@ -401,13 +396,11 @@ impl QLearning {
             let q = self.policy.table.get(key, a) as f64;
             let target = s.step.reward + self.config.gamma * future;
             self.policy.table.set(key, a, (q + self.config.alpha * (target - q)) as f32);
-            self.timings += Timings { policy: t1 - t0, env: t2 - t1, update: (self.clock)() - t2 };
+            self.clock.timings += Timings { policy: t1 - t0, env: t2 - t1, update: self.clock.now() - t2 };
 
             // --- record metrics: one iteration per episode ---
             if let Some(rec) = s.finished {
-                let now = (self.clock)();
-                let (t0, s0) = self.iteration_started;
-                report.iterations.push(IterationMetrics {
+                let mut metrics = IterationMetrics {
                     iteration: self.iteration,
                     global_step: self.pool.global_step,
                     episodes: 1,
@@ -417,13 +410,11 @@ impl QLearning {
                     learning_rate: self.config.alpha,
                     epsilon: Some(eps),
                     states: Some(self.policy.table.rows.len() as u64),
-                    sps: if now > t0 { (self.pool.global_step - s0) as f64 / (now - t0) } else { 0.0 },
-                    wall_time: now - self.started_at,
-                    timings: std::mem::take(&mut self.timings),
                     ..IterationMetrics::default()
-                });
+                };
+                self.clock.end_iteration(self.clock.now(), self.pool.global_step, &mut metrics);
+                report.iterations.push(metrics);
                 report.episodes.push(rec);
-                self.iteration_started = (now, self.pool.global_step);
                 self.iteration += 1;
             }
         }

@@ -122,6 +122,11 @@ pub fn compute_gae(
     (adv, returns)
 }
 
+/// The weight (γλ)^l that GAE gives the TD error l steps ahead, for l = 0..n: what λ means.
+pub fn gae_weights(gamma: f64, lambda: f64, n: usize) -> Vec<f32> {
+    (0..n).map(|l| (gamma * lambda).powi(l as i32) as f32).collect()
+}
+
 /// Standardises in place: (x − mean) / (std + 1e-8), with the unbiased std (as `torch.std`).
 pub fn standardize(x: &mut [f32]) {
     let n = x.len();

@@ -6,10 +6,10 @@ use std::time::Instant;
 use clap::Args;
 use serde_json::json;
 use walker_lab::algo::{Algo, AlgoConfig, Preset, Timings, Trainer};
-use walker_lab::env::{episodes, BipedalWalker, EnvConfig, Rng};
+use walker_lab::env::{episodes, BipedalWalker, EnvConfig};
 use walker_lab::nn::kernels::{gemm_acc, gemm_acc_at};
-use walker_lab::nn::math::standard_normal;
 use walker_lab::nn::{init_mlp, Adam, Init, LayerSpec, Mlp};
+use walker_lab::random::Rng;
 
 use super::env_cmds::EnvArgs;
 
@@ -110,8 +110,8 @@ fn bench_mlp(json_out: bool) {
     let mut rng = Rng::new(1);
     init_mlp(&mut net, Init::TorchDefault, 0.1, &mut rng);
     let batch = 64;
-    let x: Vec<f32> = (0..batch * 24).map(|_| standard_normal(&mut rng)).collect();
-    let g: Vec<f32> = (0..batch * 4).map(|_| standard_normal(&mut rng)).collect();
+    let x: Vec<f32> = (0..batch * 24).map(|_| rng.normal() as f32).collect();
+    let g: Vec<f32> = (0..batch * 4).map(|_| rng.normal() as f32).collect();
     let mut adam = Adam::new(net.params.len(), 1e-4);
     let reps = 4000;
     let macs = forward_macs(&net);
@@ -272,8 +272,8 @@ fn bench_gemm(json_out: bool) {
     ];
     let mut rng = Rng::new(2);
     for (what, transposed, m, k, n) in shapes {
-        let a: Vec<f32> = (0..m * k).map(|_| standard_normal(&mut rng)).collect();
-        let b: Vec<f32> = (0..k * n).map(|_| standard_normal(&mut rng)).collect();
+        let a: Vec<f32> = (0..m * k).map(|_| rng.normal() as f32).collect();
+        let b: Vec<f32> = (0..k * n).map(|_| rng.normal() as f32).collect();
         let mut c = vec![0.0f32; m * n];
         let reps = (4_000_000 / (m * k * n)).max(10);
         let mut best = f64::INFINITY;

@@ -35,15 +35,17 @@ use std::fmt;
 
 use super::lidar::{LidarScene, LIDAR_RAYS};
 use super::physics::{BodyPose, PhysicsSettings, RobotState, WalkerWorld, FPS, SPEED_HIP, SPEED_KNEE};
-use super::rng::{Draws, Rng};
+use super::rng::Draws;
 use super::terrain::{Terrain, SCALE, TERRAIN_GRASS, TERRAIN_LENGTH, TERRAIN_STARTPAD, TERRAIN_STEP};
+use crate::random::Rng;
 use serde::{Deserialize, Serialize};
 
-pub type Observation = [f32; 24];
-pub type Action = [f32; 4];
-
+/// Observation values: hull angle and velocities, per-leg joints and contact, 10 lidar rays.
 pub const OBS_DIM: usize = 24;
+pub type Observation = [f32; OBS_DIM];
+/// Action values: hip and knee torque of each leg.
 pub const ACT_DIM: usize = 4;
+pub type Action = [f32; ACT_DIM];
 /// The hull's initial x-force is drawn from U(−INITIAL_RANDOM, INITIAL_RANDOM) newtons.
 pub const INITIAL_RANDOM: f64 = 5.0;
 pub const VIEWPORT_W: f64 = 600.0;

@@ -6,7 +6,9 @@ use serde::{Deserialize, Serialize};
 
 use super::bipedal_walker::{Action, BipedalWalker, EnvConfig, EnvError, Observation, FINISH_X};
 use super::heuristic::{Heuristic, HeuristicParams};
-use super::rng::{Draws, RecordedDraws, Rng};
+use super::rng::{Draws, RecordedDraws};
+use crate::hash::Fnv1a;
+use crate::random::Rng;
 
 /// What one episode did.
 #[derive(Clone, Debug, Serialize, PartialEq)]
@@ -179,13 +181,8 @@ pub fn trajectory_checksum(config: &EnvConfig, seed: u64, steps: u32) -> u64 {
     let mut env = BipedalWalker::new(config.clone());
     let mut h = Heuristic::new(HeuristicParams::tuned());
     let mut obs = env.reset(seed);
-    let mut hash = 0xcbf2_9ce4_8422_2325u64;
-    let mut mix = |bits: u64| {
-        for byte in bits.to_le_bytes() {
-            hash ^= byte as u64;
-            hash = hash.wrapping_mul(0x0000_0100_0000_01B3);
-        }
-    };
+    let mut hash = Fnv1a::new();
+    let mut mix = |bits: u64| hash.eat(&bits.to_le_bytes());
     for i in 0..steps {
         let step = env.step(&h.act(&obs)).expect("finite");
         for v in step.obs {
@@ -198,7 +195,7 @@ pub fn trajectory_checksum(config: &EnvConfig, seed: u64, steps: u32) -> u64 {
             obs = env.reset(seed + 1 + i as u64);
         }
     }
-    hash
+    hash.value()
 }
 
 /// `steps` steps of uniform random actions from `reset(0)`, resetting (seed + 1) at episode

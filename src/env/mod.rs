@@ -12,5 +12,5 @@ pub mod terrain;
 pub use bipedal_walker::{Action, BipedalWalker, EnvConfig, EnvError, Observation, Step};
 pub use heuristic::{Heuristic, HeuristicParams};
 pub use physics::PhysicsSettings;
-pub use rng::{Draws, RecordedDraws, Rng};
+pub use rng::{Draws, RecordedDraws};
 pub use terrain::Terrain;

@@ -9,6 +9,7 @@ use rapier2d::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::terrain::{Terrain, FRICTION, SCALE};
+use crate::knobs::{check_knobs, Knob};
 
 pub const MOTORS_TORQUE: f32 = 80.0;
 pub const SPEED_HIP: f32 = 4.0;
@@ -33,25 +34,35 @@ pub const KNEE_LIMITS: [f32; 2] = [-1.6, -0.1];
 const TERRAIN_GROUP: Group = Group::GROUP_1;
 const ROBOT_GROUP: Group = Group::GROUP_6;
 
+/// The numeric physics settings and their ranges (checked by `validate`).
+pub const PHYSICS_KNOBS: &[Knob] = &[
+    Knob::int("substeps", 1.0, 64.0, "rapier substeps per env step"),
+    Knob::int("pgs_iterations", 1.0, 32.0, "PGS iterations per substep"),
+    Knob::real("motor_factor", 0.0, f64::MAX, false, true, "velocity motor damping factor"),
+    Knob::real("contact_skin", 0.0, 0.05, true, true, "contact skin on every collider (m)"),
+    Knob::real("touch_distance", 0.0, 0.1, true, true, "distance that counts as touching (m)"),
+    Knob::real("limit_slop", 0.0, 0.1, true, true, "extra room beyond each joint limit (rad)"),
+];
+
 /// How the physics is stepped and how Box2D's contact rules are imitated.
 ///
 /// Defaults are the settings chosen in `docs/PHYSICS.md`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PhysicsSettings {
-    /// rapier substeps per 20 ms env step (`num_solver_iterations`), 1..=64.
+    /// rapier substeps per 20 ms env step (`num_solver_iterations`).
     pub substeps: usize,
-    /// PGS iterations per substep (`num_internal_pgs_iterations`), 1..=32.
+    /// PGS iterations per substep (`num_internal_pgs_iterations`).
     pub pgs_iterations: usize,
     /// Warm-start joint impulses across steps (Box2D does; rapier's default is off).
     pub warmstart_joints: bool,
     /// Damping factor of the velocity motor; large makes it a rigid speed servo like Box2D's.
     pub motor_factor: f32,
-    /// Contact skin on every collider, metres (Box2D's polygon radius is 0.01), 0..=0.05.
+    /// Contact skin on every collider, metres (Box2D's polygon radius is 0.01).
     pub contact_skin: f32,
     /// A manifold point closer than this (geometric distance, metres) counts as touching.
     pub touch_distance: f32,
-    /// Extra room beyond each joint limit, radians (Box2D's angular slop is 0.0349), 0..=0.1.
+    /// Extra room beyond each joint limit, radians (Box2D's angular slop is 0.0349).
     pub limit_slop: f32,
     /// Ground as one polyline (true) or 199 separate segments (false; ghost collisions).
     pub terrain_polyline: bool,
@@ -76,16 +87,9 @@ impl Default for PhysicsSettings {
 }
 
 impl PhysicsSettings {
-    /// Checks every field against its documented range.
+    /// Checks every field against [`PHYSICS_KNOBS`].
     pub fn validate(&self) -> Result<(), String> {
-        let check = |ok: bool, what: &str| if ok { Ok(()) } else { Err(format!("physics: {what}")) };
-        check((1..=64).contains(&self.substeps), "substeps must be in 1..=64")?;
-        check((1..=32).contains(&self.pgs_iterations), "pgs_iterations must be in 1..=32")?;
-        check(self.motor_factor.is_finite() && self.motor_factor > 0.0, "motor_factor must be > 0")?;
-        check((0.0..=0.05).contains(&self.contact_skin), "contact_skin must be in [0, 0.05]")?;
-        check((0.0..=0.1).contains(&self.touch_distance), "touch_distance must be in [0, 0.1]")?;
-        check((0.0..=0.1).contains(&self.limit_slop), "limit_slop must be in [0, 0.1]")?;
-        Ok(())
+        check_knobs("physics", PHYSICS_KNOBS, self)
     }
 
     fn integration_parameters(&self) -> IntegrationParameters {

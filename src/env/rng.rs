@@ -1,11 +1,12 @@
-//! Random draws for the environment.
+//! numpy-shaped random draws for the environment.
 //!
 //! Gymnasium draws terrain, clouds and the initial push from numpy's PCG64 `Generator`. We do not
 //! reproduce numpy's bit streams; instead terrain generation is written against the small
 //! [`Draws`] interface, with numpy's three methods (`uniform`, `integers`, `random`). The
-//! environment uses [`Rng`] (xoshiro256**, seeded by SplitMix64: pure integer arithmetic, so the
-//! same seed gives the same bits natively and in wasm). Tests and the replay use
+//! environment draws them from the crate's [`Rng`] (`crate::random`). Tests and the replay use
 //! [`RecordedDraws`], which plays back the values Gymnasium drew (`bipedal_fixtures.json`).
+
+use crate::random::Rng;
 
 /// numpy-shaped random draws, as `bipedal_walker.py` makes them.
 pub trait Draws {
@@ -15,41 +16,6 @@ pub trait Draws {
     fn integers(&mut self, low: i64, high: i64) -> i64;
     /// A float in `[0, 1)` (numpy `random`).
     fn random(&mut self) -> f64;
-}
-
-/// xoshiro256** seeded through SplitMix64.
-#[derive(Clone, Debug)]
-pub struct Rng {
-    s: [u64; 4],
-}
-
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        let mut x = seed;
-        let mut s = [0u64; 4];
-        for slot in &mut s {
-            // SplitMix64
-            x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = x;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            *slot = z ^ (z >> 31);
-        }
-        Self { s }
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        let s = &mut self.s;
-        let result = s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);
-        let t = s[1] << 17;
-        s[2] ^= s[0];
-        s[3] ^= s[1];
-        s[1] ^= s[2];
-        s[0] ^= s[3];
-        s[2] ^= t;
-        s[3] = s[3].rotate_left(45);
-        result
-    }
 }
 
 impl Draws for Rng {
@@ -65,7 +31,7 @@ impl Draws for Rng {
     }
 
     fn random(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+        self.uniform01()
     }
 }
 
@@ -153,7 +119,6 @@ mod tests {
             assert_eq!(k, b.integers(3, 5));
             assert!((3..5).contains(&k));
         }
-        assert_ne!(Rng::new(1).next_u64(), Rng::new(2).next_u64());
     }
 
     #[test]

@@ -194,7 +194,7 @@ fn sign(v: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::env::rng::Rng;
+    use crate::random::Rng;
 
     #[test]
     fn start_pad_is_flat_and_first_random_vertex_is_21() {

@@ -2,9 +2,9 @@
 //! CleanRL's): π(a | s) = N(μ(s), diag(exp(log_std))²). The action is not squashed; the
 //! environment clips it (its sign picks the motor direction, |a| ≤ 1 scales the torque).
 
-use super::math::{exp, standard_normal};
+use super::math::exp;
 use super::mlp::{LayerSpec, Mlp};
-use crate::env::Rng;
+use crate::random::Rng;
 
 /// ½ ln 2π.
 pub const HALF_LN_2PI: f32 = 0.918_938_5;
@@ -36,7 +36,7 @@ impl GaussianPolicy {
     /// Draws an action around `mean` into `out`.
     pub fn sample(&self, mean: &[f32], rng: &mut Rng, out: &mut [f32]) {
         for ((o, &m), &ls) in out.iter_mut().zip(mean).zip(&self.log_std) {
-            *o = m + exp(ls) * standard_normal(rng);
+            *o = m + exp(ls) * rng.normal() as f32;
         }
     }
 }

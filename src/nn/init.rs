@@ -3,9 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::math::{standard_normal, uniform01};
 use super::mlp::{LayerSpec, Mlp};
-use crate::env::Rng;
+use crate::random::Rng;
 
 /// How the linear layers of a network are initialised. Biases start at 0 unless stated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -32,13 +31,13 @@ pub fn init_mlp(net: &mut Mlp, init: Init, head_gain: f32, rng: &mut Rng) {
         let is_head = l == head;
         match init {
             Init::Normal => {
-                w.iter_mut().for_each(|v| *v = 0.1 * standard_normal(rng));
+                w.iter_mut().for_each(|v| *v = 0.1 * rng.normal() as f32);
                 b.fill(0.0);
             }
             Init::TorchDefault => {
                 let bound = 1.0 / (inputs as f64).sqrt();
-                w.iter_mut().for_each(|v| *v = (bound * (2.0 * uniform01(rng) - 1.0)) as f32);
-                b.iter_mut().for_each(|v| *v = (bound * (2.0 * uniform01(rng) - 1.0)) as f32);
+                w.iter_mut().for_each(|v| *v = (bound * (2.0 * rng.uniform01() - 1.0)) as f32);
+                b.iter_mut().for_each(|v| *v = (bound * (2.0 * rng.uniform01() - 1.0)) as f32);
             }
             Init::Orthogonal => {
                 let gain = if is_head { 1.0 } else { std::f32::consts::SQRT_2 };
@@ -60,7 +59,7 @@ pub fn init_mlp(net: &mut Mlp, init: Init, head_gain: f32, rng: &mut Rng) {
 pub fn orthogonal(w: &mut [f32], inputs: usize, outputs: usize, gain: f32, rng: &mut Rng) {
     let (rows, cols) = (inputs.max(outputs), inputs.min(outputs));
     // q[c][r]: column c of a rows × cols matrix.
-    let mut q: Vec<Vec<f64>> = (0..cols).map(|_| (0..rows).map(|_| standard_normal(rng) as f64).collect()).collect();
+    let mut q: Vec<Vec<f64>> = (0..cols).map(|_| (0..rows).map(|_| rng.normal() as f32 as f64).collect()).collect();
     for c in 0..cols {
         let (done, rest) = q.split_at_mut(c);
         let col = &mut rest[0];

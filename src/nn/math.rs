@@ -1,9 +1,7 @@
 //! Deterministic maths for the network: `exp` and `tanh` built from `+ − × ÷` and bit
 //! operations only, so the native and wasm builds give the same bits (no call into a platform
-//! maths library), and so that a loop over them vectorises. Normal draws for initialisation and
-//! exploration use `libm` (pure Rust, the same everywhere).
-
-use crate::env::Rng;
+//! maths library), and so that a loop over them vectorises. Random draws for initialisation and
+//! exploration come from `crate::random`.
 
 const LOG2_E: f32 = std::f32::consts::LOG2_E;
 /// ln 2 split in two (Cody–Waite): `LN2_HI` has trailing zero bits, so `k · LN2_HI` is exact.
@@ -52,20 +50,6 @@ pub fn tanh_slice(x: &[f32], out: &mut [f32]) {
     }
 }
 
-/// One draw from N(0, 1) (Box–Muller; one of the pair is discarded so each call is independent
-/// of call parity — simpler to reason about, and exploration noise is not the bottleneck).
-pub fn standard_normal(rng: &mut Rng) -> f32 {
-    // u1 in (0, 1]: never 0, so ln is finite.
-    let u1 = ((rng.next_u64() >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64);
-    let u2 = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-    (libm::sqrt(-2.0 * libm::log(u1)) * libm::cos(std::f64::consts::TAU * u2)) as f32
-}
-
-/// A float in [0, 1).
-pub fn uniform01(rng: &mut Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -93,15 +77,5 @@ mod tests {
         assert_eq!(tanh(0.0), 0.0);
         assert_eq!(tanh(20.0), 1.0);
         assert_eq!(tanh(-20.0), -1.0);
-    }
-
-    #[test]
-    fn standard_normal_has_unit_moments() {
-        let mut rng = Rng::new(7);
-        let n = 200_000;
-        let xs: Vec<f64> = (0..n).map(|_| standard_normal(&mut rng) as f64).collect();
-        let mean = xs.iter().sum::<f64>() / n as f64;
-        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
-        assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.01, "mean {mean}, var {var}");
     }
 }

@@ -19,7 +19,7 @@ fn naive_gemm(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32])
 /// eight orders of magnitude, so any reordered sum would round differently.
 fn check_gemm_against_naive_loop() {
     use walker_lab::nn::kernels::{gemm_acc, gemm_acc_at};
-    let mut rng = walker_lab::env::Rng::new(7);
+    let mut rng = walker_lab::random::Rng::new(7);
     let mut draw = |len: usize| -> Vec<f32> {
         (0..len)
             .map(|_| {

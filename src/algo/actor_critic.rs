@@ -1,0 +1,410 @@
+//! The actor-critic core that A2C and PPO share, read top to bottom: the shared knobs, the
+//! settings the core reads from either config, the agent (networks, optimisers, normalisers,
+//! the env pool, the rollout buffer, the run clock), and the training loop — collect a rollout,
+//! then hand it to the algorithm's `update` (`a2c.rs`, `ppo.rs`), which calls back into the core
+//! for GAE, learning-rate annealing, one gradient step of either network and the metrics.
+
+use serde::Serialize;
+
+use super::envs::EnvPool;
+use super::metrics::{episode_stats, Clock, EpisodeRecord, IterationMetrics, RunClock, TrainReport};
+use super::nets::{value_loss, NetConfig};
+use super::normalizer::{ObsNormalizer, RewardScaler};
+use super::policy::{check_finite_actions, Policy};
+use super::rollout::{compute_gae, explained_variance, RolloutBuffer};
+use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
+use crate::env::{Action, EnvConfig};
+use crate::knobs::{check_knobs, Knob};
+use crate::nn::adam::clip_grad_norm;
+use crate::nn::gaussian::{entropy, log_prob};
+use crate::nn::{Adam, GaussianPolicy, Mlp};
+use crate::random::Rng;
+
+/// The numeric knobs A2C and PPO share, and their ranges (each algorithm adds its own).
+pub const KNOBS: &[Knob] = &[
+    Knob::real("gamma", 0.0, 1.0, false, true, "discount γ"),
+    Knob::real("lambda", 0.0, 1.0, true, true, "GAE λ: how far advantages look ahead (0: one-step TD, 1: Monte Carlo)"),
+    Knob::real("actor_lr", 0.0, 1.0, false, true, "actor (policy) learning rate"),
+    Knob::real("critic_lr", 0.0, 1.0, false, true, "critic (value) learning rate"),
+    Knob::real("ent_coef", 0.0, 1.0, true, true, "entropy bonus coefficient"),
+    Knob::real("critic_l2", 0.0, 1.0, true, true, "L2 penalty on the critic's parameters"),
+    Knob::real("max_grad_norm", 0.0, 1e6, false, true, "actor gradient-norm clip"),
+    Knob::real("critic_max_grad_norm", 0.0, 1e6, false, true, "critic gradient-norm clip (none: no clip)").optional(),
+    Knob::real("obs_clip", 0.0, 1e6, false, true, "observation clip after normalisation"),
+    Knob::real("init_log_std", -5.0, 2.0, true, true, "initial log-std of the policy"),
+    Knob::int("num_envs", 1.0, 64.0, "environments stepped in lock-step"),
+    Knob::int("rollout_steps", 1.0, 100_000.0, "steps per env per rollout (whole episodes: the minimum total)"),
+    Knob::int("total_steps", 1.0, 1e12, "planned run length in env steps (for learning-rate annealing)"),
+];
+
+/// What the core reads from an A2C or PPO config (both spell these fields the same).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    pub gamma: f32,
+    pub lambda: f32,
+    pub actor_lr: f32,
+    pub critic_lr: f32,
+    pub anneal_lr: bool,
+    pub total_steps: u64,
+    pub num_envs: usize,
+    pub rollout_steps: usize,
+    pub whole_episodes: bool,
+    pub normalize_obs: bool,
+    pub obs_clip: f32,
+    pub normalize_reward: bool,
+    pub bootstrap_truncation: bool,
+    pub init_log_std: f32,
+    pub tanh_mean: bool,
+    pub actor: NetConfig,
+    pub critic: NetConfig,
+}
+
+/// [`Settings`] from a config that has every one of its fields (`A2cConfig`, `PpoConfig`).
+macro_rules! settings_of {
+    ($c:expr) => {
+        $crate::algo::actor_critic::Settings {
+            gamma: $c.gamma,
+            lambda: $c.lambda,
+            actor_lr: $c.actor_lr,
+            critic_lr: $c.critic_lr,
+            anneal_lr: $c.anneal_lr,
+            total_steps: $c.total_steps,
+            num_envs: $c.num_envs,
+            rollout_steps: $c.rollout_steps,
+            whole_episodes: $c.whole_episodes,
+            normalize_obs: $c.normalize_obs,
+            obs_clip: $c.obs_clip,
+            normalize_reward: $c.normalize_reward,
+            bootstrap_truncation: $c.bootstrap_truncation,
+            init_log_std: $c.init_log_std,
+            tanh_mean: $c.tanh_mean,
+            actor: $c.actor.clone(),
+            critic: $c.critic.clone(),
+        }
+    };
+}
+pub(crate) use settings_of;
+
+impl Settings {
+    /// Checks the shared knobs of `config` (serialised: the names are the fields') and the rules
+    /// between them.
+    pub fn validate(&self, config: &impl Serialize) -> Result<(), String> {
+        check_knobs("", KNOBS, config)?;
+        if self.whole_episodes && self.num_envs != 1 {
+            return Err("whole_episodes collects from one env: set num_envs to 1".into());
+        }
+        self.actor.validate("actor")?;
+        self.critic.validate("critic")
+    }
+}
+
+/// An algorithm on the core: its config, and the update it makes of a collected rollout.
+pub trait ActorCriticConfig: Clone {
+    fn settings(&self) -> Settings;
+    fn validate(&self) -> Result<(), String>;
+    /// Learns from the rollout in `core.buffer` (through the core's `advantages` and
+    /// `anneal_learning_rates`, and `core.nets`' `critic_step` and `actor_step`) and returns
+    /// the iteration's metrics (from `core.finish_iteration`).
+    fn update(&self, core: &mut ActorCritic) -> IterationMetrics;
+}
+
+/// A run of A2C or PPO: the algorithm's config and the shared core.
+pub struct Learner<C> {
+    pub config: C,
+    core: ActorCritic,
+}
+
+impl<C: ActorCriticConfig> Learner<C> {
+    pub fn new(config: C, env: &EnvConfig, seed: u64) -> Result<Self, String> {
+        config.validate()?;
+        Ok(Self { core: ActorCritic::new(config.settings(), env, seed)?, config })
+    }
+
+    /// Gives the run a wall clock (seconds) for `sps`, `wall_time` and the timings.
+    pub fn set_clock(&mut self, clock: Clock) {
+        self.core.clock.set(clock, self.core.pool.global_step);
+    }
+
+    pub fn global_step(&self) -> u64 {
+        self.core.pool.global_step
+    }
+
+    pub fn iteration(&self) -> u64 {
+        self.core.iteration
+    }
+
+    /// The learning rates, λ and γ can change mid-run; the weights are kept. Validated as a
+    /// whole, so a bad value changes nothing.
+    pub fn set_config(&mut self, config: C) -> Result<(), String> {
+        config.validate()?;
+        self.core.set_settings(config.settings())?;
+        self.config = config;
+        Ok(())
+    }
+
+    /// The deterministic (mean-action) policy, for evaluation, the viewer and policy files.
+    pub fn policy(&self) -> Policy {
+        let core = &self.core;
+        Policy::Gaussian {
+            obs_norm: core.settings.normalize_obs.then(|| core.obs_norm.clone()),
+            actor: core.nets.actor.net.clone(),
+            log_std: core.nets.actor.log_std.clone(),
+        }
+    }
+
+    /// Trains for (at least) `env_steps` more env steps, and stops early once `iterations`
+    /// iterations have been completed.
+    pub fn train_until(&mut self, env_steps: u64, iterations: u64) -> Result<TrainReport, String> {
+        let (config, core) = (&self.config, &mut self.core);
+        let mut report = TrainReport::default();
+        let start = core.pool.global_step;
+        let target = start + env_steps;
+        while core.pool.global_step < target && core.iteration < iterations {
+            // --- collect rollout ---
+            core.collect_step()?;
+            if core.rollout_full() {
+                let metrics = config.update(core);
+                report.episodes.append(&mut core.pending);
+                report.iterations.push(metrics);
+            }
+        }
+        report.env_steps = core.pool.global_step - start;
+        Ok(report)
+    }
+}
+
+/// What an algorithm's update measured, for the iteration's metrics.
+pub struct Losses {
+    pub policy_loss: f64,
+    pub value_loss: f64,
+    pub approx_kl: Option<f64>,
+    pub clipfrac: Option<f64>,
+}
+
+/// The two networks and their optimisers.
+pub struct Networks {
+    pub actor: GaussianPolicy,
+    pub critic: Mlp,
+    pub actor_opt: Adam,
+    pub log_std_opt: Adam,
+    pub critic_opt: Adam,
+}
+
+impl Networks {
+    /// One critic step on mean (V − R)² + l2 · Σθ² over `obs` → `returns`, its gradient norm
+    /// clipped to `max_grad_norm` if given; returns the mean squared error.
+    pub fn critic_step(&mut self, obs: &[f32], returns: &[f32], l2: f32, max_grad_norm: Option<f32>) -> f64 {
+        self.critic.zero_grad();
+        let mse = value_loss(&mut self.critic, obs, returns, l2);
+        if let Some(max) = max_grad_norm {
+            clip_grad_norm(&mut [&mut self.critic.grads], max);
+        }
+        self.critic_opt.step(&mut self.critic.params, &self.critic.grads);
+        mse
+    }
+
+    /// One actor step: `loss` adds its gradient into the policy's (zeroed) gradients, whose
+    /// norm is clipped to `max_grad_norm` before Adam steps the weights and the log-std.
+    pub fn actor_step<T>(&mut self, max_grad_norm: f32, loss: impl FnOnce(&mut GaussianPolicy) -> T) -> T {
+        self.actor.zero_grad();
+        let out = loss(&mut self.actor);
+        clip_grad_norm(&mut [&mut self.actor.net.grads, &mut self.actor.log_std_grad], max_grad_norm);
+        self.actor_opt.step(&mut self.actor.net.params, &self.actor.net.grads);
+        self.log_std_opt.step(&mut self.actor.log_std, &self.actor.log_std_grad);
+        out
+    }
+}
+
+/// Networks, optimisers, environments and the rollout being collected.
+pub struct ActorCritic {
+    pub settings: Settings,
+    pub nets: Networks,
+    pub obs_norm: ObsNormalizer,
+    pub reward_scaler: RewardScaler,
+    pub pool: EnvPool,
+    /// The current (normalised) observation of every env, `num_envs × OBS_DIM`.
+    pub obs: Vec<f32>,
+    pub buffer: RolloutBuffer,
+    /// Episodes that ended in the rollout being collected.
+    pub pending: Vec<EpisodeRecord>,
+    /// Exploration noise and minibatch order.
+    pub rng: Rng,
+    pub iteration: u64,
+    pub clock: RunClock,
+}
+
+impl ActorCritic {
+    pub fn new(settings: Settings, env: &EnvConfig, seed: u64) -> Result<Self, String> {
+        let s = &settings;
+        let mut init_rng = Rng::new(seed ^ 0x5eed_0001);
+        let actor = s.actor.build_policy(OBS_DIM, ACT_DIM, s.tanh_mean, s.init_log_std, &mut init_rng)?;
+        let critic = s.critic.build(OBS_DIM, 1, false, &mut init_rng)?;
+        let pool = EnvPool::new(env, s.num_envs, seed)?;
+        let mut obs_norm = ObsNormalizer::new(OBS_DIM, s.obs_clip);
+        obs_norm.frozen = !s.normalize_obs;
+        let mut core = Self {
+            nets: Networks {
+                actor_opt: Adam::new(actor.net.params.len(), s.actor_lr),
+                log_std_opt: Adam::new(ACT_DIM, s.actor_lr),
+                critic_opt: Adam::new(critic.params.len(), s.critic_lr),
+                actor,
+                critic,
+            },
+            reward_scaler: RewardScaler::new(s.num_envs, s.gamma as f64, 10.0),
+            buffer: RolloutBuffer::new(s.num_envs, OBS_DIM, ACT_DIM),
+            obs: vec![0.0; s.num_envs * OBS_DIM],
+            obs_norm,
+            pool,
+            pending: Vec::new(),
+            rng: Rng::new(seed ^ 0x5eed_0002),
+            iteration: 0,
+            clock: RunClock::default(),
+            settings,
+        };
+        for e in 0..core.settings.num_envs {
+            let raw = *core.pool.obs(e);
+            core.observe(e, &raw);
+        }
+        Ok(core)
+    }
+
+    fn set_settings(&mut self, settings: Settings) -> Result<(), String> {
+        let (a, b) = (&settings, &self.settings);
+        let same_shape = a.actor == b.actor
+            && a.critic == b.critic
+            && a.num_envs == b.num_envs
+            && a.whole_episodes == b.whole_episodes
+            && a.tanh_mean == b.tanh_mean;
+        if !same_shape {
+            return Err(
+                "networks, num_envs, whole_episodes and tanh_mean are fixed for a run: restart to change them".into()
+            );
+        }
+        self.obs_norm.frozen = !settings.normalize_obs;
+        self.obs_norm.clip = settings.obs_clip;
+        self.reward_scaler.gamma = settings.gamma as f64;
+        self.settings = settings;
+        Ok(())
+    }
+
+    /// Normalises env `e`'s raw observation into `obs` (updating the statistics).
+    fn observe(&mut self, e: usize, raw: &[f32]) {
+        let out = &mut self.obs[e * OBS_DIM..(e + 1) * OBS_DIM];
+        if self.settings.normalize_obs {
+            self.obs_norm.observe(raw, out);
+        } else {
+            out.copy_from_slice(raw);
+        }
+    }
+
+    /// Whether the rollout is complete: `rollout_steps` per env, or with `whole_episodes` at
+    /// least `rollout_steps` steps ending at an episode's end.
+    fn rollout_full(&self) -> bool {
+        let (s, b) = (&self.settings, &self.buffer);
+        if s.whole_episodes {
+            let episode_ended = b.terminated.last() == Some(&true) || b.truncated.last() == Some(&true);
+            b.len() >= s.rollout_steps && episode_ended
+        } else {
+            b.len() >= s.rollout_steps * s.num_envs
+        }
+    }
+
+    /// Steps every env once with actions sampled from the policy.
+    fn collect_step(&mut self) -> Result<(), String> {
+        let n = self.settings.num_envs;
+        let t0 = self.clock.now();
+        let means = self.nets.actor.net.forward_eval(&self.obs, n).to_vec();
+        let mut actions = vec![0.0f32; n * ACT_DIM];
+        for e in 0..n {
+            let (m, a) = (&means[e * ACT_DIM..(e + 1) * ACT_DIM], &mut actions[e * ACT_DIM..(e + 1) * ACT_DIM]);
+            self.nets.actor.sample(m, &mut self.rng, a);
+        }
+        // Refuse before stepping anything, so a diverged policy leaves every env consistent.
+        check_finite_actions(&actions, self.pool.global_step)?;
+        let t1 = self.clock.now();
+        self.clock.timings.policy += t1 - t0;
+        for e in 0..n {
+            let action: Action = actions[e * ACT_DIM..(e + 1) * ACT_DIM].try_into().expect("ACT_DIM");
+            let logp = log_prob(&means[e * ACT_DIM..(e + 1) * ACT_DIM], &self.nets.actor.log_std, &action);
+            let s = self.pool.step(e, &action, self.iteration).map_err(|err| err.to_string())?;
+            let ended = s.step.terminated || s.step.truncated;
+            let reward = if self.settings.normalize_reward {
+                self.reward_scaler.scale(e, s.step.reward, ended)
+            } else {
+                s.step.reward as f32
+            };
+            let truncated = s.step.truncated && !s.step.terminated;
+            let truncation_value = if truncated {
+                let mut last = [0.0f32; OBS_DIM];
+                if self.settings.normalize_obs {
+                    self.obs_norm.normalize(&s.step.obs, &mut last);
+                } else {
+                    last.copy_from_slice(&s.step.obs);
+                }
+                self.nets.critic.infer(&last, 1)[0]
+            } else {
+                0.0
+            };
+            let obs_e = &self.obs[e * OBS_DIM..(e + 1) * OBS_DIM];
+            // V(s_t) is filled in for the whole rollout at once by `advantages` (see there).
+            self.buffer.push(obs_e, &action, logp, reward, f32::NAN, s.step.terminated, truncated, truncation_value);
+            self.observe(e, &s.next_obs);
+            if let Some(rec) = s.finished {
+                self.pending.push(rec);
+            }
+        }
+        self.clock.timings.env += self.clock.now() - t1;
+        Ok(())
+    }
+
+    /// --- bootstrap value and GAE ---: the rollout's values V(s_t), the bootstrap values of
+    /// the envs' current observations, and GAE's advantages and value targets.
+    pub fn advantages(&mut self) -> (Vec<f32>, Vec<f32>) {
+        let s = &self.settings;
+        // The critic does not change while a rollout is collected, and the matrix kernel gives
+        // each row the same bits whatever the batch, so one batched pass over the rollout
+        // equals a pass per step, at a fraction of the cost.
+        self.buffer.values = self.nets.critic.infer(&self.buffer.obs, self.buffer.len());
+        let last_values = self.nets.critic.infer(&self.obs, s.num_envs);
+        compute_gae(&self.buffer, &last_values, s.gamma, s.lambda, s.bootstrap_truncation)
+    }
+
+    /// Sets every optimiser's learning rate for this iteration: the configured one, annealed
+    /// linearly to 0 over `total_steps` if `anneal_lr`.
+    pub fn anneal_learning_rates(&mut self) {
+        let s = &self.settings;
+        let frac =
+            if s.anneal_lr { (1.0 - self.pool.global_step as f64 / s.total_steps as f64).max(0.0) as f32 } else { 1.0 };
+        self.nets.actor_opt.lr = s.actor_lr * frac;
+        self.nets.log_std_opt.lr = s.actor_lr * frac;
+        self.nets.critic_opt.lr = s.critic_lr * frac;
+    }
+
+    /// --- record metrics ---: the iteration's metrics (its update began at `started`), and
+    /// the buffer cleared for the next rollout.
+    pub fn finish_iteration(&mut self, started: f64, losses: Losses, returns: &[f32]) -> IterationMetrics {
+        let now = self.clock.now();
+        self.clock.timings.update += now - started;
+        let (ret_mean, ret_max, len_mean) = episode_stats(&self.pending);
+        let mut metrics = IterationMetrics {
+            iteration: self.iteration,
+            global_step: self.pool.global_step,
+            episodes: self.pending.len() as u32,
+            episodic_return_mean: ret_mean,
+            episodic_return_max: ret_max,
+            episodic_length_mean: len_mean,
+            policy_loss: Some(losses.policy_loss),
+            value_loss: Some(losses.value_loss),
+            entropy: Some(entropy(&self.nets.actor.log_std) as f64),
+            approx_kl: losses.approx_kl,
+            clipfrac: losses.clipfrac,
+            explained_variance: Some(explained_variance(&self.buffer.values, returns)).filter(|v| v.is_finite()),
+            learning_rate: self.nets.actor_opt.lr as f64,
+            ..IterationMetrics::default()
+        };
+        self.clock.end_iteration(now, self.pool.global_step, &mut metrics);
+        self.buffer.clear();
+        self.iteration += 1;
+        metrics
+    }
+}

@@ -1,0 +1,106 @@
+//! When is BipedalWalker solved, and when did a run first reach 300: the one place for both
+//! rules. Gymnasium's rule ("solved") is a mean return of at least 300 over 100 consecutive
+//! episodes; the study's rule is an iteration whose best training episode reaches 300.
+
+use std::collections::VecDeque;
+
+use serde::{Deserialize, Serialize};
+
+use super::metrics::TrainReport;
+
+/// The return that counts as solving BipedalWalker-v3.
+pub const SOLVED_RETURN: f64 = 300.0;
+/// Over how many episodes the mean is taken.
+pub const SOLVED_EPISODES: usize = 100;
+
+/// Gymnasium's rule: at least [`SOLVED_EPISODES`] episodes whose mean return is at least
+/// [`SOLVED_RETURN`].
+pub fn solved(episodes: usize, mean: f64) -> bool {
+    episodes >= SOLVED_EPISODES && mean >= SOLVED_RETURN
+}
+
+/// The first iterations at which training reached 300, by both rules, tracked as a run's
+/// episodes and iterations arrive (the trainer keeps one; the CLI and the page read it).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Milestones {
+    /// The study's rule: the first iteration whose best training episode reached 300.
+    pub first_iteration_max_300: Option<u64>,
+    /// The first iteration at which the mean of the last 100 training episodes reached 300.
+    pub first_iteration_mean100_300: Option<u64>,
+    /// The returns of the last [`SOLVED_EPISODES`] training episodes.
+    recent: VecDeque<f64>,
+}
+
+impl Milestones {
+    /// Takes in what a slice of training produced.
+    pub fn observe(&mut self, report: &TrainReport) {
+        for e in &report.episodes {
+            self.recent.push_back(e.episodic_return);
+            if self.recent.len() > SOLVED_EPISODES {
+                self.recent.pop_front();
+            }
+            if self.first_iteration_mean100_300.is_none() {
+                let mean = self.recent.iter().sum::<f64>() / self.recent.len() as f64;
+                if solved(self.recent.len(), mean) {
+                    self.first_iteration_mean100_300 = Some(e.iteration);
+                }
+            }
+        }
+        if self.first_iteration_max_300.is_none() {
+            self.first_iteration_max_300 = report
+                .iterations
+                .iter()
+                .find(|m| m.episodic_return_max.is_some_and(|r| r >= SOLVED_RETURN))
+                .map(|m| m.iteration);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algo::metrics::{EpisodeRecord, IterationMetrics};
+
+    fn episode(iteration: u64, ret: f64) -> EpisodeRecord {
+        EpisodeRecord {
+            episode: 0,
+            global_step: 0,
+            iteration,
+            episodic_return: ret,
+            episodic_length: 1,
+            terminated: false,
+        }
+    }
+
+    #[test]
+    fn solved_needs_a_hundred_episodes_at_a_mean_of_300() {
+        assert!(solved(100, 300.0));
+        assert!(!solved(99, 400.0));
+        assert!(!solved(100, 299.9));
+    }
+
+    #[test]
+    fn milestones_record_the_first_crossing_by_each_rule() {
+        let mut m = Milestones::default();
+        // 99 episodes at 310: not yet 100 of them.
+        let r = TrainReport {
+            episodes: (0..99).map(|_| episode(0, 310.0)).collect(),
+            iterations: vec![IterationMetrics { iteration: 0, episodic_return_max: Some(299.0), ..Default::default() }],
+            env_steps: 0,
+        };
+        m.observe(&r);
+        assert_eq!((m.first_iteration_max_300, m.first_iteration_mean100_300), (None, None));
+        let r = TrainReport {
+            episodes: vec![episode(1, 290.0), episode(2, 320.0)],
+            iterations: vec![
+                IterationMetrics { iteration: 1, episodic_return_max: Some(300.0), ..Default::default() },
+                IterationMetrics { iteration: 2, episodic_return_max: Some(320.0), ..Default::default() },
+            ],
+            env_steps: 0,
+        };
+        m.observe(&r);
+        // After episode 100 the mean is (99·310 + 290)/100 = 309.8 (iteration 1).
+        assert_eq!(m.first_iteration_max_300, Some(1));
+        assert_eq!(m.first_iteration_mean100_300, Some(1));
+    }
+}

@@ -1,0 +1,101 @@
+//! Any of the three learners behind one surface, which the CLI and the wasm API drive: train a
+//! slice, change knobs mid-run, read the policy and where the run stands, including when it
+//! first reached 300 ([`Milestones`]).
+
+use super::a2c::A2c;
+use super::config::AlgoConfig;
+use super::metrics::{Clock, TrainReport};
+use super::policy::Policy;
+use super::ppo::Ppo;
+use super::q_learning::{QLearning, QTableStats};
+use super::solved::Milestones;
+use crate::env::EnvConfig;
+
+/// A run in progress: its learner and its milestones.
+pub struct Trainer {
+    agent: Agent,
+    milestones: Milestones,
+}
+
+enum Agent {
+    QLearning(QLearning),
+    A2c(A2c),
+    Ppo(Ppo),
+}
+
+/// `$body` for whichever learner `$agent` holds, bound to `$a` (every learner has the same
+/// small surface: `train_until`, `set_clock`, `set_config`, `config`, `policy`, the counters).
+macro_rules! with_agent {
+    ($agent:expr, $a:ident => $body:expr) => {
+        match $agent {
+            Agent::QLearning($a) => $body,
+            Agent::A2c($a) => $body,
+            Agent::Ppo($a) => $body,
+        }
+    };
+}
+
+impl Trainer {
+    pub fn new(config: &AlgoConfig, env: &EnvConfig, seed: u64) -> Result<Self, String> {
+        env.validate()?;
+        let agent = match config {
+            AlgoConfig::QLearning(c) => Agent::QLearning(QLearning::new(c.clone(), env, seed)?),
+            AlgoConfig::A2c(c) => Agent::A2c(A2c::new(c.clone(), env, seed)?),
+            AlgoConfig::Ppo(c) => Agent::Ppo(Ppo::new(c.clone(), env, seed)?),
+        };
+        Ok(Self { agent, milestones: Milestones::default() })
+    }
+
+    /// Trains for (at least) `env_steps` more env steps: a slice of the run.
+    pub fn train(&mut self, env_steps: u64) -> Result<TrainReport, String> {
+        self.train_until(env_steps, u64::MAX)
+    }
+
+    /// As [`Trainer::train`], but also stops at the end of iteration `iterations`.
+    pub fn train_until(&mut self, env_steps: u64, iterations: u64) -> Result<TrainReport, String> {
+        let report = with_agent!(&mut self.agent, a => a.train_until(env_steps, iterations))?;
+        self.milestones.observe(&report);
+        Ok(report)
+    }
+
+    /// Gives the run a wall clock (seconds) for `sps`, `wall_time` and the timings.
+    pub fn set_clock(&mut self, clock: Clock) {
+        with_agent!(&mut self.agent, a => a.set_clock(clock))
+    }
+
+    /// Changes knobs mid-run, keeping the weights (refused as a whole if anything is invalid).
+    pub fn set_config(&mut self, config: &AlgoConfig) -> Result<(), String> {
+        with_agent!(&mut self.agent, a => a.set_config(config.clone().try_into()?))
+    }
+
+    pub fn config(&self) -> AlgoConfig {
+        with_agent!(&self.agent, a => a.config.clone().into())
+    }
+
+    /// The deterministic (mean-action or greedy) policy, for evaluation, the viewer and files.
+    pub fn policy(&self) -> Policy {
+        with_agent!(&self.agent, a => a.policy())
+    }
+
+    pub fn global_step(&self) -> u64 {
+        with_agent!(&self.agent, a => a.global_step())
+    }
+
+    /// Iterations finished (Q-learning: episodes).
+    pub fn iteration(&self) -> u64 {
+        with_agent!(&self.agent, a => a.iteration())
+    }
+
+    /// When training first reached 300, by the study's rule and by the 100-episode mean.
+    pub fn milestones(&self) -> &Milestones {
+        &self.milestones
+    }
+
+    /// Q-learning's table size; `None` for A2C / PPO.
+    pub fn table_stats(&self) -> Option<QTableStats> {
+        match &self.agent {
+            Agent::QLearning(t) => Some(t.table().stats()),
+            _ => None,
+        }
+    }
+}

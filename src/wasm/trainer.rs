@@ -1,0 +1,147 @@
+//! `Trainer`: one training run, driven a slice at a time from a web worker.
+
+use js_sys::{Float64Array, Uint32Array, Uint8Array};
+use wasm_bindgen::prelude::*;
+
+use super::{env_config, js_err, parse_json, seed};
+use crate::algo::policy_file::PolicyFile;
+use crate::algo::{Algo, AlgoConfig, Preset, TrainReport, Trainer};
+use crate::env::EnvConfig;
+
+/// A training run: `new Trainer(algo, preset, overridesJson, hardcore, seed)`, then
+/// `train(envSteps)` a slice at a time. After each slice the finished episodes are read as typed
+/// arrays (`episodeReturns()`, …) or CSV rows, and finished iterations as a small JSON array.
+#[wasm_bindgen(js_name = Trainer)]
+pub struct JsTrainer {
+    inner: Trainer,
+    preset: Preset,
+    env: EnvConfig,
+    seed: u64,
+    last: TrainReport,
+}
+
+#[wasm_bindgen(js_class = Trainer)]
+impl JsTrainer {
+    /// `algo`: "q-learning" | "a2c" | "ppo"; `preset`: "paper" | "tuned"; `overrides`: a JSON
+    /// object of config fields (may be empty). Throws with the offending field's name.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        algo: &str,
+        preset: &str,
+        overrides: &str,
+        hardcore: bool,
+        seed_value: f64,
+    ) -> Result<JsTrainer, JsError> {
+        let (algo, preset) = (Algo::parse(algo).map_err(js_err)?, Preset::parse(preset).map_err(js_err)?);
+        let config = AlgoConfig::from_preset(algo, preset, &parse_json(overrides, "config")?).map_err(js_err)?;
+        let env = env_config(hardcore);
+        let seed = seed(seed_value)?;
+        let mut inner = Trainer::new(&config, &env, seed).map_err(js_err)?;
+        inner.set_clock(Box::new(|| js_sys::Date::now() / 1000.0));
+        Ok(JsTrainer { inner, preset, env, seed, last: TrainReport::default() })
+    }
+
+    /// Trains for at least `env_steps` more env steps; returns how many episodes ended.
+    pub fn train(&mut self, env_steps: u32) -> Result<u32, JsError> {
+        self.last = self.inner.train(env_steps as u64).map_err(js_err)?;
+        Ok(self.last.episodes.len() as u32)
+    }
+
+    /// Trains until the current iteration (rollout and update) is complete; returns how many
+    /// episodes ended. For benchmarks that must count only steps already learned from.
+    #[wasm_bindgen(js_name = trainIteration)]
+    pub fn train_iteration(&mut self) -> Result<u32, JsError> {
+        let next = self.inner.iteration() + 1;
+        self.last = self.inner.train_until(u64::MAX / 2, next).map_err(js_err)?;
+        Ok(self.last.episodes.len() as u32)
+    }
+
+    /// Returns of the episodes that ended in the last slice.
+    #[wasm_bindgen(js_name = episodeReturns)]
+    pub fn episode_returns(&self) -> Float64Array {
+        let v: Vec<f64> = self.last.episodes.iter().map(|e| e.episodic_return).collect();
+        Float64Array::from(&v[..])
+    }
+
+    #[wasm_bindgen(js_name = episodeLengths)]
+    pub fn episode_lengths(&self) -> Uint32Array {
+        let v: Vec<u32> = self.last.episodes.iter().map(|e| e.episodic_length).collect();
+        Uint32Array::from(&v[..])
+    }
+
+    /// The run's env step count when each episode ended.
+    #[wasm_bindgen(js_name = episodeSteps)]
+    pub fn episode_steps(&self) -> Float64Array {
+        let v: Vec<f64> = self.last.episodes.iter().map(|e| e.global_step as f64).collect();
+        Float64Array::from(&v[..])
+    }
+
+    /// The iteration each episode was collected in.
+    #[wasm_bindgen(js_name = episodeIterations)]
+    pub fn episode_iterations(&self) -> Float64Array {
+        let v: Vec<f64> = self.last.episodes.iter().map(|e| e.iteration as f64).collect();
+        Float64Array::from(&v[..])
+    }
+
+    /// 1 where the episode ended in a fall (not the time limit).
+    #[wasm_bindgen(js_name = episodeFell)]
+    pub fn episode_fell(&self) -> Uint8Array {
+        let v: Vec<u8> = self.last.episodes.iter().map(|e| e.terminated as u8).collect();
+        Uint8Array::from(&v[..])
+    }
+
+    /// The episodes that ended in the last slice as CSV rows (each ending in a newline), in the
+    /// columns of `episodesCsvHeader()`: the CLI's `episodes.csv` schema.
+    #[wasm_bindgen(js_name = episodesCsv)]
+    pub fn episodes_csv(&self) -> String {
+        self.last.episodes.iter().map(|e| e.csv_row() + "\n").collect()
+    }
+
+    /// Iterations finished in the last slice (CleanRL's metric names), as a JSON array.
+    #[wasm_bindgen(js_name = iterationsJson)]
+    pub fn iterations_json(&self) -> String {
+        serde_json::to_string(&self.last.iterations).expect("metrics serialise")
+    }
+
+    /// The first iteration whose best training episode reached 300 (the study's rule), if any.
+    #[wasm_bindgen(getter, js_name = firstMax300)]
+    pub fn first_max_300(&self) -> Option<f64> {
+        self.inner.milestones().first_iteration_max_300.map(|i| i as f64)
+    }
+
+    /// The first iteration at which the mean of the last 100 training episodes reached 300.
+    #[wasm_bindgen(getter, js_name = firstMean300)]
+    pub fn first_mean_300(&self) -> Option<f64> {
+        self.inner.milestones().first_iteration_mean100_300.map(|i| i as f64)
+    }
+
+    /// Changes knobs mid-run (a JSON object merged into the current config), keeping the
+    /// weights. Throws, changing nothing, if a value is invalid or would change the networks.
+    #[wasm_bindgen(js_name = setConfig)]
+    pub fn set_config(&mut self, overrides: &str) -> Result<(), JsError> {
+        let next = self.inner.config().with_overrides(&parse_json(overrides, "config")?).map_err(js_err)?;
+        self.inner.set_config(&next).map_err(js_err)
+    }
+
+    /// The full current config as JSON.
+    #[wasm_bindgen(js_name = configJson)]
+    pub fn config_json(&self) -> String {
+        self.inner.config().to_json().to_string()
+    }
+
+    /// The current policy as a policy file (the CLI's format), for the viewer or a download.
+    #[wasm_bindgen(js_name = exportPolicy)]
+    pub fn export_policy(&self) -> Result<String, JsError> {
+        Ok(PolicyFile::from_trainer(&self.inner, Some(self.preset), &self.env, self.seed).map_err(js_err)?.to_json())
+    }
+
+    #[wasm_bindgen(getter, js_name = globalStep)]
+    pub fn global_step(&self) -> f64 {
+        self.inner.global_step() as f64
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn iteration(&self) -> f64 {
+        self.inner.iteration() as f64
+    }
+}

@@ -1,0 +1,114 @@
+//! `Viewer`: the env the page watches, stepped in real time by a policy's mean action or by
+//! actions from JS (the keyboard), restarting itself when an episode ends.
+
+use js_sys::Float32Array;
+use wasm_bindgen::prelude::*;
+
+use super::{env_config, js_err, seed};
+use crate::algo::policy_file::PolicyFile;
+use crate::algo::Policy;
+use crate::env::bipedal_walker::ACT_DIM;
+use crate::env::{Action, BipedalWalker, Observation};
+use crate::render::{Scene, SceneOptions};
+
+#[wasm_bindgen]
+pub struct Viewer {
+    env: BipedalWalker,
+    policy: Option<Policy>,
+    obs: Observation,
+    episode_return: f64,
+    seed: u64,
+}
+
+#[wasm_bindgen]
+impl Viewer {
+    #[wasm_bindgen(constructor)]
+    pub fn new(hardcore: bool, seed_value: f64) -> Result<Viewer, JsError> {
+        let seed = seed(seed_value)?;
+        let mut env = BipedalWalker::new(env_config(hardcore));
+        let obs = env.reset(seed);
+        Ok(Viewer { env, policy: None, obs, episode_return: 0.0, seed })
+    }
+
+    /// Loads a policy file (from a trainer or a download); returns its algorithm. Throws on a
+    /// corrupt or mismatched file, keeping the current policy.
+    #[wasm_bindgen(js_name = loadPolicy)]
+    pub fn load_policy(&mut self, json: &str) -> Result<String, JsError> {
+        let file = PolicyFile::from_json(json).map_err(js_err)?;
+        self.policy = Some(file.policy().map_err(js_err)?);
+        Ok(file.algo.name().to_string())
+    }
+
+    #[wasm_bindgen(js_name = clearPolicy)]
+    pub fn clear_policy(&mut self) {
+        self.policy = None;
+    }
+
+    pub fn reset(&mut self, seed_value: f64) -> Result<(), JsError> {
+        self.seed = seed(seed_value)?;
+        self.obs = self.env.reset(self.seed);
+        self.episode_return = 0.0;
+        Ok(())
+    }
+
+    /// One env step: with `action` if it has 4 numbers (the keyboard), else the policy's mean
+    /// action (zeros without a policy). Returns true if the episode ended; the next call starts
+    /// the next seed's episode.
+    pub fn step(&mut self, action: &[f32]) -> Result<bool, JsError> {
+        let a: Action = if let Ok(a) = action.try_into() {
+            a
+        } else if action.is_empty() {
+            self.policy.as_ref().map_or([0.0; ACT_DIM], |p| p.act(&self.obs))
+        } else {
+            return Err(JsError::new(&format!("action must have {ACT_DIM} numbers or none, got {}", action.len())));
+        };
+        let s = self.env.step(&a).map_err(js_err)?;
+        self.episode_return += s.reward;
+        self.obs = s.obs;
+        if s.terminated || s.truncated {
+            self.seed += 1;
+            self.obs = self.env.reset(self.seed);
+            self.episode_return = 0.0;
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
+    #[wasm_bindgen(getter, js_name = episodeReturn)]
+    pub fn episode_return(&self) -> f64 {
+        self.episode_return
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn steps(&self) -> u32 {
+        self.env.steps()
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn seed(&self) -> f64 {
+        self.seed as f64
+    }
+
+    #[wasm_bindgen(getter, js_name = hullX)]
+    pub fn hull_x(&self) -> f32 {
+        self.env.hull_position()[0]
+    }
+
+    /// The current observation.
+    pub fn observation(&self) -> Float32Array {
+        Float32Array::from(&self.obs[..])
+    }
+
+    /// The scene to draw, packed as `Scene::pack` describes (world metres, Gymnasium's colours).
+    pub fn scene(&self, lidar: bool, contacts: bool) -> Float32Array {
+        let scene = Scene::of(&self.env, SceneOptions { lidar, contacts });
+        Float32Array::from(&scene.pack()[..])
+    }
+}
+
+impl Viewer {
+    /// The env, for the renderer (a Rust-only helper, not part of the JS surface).
+    pub(crate) fn env(&self) -> &BipedalWalker {
+        &self.env
+    }
+}
