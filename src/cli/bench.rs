@@ -11,7 +11,7 @@ use walker_lab::nn::kernels::{gemm_acc, gemm_acc_at};
 use walker_lab::nn::math::standard_normal;
 use walker_lab::nn::{init_mlp, Adam, Init, LayerSpec, Mlp};
 
-use super::env_cmds::EnvArgs;
+use super::args::EnvArgs;
 
 #[derive(Args)]
 pub struct BenchArgs {

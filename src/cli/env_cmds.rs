@@ -8,33 +8,15 @@ use serde_json::json;
 use walker_lab::env::bipedal_walker::{Action, Observation};
 use walker_lab::env::episodes::{self, EpisodeReport, Summary};
 use walker_lab::env::rng::RecordedDraws;
-use walker_lab::env::{BipedalWalker, EnvConfig, HeuristicParams, PhysicsSettings};
+use walker_lab::env::{BipedalWalker, HeuristicParams};
 use walker_lab::tune::SepCmaEs;
+
+use super::args::EnvArgs;
+use super::parallel::{parallel_episodes, threads};
+use super::print::{episode_line, print_summary};
 
 /// Gymnasium's reference data (normal seed 0, hardcore seed 3), embedded for `replay`.
 const FIXTURES: &str = include_str!("../../tests/fixtures/bipedal_fixtures.json");
-
-#[derive(Args, Clone)]
-pub struct EnvArgs {
-    /// Hardcore terrain (stumps, stairs, pits; 2000-step limit).
-    #[arg(long)]
-    pub hardcore: bool,
-    /// Physics settings as JSON, overriding the defaults, e.g. '{"substeps":8}'.
-    #[arg(long, value_name = "JSON")]
-    pub physics: Option<String>,
-}
-
-impl EnvArgs {
-    pub fn config(&self) -> Result<EnvConfig, String> {
-        let physics: PhysicsSettings = match &self.physics {
-            Some(text) => serde_json::from_str(text).map_err(|e| format!("--physics: {e}"))?,
-            None => PhysicsSettings::default(),
-        };
-        let config = EnvConfig { hardcore: self.hardcore, physics, ..EnvConfig::default() };
-        config.validate()?;
-        Ok(config)
-    }
-}
 
 #[derive(Args)]
 pub struct HeuristicArgs {
@@ -113,57 +95,6 @@ pub struct TuneArgs {
 pub fn load_params(path: &str) -> Result<HeuristicParams, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
     serde_json::from_str(&text).map_err(|e| format!("{path}: not heuristic constants: {e}"))
-}
-
-/// Runs episodes for `seeds` on `threads` threads, in seed order.
-pub fn parallel_episodes(
-    config: &EnvConfig,
-    seeds: &[u64],
-    threads: usize,
-    run: impl Fn(&mut BipedalWalker, u64) -> EpisodeReport + Sync,
-) -> Vec<EpisodeReport> {
-    parallel_map(config, seeds, threads, run)
-}
-
-/// Runs `run(env, seed)` for every seed, the seeds split across `threads` threads (each with
-/// its own env), results in seed order.
-pub fn parallel_map<T: Send>(
-    config: &EnvConfig,
-    seeds: &[u64],
-    threads: usize,
-    run: impl Fn(&mut BipedalWalker, u64) -> T + Sync,
-) -> Vec<T> {
-    let threads = threads.clamp(1, seeds.len().max(1));
-    let chunk = seeds.len().div_ceil(threads);
-    std::thread::scope(|s| {
-        let handles: Vec<_> = seeds
-            .chunks(chunk.max(1))
-            .map(|part| {
-                let run = &run;
-                s.spawn(move || {
-                    let mut env = BipedalWalker::new(config.clone());
-                    part.iter().map(|&seed| run(&mut env, seed)).collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles.into_iter().flat_map(|h| h.join().expect("episode thread")).collect()
-    })
-}
-
-pub fn threads() -> usize {
-    std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
-}
-
-pub fn print_summary(label: &str, s: &Summary, json: bool) {
-    if json {
-        println!("{}", json!({ "summary": label, "stats": s }));
-    } else {
-        println!(
-            "{label}: {} episodes, mean {:.1}, median {:.1}, std {:.1}, min {:.1}, max {:.1}, ≥300 {:.0}%, fell {:.0}%, finished {:.0}%, mean length {:.0}, mean final x {:.1} m",
-            s.episodes, s.mean, s.median, s.std, s.min, s.max, 100.0 * s.share_300, 100.0 * s.share_fell,
-            100.0 * s.share_finished, s.mean_length, s.mean_final_x
-        );
-    }
 }
 
 pub fn heuristic(a: HeuristicArgs) -> Result<(), String> {
@@ -370,16 +301,4 @@ pub fn tune(a: TuneArgs) -> Result<(), String> {
         print_summary("held-out seeds", &summary, false);
     }
     Ok(())
-}
-
-/// One episode as a line of text: seed, return, length, how far, how it ended.
-pub fn episode_line(r: &EpisodeReport) -> String {
-    let end = if r.fell {
-        "fell"
-    } else if r.finished {
-        "finished"
-    } else {
-        "time limit"
-    };
-    format!("seed {:>5}  return {:>8.2}  length {:>4}  final x {:>6.2} m  {end}", r.seed, r.ret, r.length, r.final_x)
 }

@@ -10,7 +10,10 @@ use walker_lab::algo::policy_file::PolicyFile;
 use walker_lab::algo::AlgoConfig;
 use walker_lab::env::episodes::Summary;
 
-use super::train::{evaluate_parallel, RunArgs};
+use super::args::RunArgs;
+use super::parallel::evaluate_parallel;
+use super::print::episode_line;
+use super::run::solved;
 
 #[derive(Args)]
 pub struct EvalArgs {
@@ -41,7 +44,7 @@ pub fn eval(a: EvalArgs) -> Result<(), String> {
     let end = a.first_seed.checked_add(a.episodes).ok_or("--first-seed + --episodes overflows")?;
     let reports = evaluate_parallel(&policy, &env, a.first_seed..end, a.threads)?;
     let s = Summary::of(&reports);
-    let solved = s.episodes >= 100 && s.mean >= 300.0;
+    let solved = solved(&s);
     if a.json {
         for r in &reports {
             println!("{}", serde_json::to_string(r).expect("json"));
@@ -52,7 +55,7 @@ pub fn eval(a: EvalArgs) -> Result<(), String> {
         );
     } else {
         for r in &reports {
-            println!("{}", super::env_cmds::episode_line(r));
+            println!("{}", episode_line(r));
         }
         println!(
             "{} policy ({} steps trained), {} episodes{}: mean {:.1} ± {:.1}, median {:.1}, ≥ 300 {:.0}%, fell {:.0}% — {}",

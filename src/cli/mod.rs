@@ -1,9 +1,17 @@
-//! The CLI's subcommands, by theme.
+//! The CLI: one file per subcommand (`train`, `sweep`, `report`, `eval`, `bench`, `env_cmds`),
+//! and the plumbing they share, which imports no command file: the shared flags (`args`), one
+//! training run (`run`), a resumable batch of runs (`batch`), threads (`parallel`), text output
+//! (`print`) and SVG plots (`plot`).
 
+pub mod args;
+pub mod batch;
 pub mod bench;
 pub mod env_cmds;
 pub mod eval;
+pub mod parallel;
 pub mod plot;
+pub mod print;
 pub mod report;
+pub mod run;
 pub mod sweep;
 pub mod train;

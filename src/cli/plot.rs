@@ -3,6 +3,8 @@
 
 use plotters::prelude::*;
 
+use super::run::SOLVED_MEAN;
+
 /// One curve, optionally with a band (e.g. min–max or ±std over seeds).
 pub struct Series {
     pub label: String,
@@ -30,7 +32,7 @@ pub fn colour(i: usize) -> RGBColor {
     RGBColor(r, g, b)
 }
 
-/// Writes a line chart with a dashed 300 line to `path`.
+/// Writes a line chart with a dashed line at the solved mean (300) to `path`.
 pub fn line_chart(path: &str, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("{path}: plotting failed: {e}");
     let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
@@ -62,7 +64,12 @@ pub fn line_chart(path: &str, title: &str, x_label: &str, y_label: &str, series:
         .draw()
         .map_err(|e| err(&e))?;
     chart
-        .draw_series(DashedLineSeries::new(vec![(x0, 300.0), (x1, 300.0)], 6, 4, BLACK.mix(0.6).stroke_width(1)))
+        .draw_series(DashedLineSeries::new(
+            vec![(x0, SOLVED_MEAN), (x1, SOLVED_MEAN)],
+            6,
+            4,
+            BLACK.mix(0.6).stroke_width(1),
+        ))
         .map_err(|e| err(&e))?
         .label("300 (solved, by the mean of 100 episodes)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.6)));

@@ -3,7 +3,7 @@
 //! A2C's and PPO's six λ (1000 iterations) — then the `tuned` presets on their full budgets and
 //! tuned PPO on hardcore terrain; every run a fresh agent, several seeds, periodic deterministic
 //! evaluations on selection seeds, the final and best policies scored on held-out seeds.
-//! Runs are resumable (see `sweep::run_jobs`); `--quick` runs the same pipeline on a tiny
+//! Runs are resumable (see `batch::run_jobs`); `--quick` runs the same pipeline on a tiny
 //! budget, which a test does so the report cannot rot.
 
 use std::fmt::Write as _;
@@ -15,8 +15,8 @@ use serde_json::json;
 use walker_lab::algo::{Algo, AlgoConfig, Preset};
 use walker_lab::env::EnvConfig;
 
-use super::sweep::{mean_sd, run_jobs, write_outputs, Batch, Job, SweepRun, STUDY_ALPHAS, STUDY_LAMBDAS};
-use super::train::Budget;
+use super::batch::{mean_sd, run_jobs, write_outputs, Batch, Job, SweepRun, STUDY_ALPHAS, STUDY_LAMBDAS};
+use super::run::Budget;
 
 #[derive(Args)]
 pub struct ReportArgs {

@@ -1,0 +1,270 @@
+//! A batch of runs over one parameter's values × seeds, shared by `sweep` and `report`: the jobs,
+//! running them resumably in parallel, and the batch's outputs (the Figure 3-like plots, the
+//! Table 1-like table, sweep.json).
+
+use std::fmt::Write as _;
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+use walker_lab::algo::policy_file::PolicyFile;
+use walker_lab::algo::{Algo, AlgoConfig, IterationMetrics, Preset};
+use walker_lab::env::EnvConfig;
+
+use super::parallel::run_queue;
+use super::plot::{line_chart, Series};
+use super::run::{finish, run, Budget, RunOptions, RunSummary};
+
+/// The study's λ values (A2C, PPO) and learning rates α (Q-learning): the CLI's only copy, until
+/// the core exports them.
+pub const STUDY_LAMBDAS: [f64; 6] = [0.50, 0.70, 0.90, 0.95, 0.97, 0.99];
+pub const STUDY_ALPHAS: [f64; 8] = [1e-4, 1e-3, 1e-2, 0.1, 0.3, 0.5, 0.7, 0.9];
+
+/// One finished run of a sweep.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SweepRun {
+    pub value: f64,
+    pub summary: RunSummary,
+    /// Per iteration: (iteration, best episode, mean episode) — the curves.
+    pub curve: Vec<(u64, Option<f64>, Option<f64>)>,
+}
+
+/// One run to do: the swept value, the seed, the full config, where its files go.
+pub struct Job {
+    pub value: f64,
+    pub seed: u64,
+    pub config: AlgoConfig,
+    pub dir: PathBuf,
+}
+
+/// What every run of a batch shares.
+pub struct Batch<'a> {
+    pub env: EnvConfig,
+    pub preset: Preset,
+    pub budget: Budget,
+    pub eval_every: u64,
+    pub eval_episodes: u64,
+    /// Names the swept parameter in progress lines ("lambda", "alpha").
+    pub param: &'a str,
+    pub json: bool,
+    /// Also write metrics.jsonl and the policy files (the report keeps only what it commits).
+    pub metrics: bool,
+    pub policies: bool,
+}
+
+/// Curves longer than this are thinned (every k-th iteration, and the last) before they are
+/// stored: a plot cannot show more, and A2C's 39,000 iterations would make megabytes.
+const CURVE_POINTS: usize = 2000;
+
+fn thin<T: Clone>(v: Vec<T>) -> Vec<T> {
+    if v.len() <= CURVE_POINTS {
+        return v;
+    }
+    let k = v.len().div_ceil(CURVE_POINTS);
+    let last = v.last().cloned();
+    let mut out: Vec<T> = v.into_iter().step_by(k).collect();
+    out.extend(last);
+    out
+}
+
+/// Runs `jobs` on `threads` threads, each run on one thread; stops at the first failure. A run
+/// whose directory already holds the result of the same config and budget is not run again, so
+/// an interrupted batch resumes.
+pub fn run_jobs(jobs: &[Job], batch: &Batch, threads: usize) -> Result<Vec<SweepRun>, String> {
+    let param = batch.param;
+    let mut runs = run_queue(jobs.len(), threads, |i| {
+        let job = &jobs[i];
+        let (v, seed) = (job.value, job.seed);
+        let (r, resumed) = one_run(job, batch).map_err(|e| format!("{param} = {v}, seed {seed}: {e}"))?;
+        if batch.json {
+            println!("{}", json!({ "run": { "value": r.value, "summary": &r.summary }, "resumed": resumed }));
+        } else {
+            let s = &r.summary;
+            eprintln!(
+                "  {} ({}) {param} = {v}, seed {seed}{}: {} iterations in {:.1} s, best-episode 300 at {:?}, eval 300 at {:?}, final eval {:.1}",
+                s.algo,
+                s.preset,
+                if resumed { " (already done)" } else { "" },
+                s.iterations,
+                s.train_seconds,
+                s.first_iteration_max_300,
+                s.first_iteration_eval_300,
+                s.eval.as_ref().map_or(f64::NAN, |e| e.mean)
+            );
+        }
+        Ok(r)
+    })?;
+    runs.sort_by(|x, y| x.value.total_cmp(&y.value).then(x.summary.seed.cmp(&y.summary.seed)));
+    Ok(runs)
+}
+
+/// The file a finished run leaves in its directory: what it was, and what it measured.
+#[derive(Serialize, Deserialize)]
+struct Stored {
+    /// The config as JSON text: compared as text, since numbers parsed back from JSON may
+    /// differ in the last bit.
+    config: String,
+    budget: String,
+    eval_every: u64,
+    eval_episodes: u64,
+    run: SweepRun,
+}
+
+/// One job, or its stored result if it already ran with the same settings (then `true`).
+fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
+    let dir = &job.dir;
+    let config_text = job.config.to_json().to_string();
+    let key = |stored: &Stored| {
+        stored.config == config_text
+            && stored.budget == format!("{:?}", batch.budget)
+            && stored.eval_every == batch.eval_every
+            && stored.eval_episodes == batch.eval_episodes
+    };
+    let result_file = dir.join("result.json");
+    if let Some(stored) =
+        fs::read_to_string(&result_file).ok().and_then(|t| serde_json::from_str::<Stored>(&t).ok()).filter(key)
+    {
+        return Ok((stored.run, true));
+    }
+    fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut metrics: Box<dyn Write> = if batch.metrics {
+        Box::new(fs::File::create(dir.join("metrics.jsonl")).map(std::io::BufWriter::new).map_err(|e| e.to_string())?)
+    } else {
+        Box::new(std::io::sink())
+    };
+    let mut curve = Vec::new();
+    // Evaluation during the run uses this run's thread only, so runs stay independent.
+    let opts = RunOptions {
+        config: job.config.clone(),
+        env: batch.env.clone(),
+        seed: job.seed,
+        preset: batch.preset,
+        budget: batch.budget,
+        eval_every: batch.eval_every,
+        eval_episodes: batch.eval_episodes,
+        threads: 1,
+        progress: false,
+    };
+    let mut out = run(
+        &opts,
+        |m: &IterationMetrics| {
+            curve.push((m.iteration, m.episodic_return_max, m.episodic_return_mean));
+            writeln!(metrics, "{}", serde_json::to_string(m).expect("json")).map_err(|e| e.to_string())
+        },
+        |_| Ok(()),
+    )?;
+    metrics.flush().map_err(|e| e.to_string())?;
+    let save = |name: &str, file: &PolicyFile| fs::write(dir.join(name), file.to_json()).map_err(|e| e.to_string());
+    finish(&opts, &mut out, batch.policies.then_some(save))?;
+    let summary = out.summary;
+    fs::write(dir.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json"))
+        .map_err(|e| e.to_string())?;
+    let run = SweepRun { value: job.value, summary, curve: thin(curve) };
+    let stored = Stored {
+        config: config_text.clone(),
+        budget: format!("{:?}", batch.budget),
+        eval_every: batch.eval_every,
+        eval_episodes: batch.eval_episodes,
+        run,
+    };
+    fs::write(&result_file, serde_json::to_string(&stored).expect("json")).map_err(|e| e.to_string())?;
+    Ok((stored.run, false))
+}
+
+/// Mean and min–max band over seeds at each iteration every run of the group reached.
+fn band(runs: &[&SweepRun], pick: impl Fn(&(u64, Option<f64>, Option<f64>)) -> Option<f64>) -> Series {
+    let len = runs.iter().map(|r| r.curve.len()).min().unwrap_or(0);
+    let (mut points, mut b) = (Vec::new(), Vec::new());
+    for i in 0..len {
+        let ys: Vec<f64> = runs.iter().filter_map(|r| pick(&r.curve[i])).collect();
+        if ys.is_empty() {
+            continue;
+        }
+        let x = runs[0].curve[i].0 as f64;
+        let mean = ys.iter().sum::<f64>() / ys.len() as f64;
+        let (lo, hi) = ys.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &y| (l.min(y), h.max(y)));
+        points.push((x, mean));
+        b.push((x, lo, hi));
+    }
+    Series { label: String::new(), points, band: Some(b) }
+}
+
+/// Mean and sample standard deviation (0 for a single value).
+pub fn mean_sd(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len().max(1) as f64;
+    let m = xs.iter().sum::<f64>() / n;
+    let sd = if xs.len() > 1 { (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { 0.0 };
+    (m, sd)
+}
+
+pub fn write_outputs(
+    out: &Path,
+    algo: Algo,
+    preset: &str,
+    param: &str,
+    values: &[f64],
+    runs: &[SweepRun],
+    eval_episodes: u64,
+) -> Result<(String, serde_json::Value), String> {
+    let symbol = if param == "alpha" { "α" } else { "λ" };
+    let unit = if algo == Algo::QLearning { "episode" } else { "iteration" };
+    let mut best_series = Vec::new();
+    let mut mean_series = Vec::new();
+    let mut table = String::new();
+    writeln!(
+        table,
+        "| {symbol} | seeds | s per 1000 {unit}s (mean ± sd) | first {unit} with best episode ≥ 300 (the study's rule) | first {unit} with evaluation mean ≥ 300 (Gymnasium's rule) | final evaluation mean ± sd ({eval_episodes} episodes) |"
+    )
+    .expect("string");
+    writeln!(table, "|---|---|---|---|---|---|").expect("string");
+    for &v in values {
+        let group: Vec<&SweepRun> = runs.iter().filter(|r| r.value == v).collect();
+        if group.is_empty() {
+            continue;
+        }
+        let mut s = band(&group, |c| c.1);
+        s.label = format!("{symbol} = {v}");
+        best_series.push(s);
+        let mut s = band(&group, |c| c.2);
+        s.label = format!("{symbol} = {v}");
+        mean_series.push(s);
+        let per_1000: Vec<f64> =
+            group.iter().map(|r| r.summary.train_seconds * 1000.0 / r.summary.iterations.max(1) as f64).collect();
+        let (t, tsd) = mean_sd(&per_1000);
+        let firsts = |f: &dyn Fn(&RunSummary) -> Option<u64>| {
+            group
+                .iter()
+                .map(|r| f(&r.summary).map_or("never".to_string(), |i| i.to_string()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let evals: Vec<f64> = group.iter().filter_map(|r| r.summary.eval.as_ref().map(|e| e.mean)).collect();
+        let (em, esd) = mean_sd(&evals);
+        writeln!(
+            table,
+            "| {v} | {} | {t:.1} ± {tsd:.1} | {} | {} | {em:.1} ± {esd:.1} |",
+            group.len(),
+            firsts(&|s| s.first_iteration_max_300),
+            firsts(&|s| s.first_iteration_eval_300)
+        )
+        .expect("string");
+    }
+    let title = format!("{} ({preset}): {symbol} sweep, fresh agent per run, mean and min–max over seeds", algo.name());
+    let (best_label, mean_label) = if algo == Algo::QLearning {
+        ("episode return", "episode return")
+    } else {
+        ("best training episode of the iteration (the study's statistic)", "mean training episode of the iteration")
+    };
+    line_chart(&out.join("sweep.svg").to_string_lossy(), &title, unit, best_label, &best_series)?;
+    if algo != Algo::QLearning {
+        line_chart(&out.join("sweep_mean.svg").to_string_lossy(), &title, unit, mean_label, &mean_series)?;
+    }
+    fs::write(out.join("table.md"), &table).map_err(|e| e.to_string())?;
+    let summary = json!({ "summary": "sweep", "algo": algo.name(), "preset": preset, "param": param, "values": values,
+        "runs": runs.iter().map(|r| json!({ "value": r.value, "run": r.summary })).collect::<Vec<_>>() });
+    fs::write(out.join("sweep.json"), serde_json::to_string_pretty(&summary).expect("json"))
+        .map_err(|e| e.to_string())?;
+    Ok((table, summary))
+}

@@ -1,0 +1,28 @@
+//! Episodes and their summaries as lines of text (or JSON), for the commands that play episodes.
+
+use serde_json::json;
+use walker_lab::env::episodes::{EpisodeReport, Summary};
+
+pub fn print_summary(label: &str, s: &Summary, json: bool) {
+    if json {
+        println!("{}", json!({ "summary": label, "stats": s }));
+    } else {
+        println!(
+            "{label}: {} episodes, mean {:.1}, median {:.1}, std {:.1}, min {:.1}, max {:.1}, ≥300 {:.0}%, fell {:.0}%, finished {:.0}%, mean length {:.0}, mean final x {:.1} m",
+            s.episodes, s.mean, s.median, s.std, s.min, s.max, 100.0 * s.share_300, 100.0 * s.share_fell,
+            100.0 * s.share_finished, s.mean_length, s.mean_final_x
+        );
+    }
+}
+
+/// One episode as a line of text: seed, return, length, how far, how it ended.
+pub fn episode_line(r: &EpisodeReport) -> String {
+    let end = if r.fell {
+        "fell"
+    } else if r.finished {
+        "finished"
+    } else {
+        "time limit"
+    };
+    format!("seed {:>5}  return {:>8.2}  length {:>4}  final x {:>6.2} m  {end}", r.seed, r.ret, r.length, r.final_x)
+}

@@ -1,0 +1,310 @@
+//! One training run, shared by `train` and every run of a sweep or the report: its options, the
+//! loop to the end of its budget (timing only collection and updates), periodic evaluation, the
+//! finishing step (policy files, held-out evaluation) and what "solved" means.
+
+use std::collections::VecDeque;
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
+use walker_lab::algo::policy_file::PolicyFile;
+use walker_lab::algo::{AlgoConfig, EpisodeRecord, IterationMetrics, Policy, Preset, QTableStats, Trainer};
+use walker_lab::env::episodes::Summary;
+use walker_lab::env::EnvConfig;
+
+use super::parallel::evaluate_parallel;
+
+/// Gymnasium's rule: a policy is solved when its mean return over at least this many episodes
+/// reaches [`SOLVED_MEAN`]. The CLI's only copy, until the core provides it.
+pub const SOLVED_EPISODES: usize = 100;
+pub const SOLVED_MEAN: f64 = 300.0;
+
+/// Whether an evaluation solves BipedalWalker-v3 (see [`SOLVED_EPISODES`]).
+pub fn solved(s: &Summary) -> bool {
+    s.episodes >= SOLVED_EPISODES && s.mean >= SOLVED_MEAN
+}
+
+/// Periodic evaluations use these seeds, apart from the final evaluation's 0..n and from
+/// training's (≥ 2^63), so choosing the best policy on them does not bias its reported score.
+pub const SELECTION_SEEDS: u64 = 1_000_000;
+
+/// How a run ends.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Budget {
+    Iterations(u64),
+    Steps(u64),
+}
+
+/// The budget when none is given: 1000 iterations (as in the study) for Q-learning and the
+/// whole-episode presets, else the config's own step count.
+pub fn default_budget(config: &AlgoConfig) -> Budget {
+    match config {
+        AlgoConfig::QLearning(_) => Budget::Iterations(1000),
+        AlgoConfig::A2c(c) if c.whole_episodes => Budget::Iterations(1000),
+        AlgoConfig::Ppo(c) if c.whole_episodes => Budget::Iterations(1000),
+        AlgoConfig::A2c(c) => Budget::Steps(c.total_steps),
+        AlgoConfig::Ppo(c) => Budget::Steps(c.total_steps),
+    }
+}
+
+/// What a finished run measured.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct RunSummary {
+    pub algo: String,
+    pub preset: String,
+    pub seed: u64,
+    pub iterations: u64,
+    pub env_steps: u64,
+    pub episodes: u64,
+    /// Training time in seconds: collection and updates only (no evaluation, plotting or I/O).
+    pub train_seconds: f64,
+    pub env_steps_per_second: f64,
+    /// The study's rule: the first iteration whose best training episode reached 300.
+    pub first_iteration_max_300: Option<u64>,
+    /// The first iteration at which the mean of the last 100 training episodes reached 300.
+    pub first_iteration_mean100_300: Option<u64>,
+    /// Gymnasium's rule at the periodic evaluations: first iteration whose deterministic
+    /// evaluation mean reached 300.
+    pub first_iteration_eval_300: Option<u64>,
+    /// Env steps and training seconds at that first solving evaluation.
+    pub first_eval_300_steps: Option<u64>,
+    pub first_eval_300_seconds: Option<f64>,
+    /// Every periodic evaluation (selection seeds, see [`SELECTION_SEEDS`]).
+    pub evaluations: Vec<EvalPoint>,
+    /// The policy with the best periodic evaluation, evaluated on the held-out seeds.
+    pub best: Option<BestPolicy>,
+    /// Q-learning: states in the table, stored (state, action) values, heap bytes.
+    pub q_table: Option<QTableStats>,
+    /// The deterministic evaluation at the end.
+    pub eval: Option<Summary>,
+    pub solved: bool,
+}
+
+/// One periodic evaluation.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EvalPoint {
+    pub iteration: u64,
+    pub global_step: u64,
+    pub train_seconds: f64,
+    pub mean: f64,
+    pub std: f64,
+    pub share_300: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BestPolicy {
+    /// When it was taken, and its score on the selection seeds.
+    pub at: EvalPoint,
+    /// Its deterministic evaluation on the held-out seeds 0..n.
+    pub eval: Option<Summary>,
+    pub solved: bool,
+}
+
+/// Everything one run is given.
+pub struct RunOptions {
+    pub config: AlgoConfig,
+    pub env: EnvConfig,
+    /// Network init, exploration, training episodes' terrain.
+    pub seed: u64,
+    /// Written into the summary and the policy files.
+    pub preset: Preset,
+    pub budget: Budget,
+    /// Evaluate every n iterations on the selection seeds; 0: never.
+    pub eval_every: u64,
+    /// Episodes per evaluation: periodic ones (at least 1) and the held-out one at the end
+    /// (none when 0).
+    pub eval_episodes: u64,
+    /// Threads for evaluation; training itself is one thread.
+    pub threads: usize,
+    /// Show a progress bar and the periodic evaluations on stderr.
+    pub progress: bool,
+}
+
+/// What `run` hands back: the trainer at the end, what it measured, and the policy file of the
+/// best periodic evaluation (none without `eval_every`; [`finish`] sets its preset).
+pub struct RunOutput {
+    pub trainer: Trainer,
+    pub summary: RunSummary,
+    pub episodes: Vec<EpisodeRecord>,
+    pub iterations: Vec<IterationMetrics>,
+    pub best: Option<PolicyFile>,
+}
+
+/// Trains to the end of the budget, calling back for each iteration's metrics and each
+/// finished training episode.
+pub fn run(
+    opts: &RunOptions,
+    mut on_iteration: impl FnMut(&IterationMetrics) -> Result<(), String>,
+    mut on_episode: impl FnMut(&EpisodeRecord) -> Result<(), String>,
+) -> Result<RunOutput, String> {
+    let budget = opts.budget;
+    let mut trainer = Trainer::new(&opts.config, &opts.env, opts.seed)?;
+    let t0 = Instant::now();
+    trainer.set_clock(Box::new(move || t0.elapsed().as_secs_f64()));
+    let bar = progress_bar(budget, opts.progress);
+    let mut episodes = Vec::new();
+    let mut iterations: Vec<IterationMetrics> = Vec::new();
+    let mut summary = RunSummary { algo: opts.config.algo().name().to_string(), seed: opts.seed, ..Default::default() };
+    let mut recent: VecDeque<f64> = VecDeque::new();
+    let mut train_seconds = 0.0;
+    let mut best: Option<PolicyFile> = None;
+    loop {
+        let done = match budget {
+            Budget::Iterations(n) => trainer.iteration() >= n,
+            Budget::Steps(n) => trainer.global_step() >= n,
+        };
+        if done {
+            break;
+        }
+        // Train a slice.
+        let (slice, limit) = match budget {
+            Budget::Steps(n) => ((n - trainer.global_step()).min(2048), u64::MAX),
+            Budget::Iterations(n) => (2048, n),
+        };
+        let t = Instant::now();
+        let report = trainer.train_until(slice, limit)?;
+        train_seconds += t.elapsed().as_secs_f64();
+        // Its episodes: the mean of the last 100 reaching 300.
+        for e in &report.episodes {
+            on_episode(e)?;
+            recent.push_back(e.episodic_return);
+            if recent.len() > SOLVED_EPISODES {
+                recent.pop_front();
+            }
+            if recent.len() == SOLVED_EPISODES && summary.first_iteration_mean100_300.is_none() {
+                let mean = recent.iter().sum::<f64>() / SOLVED_EPISODES as f64;
+                if mean >= SOLVED_MEAN {
+                    summary.first_iteration_mean100_300 = Some(e.iteration);
+                }
+            }
+        }
+        episodes.extend(report.episodes);
+        // Its iterations: the study's rule, and the periodic evaluations.
+        for m in report.iterations {
+            if summary.first_iteration_max_300.is_none() && m.episodic_return_max.is_some_and(|r| r >= SOLVED_MEAN) {
+                summary.first_iteration_max_300 = Some(m.iteration);
+            }
+            on_iteration(&m)?;
+            let it = m.iteration + 1;
+            if let Some(r) = m.episodic_return_mean {
+                bar.set_message(format!("return {r:.1}"));
+            }
+            iterations.push(m);
+            // A slice ends at most a few iterations past an evaluation point; evaluating the
+            // policy as it is at the slice's end is then a conservative (later) estimate.
+            if opts.eval_every > 0 && it % opts.eval_every == 0 {
+                periodic_evaluation(opts, &trainer, train_seconds, &bar, &mut summary, &mut best)?;
+            }
+        }
+        bar.set_position(match budget {
+            Budget::Iterations(_) => trainer.iteration(),
+            Budget::Steps(_) => trainer.global_step(),
+        });
+    }
+    bar.finish_and_clear();
+    summary.iterations = trainer.iteration();
+    summary.env_steps = trainer.global_step();
+    summary.episodes = episodes.len() as u64;
+    summary.train_seconds = train_seconds;
+    summary.env_steps_per_second = trainer.global_step() as f64 / train_seconds.max(1e-9);
+    summary.q_table = trainer.table_stats();
+    Ok(RunOutput { trainer, summary, episodes, iterations, best })
+}
+
+fn progress_bar(budget: Budget, show: bool) -> ProgressBar {
+    if !show {
+        return ProgressBar::hidden();
+    }
+    let (len, unit) = match budget {
+        Budget::Iterations(n) => (n, "iterations"),
+        Budget::Steps(n) => (n, "steps"),
+    };
+    let bar = ProgressBar::new(len);
+    bar.set_style(
+        ProgressStyle::with_template(&format!("{{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} {unit} {{msg}}"))
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+/// Scores the policy on the selection seeds: the first solving evaluation, and the best policy
+/// so far (kept as a policy file).
+fn periodic_evaluation(
+    opts: &RunOptions,
+    trainer: &Trainer,
+    train_seconds: f64,
+    bar: &ProgressBar,
+    summary: &mut RunSummary,
+    best: &mut Option<PolicyFile>,
+) -> Result<(), String> {
+    let seeds = SELECTION_SEEDS..SELECTION_SEEDS + opts.eval_episodes.max(1);
+    let s = Summary::of(&evaluate_parallel(&trainer.policy(), &opts.env, seeds, opts.threads)?);
+    let point = EvalPoint {
+        iteration: trainer.iteration() - 1,
+        global_step: trainer.global_step(),
+        train_seconds,
+        mean: s.mean,
+        std: s.std,
+        share_300: s.share_300,
+    };
+    if opts.progress {
+        bar.suspend(|| {
+            eprintln!(
+                "evaluation at iteration {} ({} steps): {:.1} ± {:.1}, ≥ 300 {:.0}%",
+                point.iteration,
+                point.global_step,
+                s.mean,
+                s.std,
+                100.0 * s.share_300
+            )
+        });
+    }
+    if solved(&s) && summary.first_iteration_eval_300.is_none() {
+        summary.first_iteration_eval_300 = Some(point.iteration);
+        summary.first_eval_300_steps = Some(point.global_step);
+        summary.first_eval_300_seconds = Some(train_seconds);
+    }
+    if summary.best.as_ref().is_none_or(|b| s.mean > b.at.mean) {
+        *best = Some(PolicyFile::from_trainer(trainer, None, &opts.env, opts.seed)?);
+        summary.best = Some(BestPolicy { at: point.clone(), eval: None, solved: false });
+    }
+    summary.evaluations.push(point);
+    Ok(())
+}
+
+/// The end of every run: the final and best policy files go to `save` (if any) first, so an
+/// evaluation failure cannot lose the trained weights; then both policies are evaluated on the
+/// held-out seeds 0..eval_episodes.
+pub fn finish(
+    opts: &RunOptions,
+    out: &mut RunOutput,
+    mut save: Option<impl FnMut(&str, &PolicyFile) -> Result<(), String>>,
+) -> Result<(), String> {
+    out.summary.preset = opts.preset.name().to_string();
+    if let Some(save) = save.as_mut() {
+        let file = PolicyFile::from_trainer(&out.trainer, Some(opts.preset), &opts.env, opts.seed)?;
+        save("policy.json", &file)?;
+    }
+    if let Some(best) = out.best.as_mut() {
+        best.preset = Some(opts.preset);
+        if let Some(save) = save.as_mut() {
+            save("best-policy.json", best)?;
+        }
+        if let Some(b) = out.summary.best.as_mut().filter(|_| opts.eval_episodes > 0) {
+            let s = held_out(&best.policy()?, opts)?;
+            b.solved = solved(&s);
+            b.eval = Some(s);
+        }
+    }
+    if opts.eval_episodes > 0 {
+        let s = held_out(&out.trainer.policy(), opts)?;
+        out.summary.solved = solved(&s);
+        out.summary.eval = Some(s);
+    }
+    Ok(())
+}
+
+fn held_out(policy: &Policy, opts: &RunOptions) -> Result<Summary, String> {
+    Ok(Summary::of(&evaluate_parallel(policy, &opts.env, 0..opts.eval_episodes, opts.threads)?))
+}
