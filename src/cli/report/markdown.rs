@@ -1,0 +1,375 @@
+//! REPORT.md's text, one function per section, from the runs `report` gathered: what it says is
+//! computed here; what was run is decided in the parent module.
+
+use std::fmt::Write as _;
+
+use walker_lab::algo::{Algo, Preset};
+
+use super::{Experiment, ReportArgs, STUDY_300, STUDY_SECONDS};
+use crate::cli::batch::{mean_sd, SweepRun};
+
+/// Every experiment's name, in the report's order, and the three that re-run the study.
+const EXPERIMENTS: [&str; 6] =
+    ["q-learning-paper", "a2c-paper", "ppo-paper", "ppo-tuned", "a2c-tuned", "ppo-tuned-hardcore"];
+const PAPER: [&str; 3] = ["q-learning-paper", "a2c-paper", "ppo-paper"];
+
+/// What every section reads.
+struct Report<'a> {
+    args: &'a ReportArgs,
+    /// The experiments run (or found) so far, each with its runs.
+    done: &'a [(Experiment, Vec<SweepRun>)],
+    eval_episodes: u64,
+}
+
+impl Report<'_> {
+    fn find(&self, name: &str) -> Option<&(Experiment, Vec<SweepRun>)> {
+        self.done.iter().find(|(e, _)| e.name == name)
+    }
+
+    fn tuned(&self) -> Vec<&(Experiment, Vec<SweepRun>)> {
+        self.done.iter().filter(|(e, _)| e.preset == Preset::Tuned).collect()
+    }
+}
+
+/// The whole of REPORT.md.
+pub(super) fn markdown(args: &ReportArgs, done: &[(Experiment, Vec<SweepRun>)], eval_episodes: u64) -> String {
+    let doc = Report { args, done, eval_episodes };
+    let mut m = String::new();
+    header(&mut m, &doc);
+    figure_3(&mut m, &doc);
+    table_1(&mut m, &doc);
+    slow_runs(&mut m, &doc);
+    reaching_300(&mut m, &doc);
+    tuned_presets(&mut m, &doc);
+    findings(&mut m, &doc);
+    m
+}
+
+/// The title, how the report was made, and whether it is quick or partial.
+fn header(w: &mut String, doc: &Report) {
+    let (a, eval_episodes) = (doc.args, doc.eval_episodes);
+    let mode = if a.quick { " --quick" } else { "" };
+    let _ = writeln!(w, "# The study, re-run\n");
+    let _ = writeln!(
+        w,
+        "Written by `walker-lab report{mode}` from the runs in `{}`: the study's experiments with its \
+         settings (the `paper` presets), a **fresh agent for every run**, {} seeds per value, training \
+         times of collection and updates only, and deterministic evaluations of {eval_episodes} episodes \
+         on seeds never used in training. Reproduce with `cargo build --release && \
+         ./target/release/walker-lab report{mode}` (resumable; see `--help`).\n",
+        a.runs.display(),
+        a.seeds
+    );
+    if a.quick {
+        let _ = writeln!(
+            w,
+            "> **This is a `--quick` report**: a few iterations per run and {eval_episodes} evaluation \
+             episodes, to test the pipeline. Its numbers mean nothing.\n"
+        );
+    }
+    let missing: Vec<&str> = EXPERIMENTS.into_iter().filter(|n| doc.find(n).is_none()).collect();
+    if !missing.is_empty() {
+        let _ = writeln!(
+            w,
+            "> **Partial report.** Not run yet: {}. `walker-lab report` runs them and keeps what is \
+             here.\n",
+            missing.join(", ")
+        );
+    }
+}
+
+fn figure_3(w: &mut String, doc: &Report) {
+    let _ = writeln!(w, "## Figure 3: reward per iteration\n");
+    let _ = writeln!(
+        w,
+        "The study plots the best training episode of each iteration. Ours does too (left), as a \
+         mean over seeds with a min–max band, and beside it the mean training episode of each \
+         iteration, which is what the agent does on average.\n"
+    );
+    for name in PAPER {
+        if let Some((e, _)) = doc.find(name) {
+            let _ = writeln!(w, "**{} (`paper`)**\n", e.algo.name());
+            if e.algo == Algo::QLearning {
+                let _ = writeln!(w, "![{name}](report/{name}/sweep.svg)\n");
+            } else {
+                let _ = writeln!(w, "![{name}](report/{name}/sweep.svg) ![{name}](report/{name}/sweep_mean.svg)\n");
+            }
+        }
+    }
+}
+
+fn table_1(w: &mut String, doc: &Report) {
+    let _ = writeln!(w, "## Table 1: seconds per 1000 iterations\n");
+    let _ = writeln!(
+        w,
+        "The study's times are wall clock around each λ's (or α's) loop, including a `savefig` every \
+         iteration, pickling every 100 and printing; its A2C and PPO rows look hand-edited, and \
+         its α = 1e-4 entry is a typo for the logged 284.1 s (`seed_code_notes.md` §5–6). Ours \
+         are collection and updates only, one core per run (two runs share the machine's two \
+         cores). Q-learning's iteration is an episode; A2C's and PPO's is at least 2048 env steps \
+         of whole episodes and an update, as in the study's code.\n"
+    );
+    let _ = writeln!(w, "| algorithm | value | the study (s) | ours (s, mean ± sd over seeds) | faster by |");
+    let _ = writeln!(w, "|---|---|---|---|---|");
+    for name in PAPER {
+        let Some((e, runs)) = doc.find(name) else { continue };
+        let symbol = if e.param == "alpha" { "α" } else { "λ" };
+        for &v in &e.values {
+            let group: Vec<&SweepRun> = runs.iter().filter(|r| r.value == v).collect();
+            let (t, sd) = mean_sd(&group.iter().map(|r| per_1000(r)).collect::<Vec<_>>());
+            let study = STUDY_SECONDS.iter().find(|s| s.0 == e.algo && s.1 == v).map(|s| s.2);
+            let _ = writeln!(
+                w,
+                "| {} | {symbol} = {v} | {} | {t:.1} ± {sd:.1} | {} |",
+                e.algo.name(),
+                study.map_or("—".into(), |s| format!("{s:.1}")),
+                study.map_or("—".into(), |s| format!("{:.0}×", s / t.max(1e-9)))
+            );
+        }
+    }
+}
+
+/// Table 1's footnote.
+fn slow_runs(w: &mut String, doc: &Report) {
+    // A run far slower than its experiment's others is named, not averaged away.
+    let mut slow = Vec::new();
+    for name in PAPER {
+        let Some((e, runs)) = doc.find(name) else { continue };
+        let sps = |r: &SweepRun| r.summary.env_steps as f64 / r.summary.train_seconds.max(1e-9);
+        let mut all: Vec<f64> = runs.iter().map(sps).collect();
+        all.sort_by(f64::total_cmp);
+        let Some(&median) = all.get(all.len() / 2) else { continue };
+        let symbol = if e.param == "alpha" { "α" } else { "λ" };
+        for r in runs.iter().filter(|r| sps(r) < 0.5 * median) {
+            slow.push(format!(
+                "{} {symbol} = {}, seed {}: {:.0} env steps/s against the experiment's median {median:.0}",
+                e.algo.name(),
+                r.value,
+                r.summary.seed,
+                sps(r)
+            ));
+        }
+    }
+    if !slow.is_empty() {
+        let _ = writeln!(
+            w,
+            "\nSlower than half its experiment's median speed, and included in the means above: {}.",
+            slow.join("; ")
+        );
+    }
+}
+
+fn reaching_300(w: &mut String, doc: &Report) {
+    let _ = writeln!(w, "\n## When was 300 first reached?\n");
+    let _ = writeln!(
+        w,
+        "The study's rule: the first iteration whose *best* training episode scored ≥ 300 (and, in \
+         its code, after the networks of every earlier λ). Gymnasium's rule (solved): the mean of \
+         100 deterministic episodes ≥ 300, here checked every few iterations on selection seeds. \
+         Per seed, in order; the final policy's evaluation on held-out seeds last.\n"
+    );
+    let _ = writeln!(
+        w,
+        "| algorithm | value | the study | ours, study's rule | ours, Gymnasium's rule | final evaluation, mean ± sd over seeds |"
+    );
+    let _ = writeln!(w, "|---|---|---|---|---|---|");
+    for name in PAPER {
+        let Some((e, runs)) = doc.find(name) else { continue };
+        let symbol = if e.param == "alpha" { "α" } else { "λ" };
+        for &v in &e.values {
+            let group: Vec<&SweepRun> = runs.iter().filter(|r| r.value == v).collect();
+            let study = STUDY_300.iter().find(|s| s.0 == e.algo && s.1 == v).map(|s| s.2);
+            let (em, esd) = mean_sd(&group.iter().map(|r| eval_mean(r)).collect::<Vec<_>>());
+            let _ = writeln!(
+                w,
+                "| {} | {symbol} = {v} | {} | {} | {} | {em:.1} ± {esd:.1} |",
+                e.algo.name(),
+                study.map_or("never".into(), |i| format!("iteration {i}")),
+                firsts(&group, |r| r.summary.first_iteration_max_300),
+                firsts(&group, |r| r.summary.first_iteration_eval_300)
+            );
+        }
+    }
+}
+
+fn tuned_presets(w: &mut String, doc: &Report) {
+    let tuned = doc.tuned();
+    if !tuned.is_empty() {
+        let _ = writeln!(w, "\n## The tuned presets: solving\n");
+        let _ = writeln!(
+            w,
+            "Each seed's run keeps the policy with the best periodic evaluation (on selection seeds \
+             1,000,000 onwards); that policy and the final one are then evaluated on the held-out \
+             seeds 0–{}. Solved = mean ≥ 300 over 100 held-out episodes.\n",
+            doc.eval_episodes - 1
+        );
+        let _ = writeln!(
+            w,
+            "| run | seed | env steps | training s | first evaluation ≥ 300 (steps, s) | best policy taken at (steps, s) | best policy: held-out mean ± sd, ≥ 300, fell | solved | final policy: held-out mean |"
+        );
+        let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|");
+        for (e, runs) in &tuned {
+            for r in runs {
+                let s = &r.summary;
+                let first = match (s.first_eval_300_steps, s.first_eval_300_seconds) {
+                    (Some(st), Some(sec)) => format!("{st}, {sec:.0}"),
+                    _ => "never".into(),
+                };
+                let best = s.best.as_ref().and_then(|b| b.eval.as_ref().map(|ev| (b, ev)));
+                let taken =
+                    best.map_or("—".into(), |(b, _)| format!("{}, {:.0}", b.at.global_step, b.at.train_seconds));
+                let _ = writeln!(
+                    w,
+                    "| {}{} | {} | {} | {:.0} | {first} | {taken} | {} | {} | {:.1} |",
+                    e.algo.name(),
+                    if e.hardcore { " (hardcore)" } else { "" },
+                    s.seed,
+                    s.env_steps,
+                    s.train_seconds,
+                    best.map_or("—".into(), |(_, ev)| format!(
+                        "{:.1} ± {:.1}, {:.0}%, {:.0}%",
+                        ev.mean,
+                        ev.std,
+                        100.0 * ev.share_300,
+                        100.0 * ev.share_fell
+                    )),
+                    if best.is_some_and(|(b, _)| b.solved) { "**yes**" } else { "no" },
+                    eval_mean(r)
+                );
+            }
+        }
+    }
+}
+
+/// What agrees with the study and what does not, from the numbers above.
+fn findings(w: &mut String, doc: &Report) {
+    let _ = writeln!(w, "\n## What agrees with the study, what does not, and why\n");
+    if let Some((_, runs)) = doc.find("q-learning-paper") {
+        let l: Vec<f64> = runs.iter().map(last_100).collect();
+        let (lo, hi) = l.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let _ = writeln!(
+            w,
+            "- **Q-learning agrees.** The study saw returns oscillating around −100…−130 for every α. \
+             Ours, with its bugs fixed (one action per step, no bootstrap from terminal states, \
+             indices clipped), averages {lo:.1} to {hi:.1} over the last 100 episodes across α and \
+             seeds; {} of {} runs ever had a training episode ≥ 300. With 14 features in 20 bins and \
+             10⁴ actions, 1000 episodes visit each (state, action) pair about once: the table \
+             cannot learn from that.",
+            count(runs, |r| r.summary.first_iteration_max_300.is_some()),
+            runs.len()
+        );
+    }
+    for name in ["a2c-paper", "ppo-paper"] {
+        if let Some((e, runs)) = doc.find(name) {
+            lambda_finding(w, e, runs);
+        }
+    }
+    let lambda_parts = doc.find("a2c-paper").is_some() || doc.find("ppo-paper").is_some();
+    if lambda_parts {
+        let _ = writeln!(
+            w,
+            "- **Why the study's early 300s do not reproduce.** Its code trained λ = 0.5, 0.7, … in one \
+         process and carried the networks, optimisers and normaliser from each λ to the next, so \
+         λ = 0.99 started from 5000 iterations of training: its \"300 at iteration 1\" measures \
+         the earlier runs. And the best episode of an iteration is a maximum over several episodes \
+         of a stochastic policy: it crosses 300 long before the policy does on average.\n\
+         - **Truncation.** The study treated the 1600-step time limit as a fall (no bootstrap from \
+         the last state); ours bootstraps from V(s_T) at a truncation and only a fall ends the \
+         return. A policy that stands still until the limit is valued correctly here."
+        );
+    }
+    let _ = writeln!(
+        w,
+        "- **Time.** Table 1's ratios. Part of the gap is what the study timed (plots saved every \
+         iteration, float64 PyTorch, Python's Box2D env); the rest is a Rust env and MLP on one \
+         core. Our times are only comparable when the machine runs nothing else."
+    );
+    let tuned = doc.tuned();
+    if !tuned.is_empty() {
+        let all: Vec<&SweepRun> = tuned.iter().filter(|(e, _)| !e.hardcore).flat_map(|(_, r)| r.iter()).collect();
+        let solved = all.iter().filter(|r| r.summary.best.as_ref().is_some_and(|b| b.solved)).count();
+        let _ = writeln!(
+            w,
+            "- **Solving.** {solved} of {} tuned runs on normal terrain produced a policy that is \
+             solved on held-out seeds (table above).",
+            all.len()
+        );
+    }
+}
+
+/// A2C's or PPO's finding: where 300 was reached by each rule, and the best and worst λ.
+fn lambda_finding(w: &mut String, e: &Experiment, runs: &[SweepRun]) {
+    let by_lambda: Vec<(f64, f64)> = e
+        .values
+        .iter()
+        .map(|&v| {
+            let g: Vec<f64> = runs.iter().filter(|r| r.value == v).map(eval_mean).collect();
+            (v, mean_sd(&g).0)
+        })
+        .collect();
+    let best = by_lambda.iter().cloned().fold((f64::NAN, f64::NEG_INFINITY), |b, x| if x.1 > b.1 { x } else { b });
+    let worst = by_lambda.iter().cloned().fold((f64::NAN, f64::INFINITY), |b, x| if x.1 < b.1 { x } else { b });
+    let study_claims: Vec<String> =
+        STUDY_300.iter().filter(|s| s.0 == e.algo).map(|s| format!("λ {} at iteration {}", s.1, s.2)).collect();
+    let study_values: Vec<f64> = STUDY_300.iter().filter(|s| s.0 == e.algo).map(|s| s.1).collect();
+    // The λ values where at least one seed met the study's rule, with the iterations.
+    let ours: Vec<(f64, Vec<u64>)> = e
+        .values
+        .iter()
+        .map(|&v| (v, runs.iter().filter(|r| r.value == v).filter_map(|r| r.summary.first_iteration_max_300).collect()))
+        .filter(|(_, its): &(f64, Vec<u64>)| !its.is_empty())
+        .collect();
+    let ours_values: Vec<f64> = ours.iter().map(|(v, _)| *v).collect();
+    let which = if ours.is_empty() {
+        String::new()
+    } else {
+        let list: Vec<String> = ours
+            .iter()
+            .map(|(v, its)| {
+                let its: Vec<String> = its.iter().map(|i| i.to_string()).collect();
+                format!("λ {v} (iterations {})", its.join(", "))
+            })
+            .collect();
+        let same = if ours_values == study_values { ": the same λ values as the study's" } else { "" };
+        format!(" — {}{same}", list.join(", "))
+    };
+    let eval_300 = count(runs, |r| r.summary.first_iteration_eval_300.is_some());
+    let _ = writeln!(
+        w,
+        "- **{} (`paper`)**: the study reports 300 for {}. With a fresh agent per run, {} of {} runs \
+         had a training episode ≥ 300 (the study's rule){which}; {eval_300} of {} met Gymnasium's \
+         rule at some periodic evaluation. By final evaluation the best λ is {} ({:.1}) and the \
+         worst {} ({:.1}).",
+        e.algo.name(),
+        study_claims.join(", "),
+        count(runs, |r| r.summary.first_iteration_max_300.is_some()),
+        runs.len(),
+        runs.len(),
+        best.0,
+        best.1,
+        worst.0,
+        worst.1
+    );
+}
+
+fn firsts(runs: &[&SweepRun], f: impl Fn(&SweepRun) -> Option<u64>) -> String {
+    runs.iter().map(|r| f(r).map_or("never".into(), |i| i.to_string())).collect::<Vec<_>>().join(", ")
+}
+
+fn count(runs: &[SweepRun], f: impl Fn(&SweepRun) -> bool) -> usize {
+    runs.iter().filter(|r| f(r)).count()
+}
+
+fn per_1000(r: &SweepRun) -> f64 {
+    r.summary.train_seconds * 1000.0 / r.summary.iterations.max(1) as f64
+}
+
+fn eval_mean(r: &SweepRun) -> f64 {
+    r.summary.eval.as_ref().map_or(f64::NAN, |e| e.mean)
+}
+
+/// The mean return of the last 100 training episodes (Q-learning's curve is one point per episode).
+fn last_100(r: &SweepRun) -> f64 {
+    let ys: Vec<f64> = r.curve.iter().rev().take(100).filter_map(|c| c.2).collect();
+    ys.iter().sum::<f64>() / ys.len().max(1) as f64
+}

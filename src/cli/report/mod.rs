@@ -1,0 +1,197 @@
+//! `report`: the study's experiments re-run properly, and `docs/REPORT.md` written from the
+//! results. The `paper` presets over the study's values — Q-learning's eight α (1000 episodes),
+//! A2C's and PPO's six λ (1000 iterations) — then the `tuned` presets on their full budgets and
+//! tuned PPO on hardcore terrain; every run a fresh agent, several seeds, periodic deterministic
+//! evaluations on selection seeds, the final and best policies scored on held-out seeds.
+//! Runs are resumable (see `batch::run_jobs`); `--quick` runs the same pipeline on a tiny
+//! budget, which a test does so the report cannot rot.
+
+mod markdown;
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use serde_json::json;
+use walker_lab::algo::{Algo, AlgoConfig, Preset};
+use walker_lab::env::EnvConfig;
+
+use super::batch::{run_jobs, write_outputs, Batch, Job, SweepRun, STUDY_ALPHAS, STUDY_LAMBDAS};
+use super::run::Budget;
+
+#[derive(Args)]
+pub struct ReportArgs {
+    /// The same pipeline on a tiny budget (a few iterations, 2 evaluation episodes), in seconds.
+    #[arg(long)]
+    pub quick: bool,
+    /// Seeds per value (the study ran one).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=10))]
+    pub seeds: u64,
+    /// Where the runs go: per run its result (summary and curve) and, for the tuned presets,
+    /// its final and best policies; small enough to commit. A run already finished there with
+    /// the same settings is not run again, so an interrupted report resumes.
+    #[arg(long, default_value = "docs/report/runs")]
+    pub runs: PathBuf,
+    /// The report; its figures go to a `report/` folder beside it.
+    #[arg(long, default_value = "docs/REPORT.md")]
+    pub out: PathBuf,
+    /// Runs in parallel (each on one thread).
+    #[arg(long, default_value_t = 2)]
+    pub threads: usize,
+    /// Only these parts (the report then covers what has been run so far): q-learning, a2c,
+    /// ppo, tuned (PPO), a2c-tuned, hardcore.
+    #[arg(long, value_delimiter = ',', value_parser = ["q-learning", "a2c", "ppo", "tuned", "a2c-tuned", "hardcore"])]
+    pub only: Option<Vec<String>>,
+}
+
+/// One group of runs: an algorithm and preset over values of one parameter, × seeds.
+struct Experiment {
+    name: &'static str,
+    part: &'static str,
+    algo: Algo,
+    preset: Preset,
+    param: &'static str,
+    values: Vec<f64>,
+    seeds: u64,
+    budget: Budget,
+    eval_every: u64,
+    hardcore: bool,
+}
+
+/// The study's Table 1: seconds for 1000 iterations, per value.
+const STUDY_SECONDS: [(Algo, f64, f64); 20] = [
+    (Algo::QLearning, 1e-4, 248.1),
+    (Algo::QLearning, 1e-3, 340.3),
+    (Algo::QLearning, 1e-2, 331.7),
+    (Algo::QLearning, 0.1, 535.8),
+    (Algo::QLearning, 0.3, 384.2),
+    (Algo::QLearning, 0.5, 379.8),
+    (Algo::QLearning, 0.7, 432.6),
+    (Algo::QLearning, 0.9, 529.5),
+    (Algo::A2c, 0.5, 5322.2),
+    (Algo::A2c, 0.7, 5126.2),
+    (Algo::A2c, 0.9, 5922.1),
+    (Algo::A2c, 0.95, 5931.6),
+    (Algo::A2c, 0.97, 5726.1),
+    (Algo::A2c, 0.99, 5643.6),
+    (Algo::Ppo, 0.5, 8845.2),
+    (Algo::Ppo, 0.7, 8432.2),
+    (Algo::Ppo, 0.9, 8537.2),
+    (Algo::Ppo, 0.95, 8378.1),
+    (Algo::Ppo, 0.97, 9365.2),
+    (Algo::Ppo, 0.99, 10377.0),
+];
+
+/// The iteration at which the study reports "a reward of +300" (§5.2); none for the others.
+const STUDY_300: [(Algo, f64, u64); 5] =
+    [(Algo::A2c, 0.97, 20), (Algo::A2c, 0.99, 1), (Algo::Ppo, 0.5, 675), (Algo::Ppo, 0.7, 48), (Algo::Ppo, 0.9, 196)];
+
+fn experiments(a: &ReportArgs) -> Vec<Experiment> {
+    let q = a.quick;
+    let lambda = |algo| match AlgoConfig::preset(algo, Preset::Tuned) {
+        AlgoConfig::A2c(c) => c.lambda.to_string().parse().expect("a number"),
+        AlgoConfig::Ppo(c) => c.lambda.to_string().parse().expect("a number"),
+        AlgoConfig::QLearning(_) => f64::NAN,
+    };
+    let paper = |name, part, algo, param, values: &[f64], iterations, eval_every| Experiment {
+        name,
+        part,
+        algo,
+        preset: Preset::Paper,
+        param,
+        values: values.to_vec(),
+        seeds: a.seeds,
+        budget: Budget::Iterations(if q { iterations } else { 1000 }),
+        eval_every: if q { 1 } else { eval_every },
+        hardcore: false,
+    };
+    let tuned = |name, part, algo, steps: u64, eval_every, hardcore, seeds| Experiment {
+        name,
+        part,
+        algo,
+        preset: Preset::Tuned,
+        param: "lambda",
+        values: vec![lambda(algo)],
+        seeds,
+        budget: Budget::Steps(if q { steps / 1000 } else { steps }),
+        eval_every: if q { 1 } else { eval_every },
+        hardcore,
+    };
+    vec![
+        paper("q-learning-paper", "q-learning", Algo::QLearning, "alpha", &STUDY_ALPHAS, 3, 100),
+        paper("a2c-paper", "a2c", Algo::A2c, "lambda", &STUDY_LAMBDAS, 2, 50),
+        paper("ppo-paper", "ppo", Algo::Ppo, "lambda", &STUDY_LAMBDAS, 2, 50),
+        // Periodic evaluation every ~100k env steps: 25 PPO iterations of 4096, 800 A2C ones of 128.
+        tuned("ppo-tuned", "tuned", Algo::Ppo, 5_000_000, 25, false, a.seeds),
+        tuned("a2c-tuned", "a2c-tuned", Algo::A2c, 5_000_000, 800, false, a.seeds),
+        tuned("ppo-tuned-hardcore", "hardcore", Algo::Ppo, 5_000_000, 25, true, 1),
+    ]
+}
+
+pub fn report(a: ReportArgs) -> Result<(), String> {
+    let eval_episodes = if a.quick { 2 } else { 100 };
+    let figures = a.out.parent().unwrap_or(Path::new(".")).join("report");
+    let wanted = |e: &Experiment| a.only.as_ref().is_none_or(|o| o.iter().any(|p| p == e.part));
+    // Every configuration is validated before anything runs.
+    let mut plan = Vec::new();
+    for e in experiments(&a) {
+        let mut jobs = Vec::new();
+        for &v in &e.values {
+            let mut o = serde_json::Map::new();
+            o.insert(e.param.to_string(), json!(v));
+            if let Budget::Steps(s) = e.budget {
+                o.insert("total_steps".into(), json!(s));
+            }
+            let config = AlgoConfig::from_preset(e.algo, e.preset, &serde_json::Value::Object(o))
+                .map_err(|err| format!("{}: {err}", e.name))?;
+            for seed in 1..=e.seeds {
+                let dir = a.runs.join(e.name).join(format!("{}={v}", e.param)).join(format!("seed{seed}"));
+                jobs.push(Job { value: v, seed, config: config.clone(), dir });
+            }
+        }
+        plan.push((e, jobs));
+    }
+    let total: usize = plan.iter().filter(|(e, _)| wanted(e)).map(|(_, j)| j.len()).sum();
+    eprintln!(
+        "report{}: {total} runs on {} threads, into {} (finished runs there are reused)",
+        if a.quick { " --quick" } else { "" },
+        a.threads,
+        a.runs.display()
+    );
+    let mut done: Vec<(Experiment, Vec<SweepRun>)> = Vec::new();
+    for (e, jobs) in plan {
+        // A part not asked for still enters the report if its runs are already there.
+        let have_all = jobs.iter().all(|j| j.dir.join("result.json").exists());
+        if !wanted(&e) && !have_all {
+            continue;
+        }
+        let env = if e.hardcore { EnvConfig::hardcore() } else { EnvConfig::default() };
+        let batch = Batch {
+            env,
+            preset: e.preset,
+            budget: e.budget,
+            eval_every: e.eval_every,
+            eval_episodes,
+            param: e.param,
+            json: false,
+            // Kept small enough to commit: no per-iteration metrics; policies only for the
+            // tuned runs (64-64 networks), whose best policy may be shipped.
+            metrics: false,
+            policies: e.preset == Preset::Tuned,
+        };
+        eprintln!("{}: {} runs", e.name, jobs.len());
+        let mut runs = run_jobs(&jobs, &batch, a.threads)?;
+        runs.sort_by(|x, y| x.value.total_cmp(&y.value).then(x.summary.seed.cmp(&y.summary.seed)));
+        let dir = figures.join(e.name);
+        fs::create_dir_all(&dir).map_err(|err| format!("{}: {err}", dir.display()))?;
+        write_outputs(&dir, e.algo, e.preset.name(), e.param, &e.values, &runs, eval_episodes)?;
+        done.push((e, runs));
+    }
+    let text = markdown::markdown(&a, &done, eval_episodes);
+    if let Some(parent) = a.out.parent() {
+        fs::create_dir_all(parent).map_err(|err| format!("{}: {err}", parent.display()))?;
+    }
+    fs::write(&a.out, text).map_err(|err| format!("{}: {err}", a.out.display()))?;
+    println!("wrote {} and its figures in {}", a.out.display(), figures.display());
+    Ok(())
+}
