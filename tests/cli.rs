@@ -88,8 +88,10 @@ fn train_writes_its_outputs_and_eval_reads_the_policy() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     let last: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
-    assert_eq!(last["result"]["episodes"], 3);
-    assert_eq!(last["solved"], false);
+    // `solved` follows from the printed result (see the test on the rule below).
+    let (n, mean) = (last["result"]["episodes"].as_u64().unwrap(), last["result"]["mean"].as_f64().unwrap());
+    assert_eq!(n, 3);
+    assert_eq!(last["solved"], n >= 100 && mean >= 300.0, "{last}");
 
     // A corrupted copy is refused by eval.
     let text = std::fs::read_to_string(&policy).unwrap();
@@ -97,6 +99,27 @@ fn train_writes_its_outputs_and_eval_reads_the_policy() {
     std::fs::write(&bad, &text[..text.len() - 40]).unwrap();
     refused(&["eval", "--policy", bad.to_str().unwrap()], "not a policy file");
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// A policy that scores ≥ 300 on a few episodes is not yet solved: Gymnasium's rule needs the
+/// mean over at least 100. The report's tuned PPO run shipped a best policy that is solved on
+/// the held-out seeds 0..100 (mean 315.1, docs/REPORT.md), so both halves of the rule show.
+#[test]
+fn a_policy_is_solved_only_by_its_mean_over_at_least_100_episodes() {
+    let policy = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/report/runs/ppo-tuned/lambda=0.95/seed1/best-policy.json");
+    let last_json = |o: &Output| -> serde_json::Value {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap()
+    };
+    let few = last_json(&wl(&["eval", "--policy", policy, "--episodes", "3", "--json"]));
+    assert!(few["result"]["mean"].as_f64().unwrap() >= 300.0, "{few}");
+    assert_eq!(few["solved"], false, "{few}");
+    let o = wl(&["eval", "--policy", policy, "--episodes", "3"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("not solved (needs mean ≥ 300 over ≥ 100 episodes)"), "{text}");
+    let hundred = last_json(&wl(&["eval", "--policy", policy, "--episodes", "100", "--json"]));
+    assert!(hundred["result"]["mean"].as_f64().unwrap() >= 300.0, "{hundred}");
+    assert_eq!(hundred["solved"], true, "{hundred}");
 }
 
 #[test]
@@ -170,11 +193,19 @@ fn report_quick_runs_the_whole_pipeline_and_resumes() {
     for fig in ["q-learning-paper/sweep.svg", "a2c-paper/sweep_mean.svg", "ppo-paper/sweep.svg", "ppo-tuned/table.md"] {
         assert!(doc.join("report").join(fig).exists(), "{fig} missing");
     }
-    // 8 α + 6 λ + 6 λ + 2 tuned + 1 hardcore runs, one seed each; a second call reuses them all.
+    // A second call reuses every run of the first.
+    let first = String::from_utf8_lossy(&o.stderr);
+    let planned: usize = first
+        .split_once("report --quick: ")
+        .and_then(|(_, rest)| rest.split_once(" runs"))
+        .and_then(|(n, _)| n.parse().ok())
+        .unwrap_or_else(|| panic!("no run count in {first:?}"));
+    assert!(planned > 0, "{first}");
+    assert_eq!(first.matches("(already done)").count(), 0, "{first}");
     let o = wl(&args);
     assert!(o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(err.matches("(already done)").count(), 23, "{err}");
+    assert_eq!(err.matches("(already done)").count(), planned, "{err}");
     let _ = std::fs::remove_dir_all(&runs);
     let _ = std::fs::remove_dir_all(&doc);
 }
