@@ -22,6 +22,15 @@ use super::run::{finish, run, Budget, RunOptions, RunSummary};
 pub const STUDY_LAMBDAS: [f64; 6] = [0.50, 0.70, 0.90, 0.95, 0.97, 0.99];
 pub const STUDY_ALPHAS: [f64; 8] = [1e-4, 1e-3, 1e-2, 0.1, 0.3, 0.5, 0.7, 0.9];
 
+/// How the swept parameter is written in tables and legends: α for "alpha", else λ.
+pub fn symbol(param: &str) -> &'static str {
+    if param == "alpha" {
+        "α"
+    } else {
+        "λ"
+    }
+}
+
 /// One finished run of a sweep.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SweepRun {
@@ -208,7 +217,7 @@ pub fn write_outputs(
     runs: &[SweepRun],
     eval_episodes: u64,
 ) -> Result<(String, serde_json::Value), String> {
-    let symbol = if param == "alpha" { "α" } else { "λ" };
+    let symbol = symbol(param);
     let unit = if algo == Algo::QLearning { "episode" } else { "iteration" };
     let mut best_series = Vec::new();
     let mut mean_series = Vec::new();

@@ -3,6 +3,7 @@
 use serde_json::json;
 use walker_lab::env::episodes::{EpisodeReport, Summary};
 
+/// A set of episodes in one line (or one JSON object), under `label`.
 pub fn print_summary(label: &str, s: &Summary, json: bool) {
     if json {
         println!("{}", json!({ "summary": label, "stats": s }));

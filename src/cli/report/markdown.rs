@@ -6,11 +6,12 @@ use std::fmt::Write as _;
 use walker_lab::algo::{Algo, Preset};
 
 use super::{Experiment, ReportArgs, STUDY_300, STUDY_SECONDS};
-use crate::cli::batch::{mean_sd, SweepRun};
+use crate::cli::batch::{mean_sd, symbol, SweepRun};
 
-/// Every experiment's name, in the report's order, and the three that re-run the study.
+/// Every experiment's name as `experiments()` lists them, to name the ones not run yet.
 const EXPERIMENTS: [&str; 6] =
     ["q-learning-paper", "a2c-paper", "ppo-paper", "ppo-tuned", "a2c-tuned", "ppo-tuned-hardcore"];
+/// The three that re-run the study with its settings: Figure 3, Table 1 and reaching 300.
 const PAPER: [&str; 3] = ["q-learning-paper", "a2c-paper", "ppo-paper"];
 
 /// What every section reads.
@@ -113,7 +114,7 @@ fn table_1(w: &mut String, doc: &Report) {
     let _ = writeln!(w, "|---|---|---|---|---|");
     for name in PAPER {
         let Some((e, runs)) = doc.find(name) else { continue };
-        let symbol = if e.param == "alpha" { "α" } else { "λ" };
+        let symbol = symbol(e.param);
         for &v in &e.values {
             let group: Vec<&SweepRun> = runs.iter().filter(|r| r.value == v).collect();
             let (t, sd) = mean_sd(&group.iter().map(|r| per_1000(r)).collect::<Vec<_>>());
@@ -139,7 +140,7 @@ fn slow_runs(w: &mut String, doc: &Report) {
         let mut all: Vec<f64> = runs.iter().map(sps).collect();
         all.sort_by(f64::total_cmp);
         let Some(&median) = all.get(all.len() / 2) else { continue };
-        let symbol = if e.param == "alpha" { "α" } else { "λ" };
+        let symbol = symbol(e.param);
         for r in runs.iter().filter(|r| sps(r) < 0.5 * median) {
             slow.push(format!(
                 "{} {symbol} = {}, seed {}: {:.0} env steps/s against the experiment's median {median:.0}",
@@ -175,7 +176,7 @@ fn reaching_300(w: &mut String, doc: &Report) {
     let _ = writeln!(w, "|---|---|---|---|---|---|");
     for name in PAPER {
         let Some((e, runs)) = doc.find(name) else { continue };
-        let symbol = if e.param == "alpha" { "α" } else { "λ" };
+        let symbol = symbol(e.param);
         for &v in &e.values {
             let group: Vec<&SweepRun> = runs.iter().filter(|r| r.value == v).collect();
             let study = STUDY_300.iter().find(|s| s.0 == e.algo && s.1 == v).map(|s| s.2);

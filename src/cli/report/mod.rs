@@ -128,13 +128,10 @@ fn experiments(a: &ReportArgs) -> Vec<Experiment> {
     ]
 }
 
-pub fn report(a: ReportArgs) -> Result<(), String> {
-    let eval_episodes = if a.quick { 2 } else { 100 };
-    let figures = a.out.parent().unwrap_or(Path::new(".")).join("report");
-    let wanted = |e: &Experiment| a.only.as_ref().is_none_or(|o| o.iter().any(|p| p == e.part));
-    // Every configuration is validated before anything runs.
+/// Every experiment with its jobs; every configuration is validated before anything runs.
+fn plan(a: &ReportArgs) -> Result<Vec<(Experiment, Vec<Job>)>, String> {
     let mut plan = Vec::new();
-    for e in experiments(&a) {
+    for e in experiments(a) {
         let mut jobs = Vec::new();
         for &v in &e.values {
             let mut o = serde_json::Map::new();
@@ -151,6 +148,14 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
         }
         plan.push((e, jobs));
     }
+    Ok(plan)
+}
+
+pub fn report(a: ReportArgs) -> Result<(), String> {
+    let eval_episodes = if a.quick { 2 } else { 100 };
+    let figures = a.out.parent().unwrap_or(Path::new(".")).join("report");
+    let wanted = |e: &Experiment| a.only.as_ref().is_none_or(|o| o.iter().any(|p| p == e.part));
+    let plan = plan(&a)?;
     let total: usize = plan.iter().filter(|(e, _)| wanted(e)).map(|(_, j)| j.len()).sum();
     eprintln!(
         "report{}: {total} runs on {} threads, into {} (finished runs there are reused)",
@@ -180,8 +185,7 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
             policies: e.preset == Preset::Tuned,
         };
         eprintln!("{}: {} runs", e.name, jobs.len());
-        let mut runs = run_jobs(&jobs, &batch, a.threads)?;
-        runs.sort_by(|x, y| x.value.total_cmp(&y.value).then(x.summary.seed.cmp(&y.summary.seed)));
+        let runs = run_jobs(&jobs, &batch, a.threads)?; // sorted by value, then seed
         let dir = figures.join(e.name);
         fs::create_dir_all(&dir).map_err(|err| format!("{}: {err}", dir.display()))?;
         write_outputs(&dir, e.algo, e.preset.name(), e.param, &e.values, &runs, eval_episodes)?;
