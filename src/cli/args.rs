@@ -37,20 +37,16 @@ pub struct RunArgs {
     /// paper (the study's settings, bugs fixed) or tuned (ours).
     #[arg(long, default_value = "tuned", value_parser = ["paper", "tuned"])]
     pub preset: String,
-    /// GAE λ in [0, 1] (A2C, PPO).
-    #[arg(long, allow_negative_numbers = true)]
+    // The knob flags' help names the knob each sets and its range, from the knob tables.
+    #[arg(long, allow_negative_numbers = true, help = knob_help("GAE λ", Algo::lambda_knob))]
     pub lambda: Option<f64>,
-    /// Learning rate: the actor's for A2C/PPO, α for Q-learning; in (0, 1].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help = knob_help("Learning rate", |a| Some(a.learning_rate_knob())))]
     pub lr: Option<f64>,
-    /// Critic learning rate (A2C, PPO), in (0, 1].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help = knob_help("Critic learning rate", |a| actor_critic(a, "critic_lr")))]
     pub critic_lr: Option<f64>,
-    /// Discount γ in (0, 1].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, help = knob_help("Discount γ", |_| Some("gamma")))]
     pub gamma: Option<f64>,
-    /// Parallel environments (A2C, PPO), 1 to 64.
-    #[arg(long)]
+    #[arg(long, help = knob_help("Parallel environments", |a| actor_critic(a, "num_envs")))]
     pub envs: Option<u64>,
     /// Any other config fields as a JSON object, e.g. '{"epochs":4,"actor":{"hidden":[64,64]}}'
     /// (`walker-lab config --algo ppo --preset tuned` prints them all).
@@ -75,13 +71,13 @@ impl RunArgs {
         let mut o = serde_json::Map::new();
         let gaussian = algo != Algo::QLearning;
         if let Some(l) = self.lambda {
-            if !gaussian {
+            let Some(knob) = algo.lambda_knob() else {
                 return Err("--lambda is GAE's λ (A2C, PPO); Q-learning's learning rate is --lr (α)".into());
-            }
-            o.insert("lambda".into(), json!(l));
+            };
+            o.insert(knob.into(), json!(l));
         }
         if let Some(lr) = self.lr {
-            o.insert(if gaussian { "actor_lr" } else { "alpha" }.into(), json!(lr));
+            o.insert(algo.learning_rate_knob().into(), json!(lr));
         }
         if let Some(lr) = self.critic_lr {
             if !gaussian {
@@ -111,6 +107,28 @@ impl RunArgs {
         }
         AlgoConfig::from_preset(algo, self.preset(), &overrides)
     }
+}
+
+/// A2C's and PPO's knob `name`; none for Q-learning.
+fn actor_critic(algo: Algo, name: &'static str) -> Option<&'static str> {
+    (algo != Algo::QLearning).then_some(name)
+}
+
+/// `what`, then the knob that `knob_of` says the flag sets for each algorithm, with its range
+/// from that algorithm's knob table: "GAE λ: lambda in [0, 1] (a2c, ppo)".
+fn knob_help(what: &str, knob_of: fn(Algo) -> Option<&'static str>) -> String {
+    let mut parts: Vec<(String, Vec<&str>)> = Vec::new();
+    for algo in Algo::ALL {
+        let Some(name) = knob_of(algo) else { continue };
+        let Some(k) = AlgoConfig::knobs(algo).into_iter().find(|k| k.name == name) else { continue };
+        let text = format!("{name}{}{}", if k.integer { ", " } else { " in " }, k.range_text());
+        match parts.iter_mut().find(|(t, _)| *t == text) {
+            Some((_, algos)) => algos.push(algo.name()),
+            None => parts.push((text, vec![algo.name()])),
+        }
+    }
+    let parts: Vec<String> = parts.into_iter().map(|(t, algos)| format!("{t} ({})", algos.join(", "))).collect();
+    format!("{what}: {}", parts.join("; "))
 }
 
 fn merge_into(base: &mut Value, patch: Value) {

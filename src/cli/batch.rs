@@ -17,11 +17,6 @@ use super::parallel::run_queue;
 use super::plot::{line_chart, Series};
 use super::run::{finish, run, Budget, RunOptions, RunSummary};
 
-/// The study's λ values (A2C, PPO) and learning rates α (Q-learning): the CLI's only copy, until
-/// the core exports them.
-pub const STUDY_LAMBDAS: [f64; 6] = [0.50, 0.70, 0.90, 0.95, 0.97, 0.99];
-pub const STUDY_ALPHAS: [f64; 8] = [1e-4, 1e-3, 1e-2, 0.1, 0.3, 0.5, 0.7, 0.9];
-
 /// How the swept parameter is written in tables and legends: α for "alpha", else λ.
 pub fn symbol(param: &str) -> &'static str {
     if param == "alpha" {

@@ -3,7 +3,7 @@
 
 use plotters::prelude::*;
 
-use super::run::SOLVED_MEAN;
+use walker_lab::algo::SOLVED_RETURN;
 
 /// One curve, optionally with a band (e.g. min–max or ±std over seeds).
 pub struct Series {
@@ -65,7 +65,7 @@ pub fn line_chart(path: &str, title: &str, x_label: &str, y_label: &str, series:
         .map_err(|e| err(&e))?;
     chart
         .draw_series(DashedLineSeries::new(
-            vec![(x0, SOLVED_MEAN), (x1, SOLVED_MEAN)],
+            vec![(x0, SOLVED_RETURN), (x1, SOLVED_RETURN)],
             6,
             4,
             BLACK.mix(0.6).stroke_width(1),

@@ -2,26 +2,20 @@
 //! loop to the end of its budget (timing only collection and updates), periodic evaluation, the
 //! finishing step (policy files, held-out evaluation) and what "solved" means.
 
-use std::collections::VecDeque;
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use walker_lab::algo::policy_file::PolicyFile;
-use walker_lab::algo::{AlgoConfig, EpisodeRecord, IterationMetrics, Policy, Preset, QTableStats, Trainer};
+use walker_lab::algo::{self, AlgoConfig, EpisodeRecord, IterationMetrics, Policy, Preset, QTableStats, Trainer};
 use walker_lab::env::episodes::Summary;
 use walker_lab::env::EnvConfig;
 
 use super::parallel::evaluate_parallel;
 
-/// Gymnasium's rule: a policy is solved when its mean return over at least this many episodes
-/// reaches [`SOLVED_MEAN`]. The CLI's only copy, until the core provides it.
-pub const SOLVED_EPISODES: usize = 100;
-pub const SOLVED_MEAN: f64 = 300.0;
-
-/// Whether an evaluation solves BipedalWalker-v3 (see [`SOLVED_EPISODES`]).
+/// Whether an evaluation solves BipedalWalker-v3 (the core's rule, `algo::solved`).
 pub fn solved(s: &Summary) -> bool {
-    s.episodes >= SOLVED_EPISODES && s.mean >= SOLVED_MEAN
+    algo::solved(s.episodes, s.mean)
 }
 
 /// Periodic evaluations use these seeds, apart from the final evaluation's 0..n and from
@@ -145,7 +139,6 @@ pub fn run(
     let mut episodes = Vec::new();
     let mut iterations: Vec<IterationMetrics> = Vec::new();
     let mut summary = RunSummary { algo: opts.config.algo().name().to_string(), seed: opts.seed, ..Default::default() };
-    let mut recent: VecDeque<f64> = VecDeque::new();
     let mut train_seconds = 0.0;
     let mut best: Option<PolicyFile> = None;
     loop {
@@ -164,26 +157,12 @@ pub fn run(
         let t = Instant::now();
         let report = trainer.train_until(slice, limit)?;
         train_seconds += t.elapsed().as_secs_f64();
-        // Its episodes: the mean of the last 100 reaching 300.
         for e in &report.episodes {
             on_episode(e)?;
-            recent.push_back(e.episodic_return);
-            if recent.len() > SOLVED_EPISODES {
-                recent.pop_front();
-            }
-            if recent.len() == SOLVED_EPISODES && summary.first_iteration_mean100_300.is_none() {
-                let mean = recent.iter().sum::<f64>() / SOLVED_EPISODES as f64;
-                if mean >= SOLVED_MEAN {
-                    summary.first_iteration_mean100_300 = Some(e.iteration);
-                }
-            }
         }
         episodes.extend(report.episodes);
-        // Its iterations: the study's rule, and the periodic evaluations.
+        // Its iterations, and the periodic evaluations.
         for m in report.iterations {
-            if summary.first_iteration_max_300.is_none() && m.episodic_return_max.is_some_and(|r| r >= SOLVED_MEAN) {
-                summary.first_iteration_max_300 = Some(m.iteration);
-            }
             on_iteration(&m)?;
             let it = m.iteration + 1;
             if let Some(r) = m.episodic_return_mean {
@@ -208,6 +187,9 @@ pub fn run(
     summary.train_seconds = train_seconds;
     summary.env_steps_per_second = trainer.global_step() as f64 / train_seconds.max(1e-9);
     summary.q_table = trainer.table_stats();
+    let milestones = trainer.milestones();
+    summary.first_iteration_max_300 = milestones.first_iteration_max_300;
+    summary.first_iteration_mean100_300 = milestones.first_iteration_mean100_300;
     Ok(RunOutput { trainer, summary, episodes, iterations, best })
 }
 

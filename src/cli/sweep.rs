@@ -13,7 +13,7 @@ use clap::Args;
 use walker_lab::algo::Algo;
 
 use super::args::RunArgs;
-use super::batch::{run_jobs, write_outputs, Batch, Job, STUDY_ALPHAS, STUDY_LAMBDAS};
+use super::batch::{run_jobs, write_outputs, Batch, Job};
 use super::run::{default_budget, Budget};
 
 #[derive(Args)]
@@ -53,10 +53,8 @@ pub struct SweepArgs {
 
 pub fn sweep(a: SweepArgs) -> Result<(), String> {
     let algo = a.run.algo();
-    let (param, values) = match (algo, &a.values) {
-        (Algo::QLearning, v) => ("alpha", v.clone().unwrap_or(STUDY_ALPHAS.to_vec())),
-        (_, v) => ("lambda", v.clone().unwrap_or(STUDY_LAMBDAS.to_vec())),
-    };
+    let (param, study) = algo.study_sweep();
+    let values = a.values.clone().unwrap_or(study.to_vec());
     if values.is_empty() {
         return Err("--values: give at least one value".into());
     }

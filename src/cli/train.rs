@@ -62,7 +62,7 @@ pub fn train(a: TrainArgs) -> Result<(), String> {
 
     let mut metrics_file = create(&out("metrics.jsonl"))?;
     let mut episodes_file = create(&out("episodes.csv"))?;
-    writeln!(episodes_file, "episode,global_step,iteration,episodic_return,episodic_length,terminated").map_err(io)?;
+    writeln!(episodes_file, "{}", EpisodeRecord::CSV_HEADER).map_err(io)?;
     let opts = RunOptions {
         config,
         env,
@@ -84,14 +84,7 @@ pub fn train(a: TrainArgs) -> Result<(), String> {
             }
             Ok(())
         },
-        |e| {
-            writeln!(
-                episodes_file,
-                "{},{},{},{},{},{}",
-                e.episode, e.global_step, e.iteration, e.episodic_return, e.episodic_length, e.terminated
-            )
-            .map_err(io)
-        },
+        |e| writeln!(episodes_file, "{}", e.csv_row()).map_err(io),
     )?;
     metrics_file.flush().map_err(io)?;
     episodes_file.flush().map_err(io)?;

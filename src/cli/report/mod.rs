@@ -13,10 +13,10 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use serde_json::json;
-use walker_lab::algo::{Algo, AlgoConfig, Preset};
+use walker_lab::algo::{Algo, AlgoConfig, Preset, STUDY_ALPHAS, STUDY_LAMBDAS};
 use walker_lab::env::EnvConfig;
 
-use super::batch::{run_jobs, write_outputs, Batch, Job, SweepRun, STUDY_ALPHAS, STUDY_LAMBDAS};
+use super::batch::{run_jobs, write_outputs, Batch, Job, SweepRun};
 use super::run::Budget;
 
 #[derive(Args)]
