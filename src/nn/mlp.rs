@@ -19,12 +19,12 @@
 //!   variance); in eval mode it uses the running statistics. Parameters γ then β; the running
 //!   mean and variance are buffers, not parameters.
 //!
-//! Every sum has a fixed order written in the source (the matrix kernel sums in increasing k,
-//! whatever its blocking), so results are bit-identical across platforms.
+//! Each layer's forward and backward pass live side by side in [`super::layers`]; here is one
+//! loop over the layers per pass.
 
 use serde::{Deserialize, Serialize};
 
-use super::kernels::{gemm_acc, gemm_acc_at, kernels, transpose_into};
+use super::layers::{BnCache, Running, Scratch};
 
 /// `BatchNorm1d`'s ε in the study (PyTorch's default).
 pub const BN_EPS: f32 = 1e-5;
@@ -52,7 +52,7 @@ pub enum LayerSpec {
 }
 
 impl LayerSpec {
-    fn param_count(&self) -> usize {
+    pub(super) fn param_count(&self) -> usize {
         match *self {
             LayerSpec::Linear { inputs, outputs } => inputs * outputs + outputs,
             LayerSpec::Affine { features } | LayerSpec::BatchNorm { features, .. } => 2 * features,
@@ -108,21 +108,23 @@ pub struct Mlp {
     cache: Cache,
 }
 
-/// What the last `forward` kept for `backward`.
+/// What a forward pass keeps (for `backward`, after a training-mode `forward`).
 #[derive(Clone, Debug, Default)]
 struct Cache {
     batch: usize,
     /// `acts[l]` is the input of layer l; `acts[len]` is the network's output.
     acts: Vec<Vec<f32>>,
-    /// Per batch-norm layer: x̂ and 1/σ of the last training-mode forward.
-    bn_xhat: Vec<Vec<f32>>,
-    bn_inv_std: Vec<Vec<f32>>,
-    /// Whether each batch-norm layer ran with batch statistics in the last forward.
-    bn_batch_stats: Vec<bool>,
+    /// Per layer: what a batch-norm layer kept (empty for the others).
+    bn: Vec<BnCache>,
     grad_a: Vec<f32>,
     grad_b: Vec<f32>,
-    /// Scratch for the transposes of the linear layers' backward pass, kept between calls.
-    transposed_w: Vec<f32>,
+    scratch: Scratch,
+}
+
+impl Cache {
+    fn for_layers(n: usize) -> Self {
+        Self { acts: vec![Vec::new(); n + 1], bn: vec![BnCache::default(); n], ..Self::default() }
+    }
 }
 
 impl Mlp {
@@ -160,7 +162,7 @@ impl Mlp {
                 params[at..at + features].fill(1.0);
             }
         }
-        let n = layers.len();
+        let cache = Cache::for_layers(layers.len());
         Ok(Self {
             layers,
             param_at,
@@ -171,13 +173,7 @@ impl Mlp {
             inputs,
             outputs: width,
             training: true,
-            cache: Cache {
-                acts: vec![Vec::new(); n + 1],
-                bn_xhat: vec![Vec::new(); n],
-                bn_inv_std: vec![Vec::new(); n],
-                bn_batch_stats: vec![false; n],
-                ..Cache::default()
-            },
+            cache,
         })
     }
 
@@ -198,6 +194,10 @@ impl Mlp {
         self.param_at[l]..self.param_at[l] + self.layers[l].param_count()
     }
 
+    fn layer_buffers(&self, l: usize) -> std::ops::Range<usize> {
+        self.buffer_at[l]..self.buffer_at[l] + self.layers[l].buffer_count()
+    }
+
     pub fn zero_grad(&mut self) {
         self.grads.fill(0.0);
     }
@@ -206,46 +206,20 @@ impl Mlp {
     /// returns the `batch × outputs` result.
     pub fn forward(&mut self, x: &[f32], batch: usize) -> &[f32] {
         assert_eq!(x.len(), batch * self.inputs, "forward: input is not batch × inputs");
-        let cache = &mut self.cache;
+        // What the pass writes is taken out for it (pointer swaps): it reads the rest.
+        let mut cache = std::mem::take(&mut self.cache);
         cache.batch = batch;
         cache.acts[0].clear();
         cache.acts[0].extend_from_slice(x);
-        for l in 0..self.layers.len() {
-            let (before, after) = cache.acts.split_at_mut(l + 1);
-            let (input, output) = (&before[l], &mut after[0]);
-            let p = &self.params[self.param_at[l]..];
-            match self.layers[l] {
-                LayerSpec::Linear { inputs, outputs } => linear_forward(p, inputs, outputs, input, batch, output),
-                LayerSpec::Tanh => {
-                    output.resize(input.len(), 0.0);
-                    (kernels().tanh)(input, output);
-                }
-                LayerSpec::Relu => {
-                    output.clear();
-                    output.extend(input.iter().map(|&v| v.max(0.0)));
-                }
-                LayerSpec::Affine { features } => affine_forward(p, features, input, output),
-                LayerSpec::BatchNorm { features, momentum, eps } => {
-                    let bufs = &mut self.buffers[self.buffer_at[l]..self.buffer_at[l] + 2 * features];
-                    let use_batch = self.training && batch > 1;
-                    cache.bn_batch_stats[l] = use_batch;
-                    batch_norm_forward(
-                        p,
-                        bufs,
-                        features,
-                        momentum,
-                        eps,
-                        use_batch,
-                        input,
-                        batch,
-                        output,
-                        &mut cache.bn_xhat[l],
-                        &mut cache.bn_inv_std[l],
-                    );
-                }
-            }
+        if self.training {
+            let mut buffers = std::mem::take(&mut self.buffers);
+            self.forward_pass(None, batch, Some(&mut buffers), &mut cache);
+            self.buffers = buffers;
+        } else {
+            self.forward_pass(None, batch, None, &mut cache);
         }
-        &cache.acts[self.layers.len()]
+        self.cache = cache;
+        &self.cache.acts[self.layers.len()]
     }
 
     /// As [`Mlp::forward`] but in eval mode: batch norm uses its running statistics and leaves
@@ -262,41 +236,29 @@ impl Mlp {
     /// For acting in evaluation and in the viewer.
     pub fn infer(&self, x: &[f32], batch: usize) -> Vec<f32> {
         assert_eq!(x.len(), batch * self.inputs, "infer: input is not batch × inputs");
-        let (mut a, mut b) = (x.to_vec(), Vec::new());
-        let (mut xhat, mut inv_std) = (Vec::new(), Vec::new());
-        for l in 0..self.layers.len() {
+        let mut cache = Cache::for_layers(self.layers.len());
+        self.forward_pass(Some(x), batch, None, &mut cache);
+        cache.acts.pop().expect("the output")
+    }
+
+    /// The one forward loop: layer l maps `acts[l]` (or `input`, for l = 0) to `acts[l + 1]`.
+    /// With `buffers`, batch norm layers normalise by the batch and update their running
+    /// statistics; without, they read them.
+    fn forward_pass(&self, input: Option<&[f32]>, batch: usize, mut buffers: Option<&mut [f32]>, cache: &mut Cache) {
+        for (l, layer) in self.layers.iter().enumerate() {
+            let (before, after) = cache.acts.split_at_mut(l + 1);
+            let x = match (l, input) {
+                (0, Some(x)) => x,
+                _ => &before[l],
+            };
+            let range = self.layer_buffers(l);
+            let running = match buffers.as_deref_mut() {
+                Some(b) => Running::Update(&mut b[range]),
+                None => Running::Read(&self.buffers[range]),
+            };
             let p = &self.params[self.param_at[l]..];
-            match self.layers[l] {
-                LayerSpec::Linear { inputs, outputs } => linear_forward(p, inputs, outputs, &a, batch, &mut b),
-                LayerSpec::Tanh => {
-                    b.resize(a.len(), 0.0);
-                    (kernels().tanh)(&a, &mut b);
-                }
-                LayerSpec::Relu => {
-                    b.clear();
-                    b.extend(a.iter().map(|&v| v.max(0.0)));
-                }
-                LayerSpec::Affine { features } => affine_forward(p, features, &a, &mut b),
-                LayerSpec::BatchNorm { features, momentum, eps } => {
-                    let mut running = self.buffers[self.buffer_at[l]..self.buffer_at[l] + 2 * features].to_vec();
-                    batch_norm_forward(
-                        p,
-                        &mut running,
-                        features,
-                        momentum,
-                        eps,
-                        false,
-                        &a,
-                        batch,
-                        &mut b,
-                        &mut xhat,
-                        &mut inv_std,
-                    );
-                }
-            }
-            std::mem::swap(&mut a, &mut b);
+            layer.forward(p, running, x, batch, &mut after[0], &mut cache.bn[l]);
         }
-        a
     }
 
     /// Backward pass for the last `forward`: `grad_out` is ∂loss/∂output (`batch × outputs`).
@@ -311,6 +273,7 @@ impl Mlp {
         self.backward_impl(grad_out, false);
     }
 
+    /// The one backward loop, from the last layer to the first.
     fn backward_impl(&mut self, grad_out: &[f32], input_grad: bool) -> &[f32] {
         let cache = &mut self.cache;
         let batch = cache.batch;
@@ -320,202 +283,16 @@ impl Mlp {
         g.clear();
         g.extend_from_slice(grad_out);
         for l in (0..self.layers.len()).rev() {
-            let input = &cache.acts[l];
-            let output = &cache.acts[l + 1];
             let at = self.param_at[l];
             let n = self.layers[l].param_count();
             let (p, gp) = (&self.params[at..at + n], &mut self.grads[at..at + n]);
-            next.clear();
-            match self.layers[l] {
-                LayerSpec::Linear { inputs, outputs } => {
-                    let wt = &mut cache.transposed_w;
-                    linear_backward(p, gp, inputs, outputs, input, &g, batch, &mut next, input_grad || l > 0, wt)
-                }
-                LayerSpec::Tanh => next.extend(g.iter().zip(output).map(|(&d, &y)| d * (1.0 - y * y))),
-                LayerSpec::Relu => next.extend(g.iter().zip(input).map(|(&d, &x)| if x > 0.0 { d } else { 0.0 })),
-                LayerSpec::Affine { features } => affine_backward(p, gp, features, input, &g, &mut next),
-                LayerSpec::BatchNorm { features, .. } => {
-                    batch_norm_backward(
-                        p,
-                        gp,
-                        features,
-                        cache.bn_batch_stats[l],
-                        &cache.bn_xhat[l],
-                        &cache.bn_inv_std[l],
-                        &g,
-                        batch,
-                        &mut next,
-                    );
-                }
-            }
+            let (x, y) = (&cache.acts[l], &cache.acts[l + 1]);
+            let need_dx = input_grad || l > 0;
+            self.layers[l].backward(p, gp, x, y, &g, batch, &mut next, need_dx, &cache.bn[l], &mut cache.scratch);
             std::mem::swap(&mut g, &mut next);
         }
         cache.grad_a = g;
         cache.grad_b = next;
         &cache.grad_a
-    }
-}
-
-fn linear_forward(p: &[f32], inputs: usize, outputs: usize, x: &[f32], batch: usize, y: &mut Vec<f32>) {
-    let (w, b) = p[..inputs * outputs + outputs].split_at(inputs * outputs);
-    y.clear();
-    for _ in 0..batch {
-        y.extend_from_slice(b);
-    }
-    gemm_acc(batch, inputs, outputs, x, w, y);
-}
-
-#[allow(clippy::too_many_arguments)] // one kernel, its operands spelled out
-fn linear_backward(
-    p: &[f32],
-    gp: &mut [f32],
-    inputs: usize,
-    outputs: usize,
-    x: &[f32],
-    dy: &[f32],
-    batch: usize,
-    dx: &mut Vec<f32>,
-    need_dx: bool,
-    wt: &mut Vec<f32>,
-) {
-    let w = &p[..inputs * outputs];
-    let (gw, gb) = gp.split_at_mut(inputs * outputs);
-    // ∂W += xᵀ · dy (x read in place, batch × inputs), ∂b += Σ_rows dy.
-    gemm_acc_at(inputs, batch, outputs, x, dy, gw);
-    for d in dy.chunks_exact(outputs) {
-        for (g, &di) in gb.iter_mut().zip(d) {
-            *g += di;
-        }
-    }
-    if need_dx {
-        // ∂x = dy · Wᵀ.
-        // Every element is overwritten: resizing (a no-op after the first minibatch) is enough.
-        wt.resize(inputs * outputs, 0.0);
-        transpose_into(w, inputs, outputs, wt);
-        dx.clear();
-        dx.resize(batch * inputs, 0.0);
-        gemm_acc(batch, outputs, inputs, dy, wt, dx);
-    }
-}
-
-/// The study's eval-mode batch norm: y = γ · x / √(1 + ε) + β.
-fn affine_scale() -> f32 {
-    1.0 / (1.0 + BN_EPS).sqrt()
-}
-
-fn affine_forward(p: &[f32], features: usize, x: &[f32], y: &mut Vec<f32>) {
-    let (gamma, beta) = (&p[..features], &p[features..2 * features]);
-    let s = affine_scale();
-    y.clear();
-    for row in x.chunks_exact(features) {
-        y.extend(row.iter().zip(gamma).zip(beta).map(|((&v, &g), &b)| g * (v * s) + b));
-    }
-}
-
-fn affine_backward(p: &[f32], gp: &mut [f32], features: usize, x: &[f32], dy: &[f32], dx: &mut Vec<f32>) {
-    let gamma = &p[..features];
-    let (ggamma, gbeta) = gp.split_at_mut(features);
-    let s = affine_scale();
-    for (row, d) in x.chunks_exact(features).zip(dy.chunks_exact(features)) {
-        for f in 0..features {
-            ggamma[f] += d[f] * (row[f] * s);
-            gbeta[f] += d[f];
-            dx.push(d[f] * gamma[f] * s);
-        }
-    }
-}
-
-#[allow(clippy::too_many_arguments)] // one kernel, its operands spelled out
-fn batch_norm_forward(
-    p: &[f32],
-    running: &mut [f32],
-    features: usize,
-    momentum: f32,
-    eps: f32,
-    use_batch: bool,
-    x: &[f32],
-    batch: usize,
-    y: &mut Vec<f32>,
-    xhat: &mut Vec<f32>,
-    inv_std: &mut Vec<f32>,
-) {
-    let (gamma, beta) = (&p[..features], &p[features..2 * features]);
-    inv_std.clear();
-    xhat.clear();
-    y.clear();
-    let mut mean = vec![0.0f32; features];
-    if use_batch {
-        let mut var = vec![0.0f32; features];
-        for row in x.chunks_exact(features) {
-            for f in 0..features {
-                mean[f] += row[f];
-            }
-        }
-        mean.iter_mut().for_each(|m| *m /= batch as f32);
-        for row in x.chunks_exact(features) {
-            for f in 0..features {
-                let d = row[f] - mean[f];
-                var[f] += d * d;
-            }
-        }
-        let (rm, rv) = running.split_at_mut(features);
-        for f in 0..features {
-            let biased = var[f] / batch as f32;
-            inv_std.push(1.0 / (biased + eps).sqrt());
-            let unbiased = var[f] / (batch - 1) as f32;
-            rm[f] = (1.0 - momentum) * rm[f] + momentum * mean[f];
-            rv[f] = (1.0 - momentum) * rv[f] + momentum * unbiased;
-        }
-    } else {
-        let (rm, rv) = running.split_at(features);
-        mean.copy_from_slice(rm);
-        inv_std.extend(rv.iter().map(|&v| 1.0 / (v + eps).sqrt()));
-    }
-    for row in x.chunks_exact(features) {
-        for f in 0..features {
-            let h = (row[f] - mean[f]) * inv_std[f];
-            xhat.push(h);
-            y.push(gamma[f] * h + beta[f]);
-        }
-    }
-}
-
-#[allow(clippy::too_many_arguments)] // one kernel, its operands spelled out
-fn batch_norm_backward(
-    p: &[f32],
-    gp: &mut [f32],
-    features: usize,
-    batch_stats: bool,
-    xhat: &[f32],
-    inv_std: &[f32],
-    dy: &[f32],
-    batch: usize,
-    dx: &mut Vec<f32>,
-) {
-    let gamma = &p[..features];
-    let (ggamma, gbeta) = gp.split_at_mut(features);
-    let mut sum_dy = vec![0.0f32; features];
-    let mut sum_dy_xhat = vec![0.0f32; features];
-    for (h, d) in xhat.chunks_exact(features).zip(dy.chunks_exact(features)) {
-        for f in 0..features {
-            sum_dy[f] += d[f];
-            sum_dy_xhat[f] += d[f] * h[f];
-        }
-    }
-    for f in 0..features {
-        ggamma[f] += sum_dy_xhat[f];
-        gbeta[f] += sum_dy[f];
-    }
-    let n = batch as f32;
-    for (h, d) in xhat.chunks_exact(features).zip(dy.chunks_exact(features)) {
-        for f in 0..features {
-            let v = if batch_stats {
-                // ∂/∂x of γ·(x − μ_B)/σ_B: the batch mean and variance depend on x too.
-                gamma[f] * inv_std[f] * (d[f] - sum_dy[f] / n - h[f] * sum_dy_xhat[f] / n)
-            } else {
-                gamma[f] * inv_std[f] * d[f]
-            };
-            dx.push(v);
-        }
     }
 }

@@ -16,6 +16,7 @@ pub mod adam;
 pub mod gaussian;
 pub mod init;
 pub mod kernels;
+mod layers;
 pub mod math;
 pub mod mlp;
 
