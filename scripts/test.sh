@@ -3,8 +3,20 @@
 # render test on lavapipe), wasm tests in Node, the Node smoke test of the nodejs package, and
 # the playground end to end in headless Chromium, on its WebGL2 and its WebGPU path, against the
 # page served by scripts/serve.sh (the README's run command).
+#
+# `--slow` runs only the slow learning checks instead (the `#[ignore]`d tests: e.g. tuned PPO
+# lifting its return well above random within 400k env steps; a few minutes on 2 cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [[ "${1:-}" == "--slow" ]]; then
+  export PATH="$HOME/.cargo/bin:$PATH"
+  printf "\n== cargo test -- --ignored (the slow learning checks)\n"
+  # print_golden is ignored too, but it only prints; skip it.
+  cargo test -- --ignored --skip print_golden
+  echo
+  echo "slow tests passed"
+  exit 0
+fi
 bash scripts/setup.sh --browser
 export PATH="$HOME/.cargo/bin:$PATH"
 step() { printf '\n== %s\n' "$*"; }

@@ -370,16 +370,24 @@ fn corrupt_truncated_or_mismatched_policy_files_are_refused() {
     let flipped = format!("{}{}{}", &p[..10], if &p[10..11] == "A" { "B" } else { "A" }, &p[11..]);
     v["policy"]["params"] = json!(flipped);
     assert!(refused(&v.to_string(), "flipped weight").contains("checksum"));
-    // A policy claiming the wrong algorithm.
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["algo"] = json!("q-learning");
-    refused(&v.to_string(), "wrong algorithm");
-    // Fewer weights than the layers need (checksum recomputed so only the shape is wrong).
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["policy"]["layers"][0]["outputs"] = json!(65);
-    refused(&v.to_string(), "layers do not fit");
     let (_, q) = trained_file(Algo::QLearning, Preset::Tuned);
     let qt = q.to_json();
+    // A Gaussian policy under a valid Q-learning header (algorithm and config): only the
+    // policy's kind is wrong.
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let qv: serde_json::Value = serde_json::from_str(&qt).unwrap();
+    v["algo"] = qv["algo"].clone();
+    v["config"] = qv["config"].clone();
+    assert!(refused(&v.to_string(), "wrong kind").contains("does not match its algorithm (q-learning)"));
+    // One more hidden unit in the layer list, consistently (so the layers build, and the
+    // weights' checksum still holds): only the weight count is wrong.
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let layers = v["policy"]["layers"].as_array_mut().unwrap();
+    let linear: Vec<usize> = (0..layers.len()).filter(|&i| layers[i]["type"] == "linear").collect();
+    let h = layers[linear[0]]["outputs"].as_u64().unwrap();
+    layers[linear[0]]["outputs"] = json!(h + 1);
+    layers[linear[1]]["inputs"] = json!(h + 1);
+    assert!(refused(&v.to_string(), "layers do not fit").contains("weights for a network that has"));
     let mut v: serde_json::Value = serde_json::from_str(&qt).unwrap();
     let t = v["policy"]["table"].as_str().unwrap().to_string();
     v["policy"]["table"] = json!(&t[..t.len() - 8]);
@@ -439,12 +447,12 @@ fn knobs_change_mid_run_and_a_bad_value_changes_nothing() {
     t.train(600).unwrap();
 }
 
-// ---------- a learning check (slow: run by `cargo test --release -- --ignored`) ----------
+// ---------- a learning check (slow: run by `scripts/test.sh --slow`) ----------
 
 /// The tuned PPO preset learns: within 400,000 env steps (about 30 s natively) the mean of the
 /// last 20 training episodes is above 0, where uniform random actions score about −106.
 #[test]
-#[ignore]
+#[ignore = "a slow learning check (about 30 s): run by scripts/test.sh --slow"]
 fn tuned_ppo_lifts_the_return_well_above_random_within_400k_steps() {
     let config = AlgoConfig::preset(Algo::Ppo, Preset::Tuned);
     let mut t = Trainer::new(&config, &EnvConfig::default(), 1).unwrap();

@@ -12,23 +12,31 @@ fn close(a: f32, b: f32, tol: f32, what: &str) {
     assert!((a - b).abs() <= tol, "{what}: {a} vs {b} (tol {tol})");
 }
 
+/// The port's sizes and limits against the numbers in the spec's constants table
+/// (`bipedal_walker.md`, "Constants", its metre column), which Gymnasium's source derives from
+/// pixels: each is computed here from the port's own constants, so a wrong derivation (a missing
+/// `/ SCALE`, the wrong pad count) fails, not only a wrong literal.
 #[test]
-fn constants_match_gymnasium() {
-    assert_eq!(SCALE, 30.0);
-    assert_eq!(MOTORS_TORQUE, 80.0);
-    assert_eq!((SPEED_HIP, SPEED_KNEE), (4.0, 6.0));
-    close(LIDAR_RANGE, 5.333333, 1e-6, "lidar range");
-    close(LEG_DOWN, -0.266667, 1e-6, "LEG_DOWN");
-    close(LEG_W, 0.266667, 1e-6, "LEG_W");
-    close(LEG_H, 1.133333, 1e-6, "LEG_H");
-    assert!((TERRAIN_STEP - 0.466667).abs() < 1e-6);
-    assert!((TERRAIN_HEIGHT - 3.333333).abs() < 1e-6);
-    assert!((INIT_X - 4.666667).abs() < 1e-6);
-    assert!((FINISH_X - 88.666667).abs() < 1e-6);
-    assert_eq!(GRAVITY, -10.0);
-    assert_eq!(FPS, 50.0);
-    assert_eq!(EnvConfig::default().time_limit(), 1600);
-    assert_eq!(EnvConfig::hardcore().time_limit(), 2000);
+fn derived_sizes_match_the_specs_metre_values() {
+    let spec = [
+        ("lidar range", LIDAR_RANGE, 5.333333),
+        ("hip anchor (LEG_DOWN)", LEG_DOWN, -0.266667),
+        ("thigh width", LEG_W, 0.266667),
+        ("shin width (0.8 LEG_W)", SHIN_W, 0.213333),
+        ("leg length", LEG_H, 1.133333),
+        ("terrain step", TERRAIN_STEP as f32, 0.466667),
+        ("terrain height", TERRAIN_HEIGHT as f32, 3.333333),
+        ("terrain span (199 steps)", (TERRAIN_LENGTH - 1) as f32 * TERRAIN_STEP as f32, 92.8667),
+        ("start x", INIT_X as f32, 4.666667),
+        ("start y (TERRAIN_HEIGHT + 2 LEG_H)", TERRAIN_HEIGHT as f32 + 2.0 * LEG_H, 5.6),
+        ("finish line", FINISH_X as f32, 88.666667),
+    ];
+    for (what, ours, want) in spec {
+        close(ours, want, 1e-4, what);
+    }
+    // One env step is one physics step of 1/FPS, under Gymnasium's gravity; the time limits.
+    assert_eq!((1.0 / FPS, GRAVITY), (0.02, -10.0));
+    assert_eq!((EnvConfig::default().time_limit(), EnvConfig::hardcore().time_limit()), (1600, 2000));
 }
 
 #[test]

@@ -3,7 +3,8 @@
 //! in Gymnasium's colours, on both an sRGB and a plain target format.
 //!
 //! Needs a Vulkan or GL adapter; `scripts/setup.sh` installs lavapipe (`mesa-vulkan-drivers`).
-//! On a machine with neither, set `WALKER_LAB_SKIP_GPU=1` to skip these tests explicitly.
+//! On a machine with neither, build the tests with `WALKER_LAB_SKIP_GPU=1` set: they are then
+//! marked ignored (`build.rs`), and `cargo test` reports them as such.
 #![cfg(feature = "gpu")]
 
 use walker_lab::env::{BipedalWalker, EnvConfig};
@@ -13,11 +14,7 @@ use walker_lab::render::scene::{self, Rgba, Scene, SceneOptions};
 const W: u32 = 600;
 const H: u32 = 400;
 
-fn device() -> Option<(wgpu::Device, wgpu::Queue, String)> {
-    if std::env::var_os("WALKER_LAB_SKIP_GPU").is_some() {
-        eprintln!("WALKER_LAB_SKIP_GPU is set: skipping the GPU render test");
-        return None;
-    }
+fn device() -> (wgpu::Device, wgpu::Queue, String) {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
     desc.backends = wgpu::Backends::VULKAN | wgpu::Backends::GL;
     let instance = wgpu::Instance::new(desc);
@@ -27,7 +24,7 @@ fn device() -> Option<(wgpu::Device, wgpu::Queue, String)> {
     let info = adapter.get_info();
     let (device, queue) =
         pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default())).expect("a device");
-    Some((device, queue, format!("{} ({:?})", info.name, info.backend)))
+    (device, queue, format!("{} ({:?})", info.name, info.backend))
 }
 
 /// Renders `scene` into a `W`×`H` texture of `format` and reads back its RGBA bytes, rows top down.
@@ -99,8 +96,9 @@ fn walker_scene(seed: u64, steps: usize) -> Scene {
 }
 
 #[test]
+#[cfg_attr(walker_lab_skip_gpu, ignore = "WALKER_LAB_SKIP_GPU was set: no GPU adapter")]
 fn renders_the_walker_where_the_scene_puts_it() {
-    let Some((device, queue, adapter)) = device() else { return };
+    let (device, queue, adapter) = device();
     eprintln!("adapter: {adapter}");
     for (format, samples) in [
         (wgpu::TextureFormat::Rgba8UnormSrgb, SAMPLES),
@@ -160,8 +158,9 @@ fn renders_the_walker_where_the_scene_puts_it() {
 }
 
 #[test]
+#[cfg_attr(walker_lab_skip_gpu, ignore = "WALKER_LAB_SKIP_GPU was set: no GPU adapter")]
 fn the_camera_follows_the_hull_and_lidar_is_drawn() {
-    let Some((device, queue, _)) = device() else { return };
+    let (device, queue, _) = device();
     let format = wgpu::TextureFormat::Rgba8UnormSrgb;
     let with = walker_scene(0, 30);
     let mut env = BipedalWalker::new(EnvConfig::default());

@@ -13,14 +13,12 @@
 //! reward normalisation, gradient norm 0.5, lr annealed, orthogonal init (Adam stands in for
 //! RMSprop; there is no gSDE).
 
-use serde::{Deserialize, Serialize};
-
-use super::actor_critic::{settings_of, ActorCritic, ActorCriticConfig, Learner, Losses, Settings};
+use super::actor_critic::{config, ActorCritic, ActorCriticConfig, Learner, Losses, Settings};
 use super::metrics::IterationMetrics;
 use super::nets::{Activation, NetConfig, Norm};
 use super::rollout::standardize;
 use crate::env::bipedal_walker::ACT_DIM;
-use crate::knobs::{check_knobs, Knob};
+use crate::knobs::Knob;
 use crate::nn::gaussian::{entropy, log_prob, log_prob_grad};
 use crate::nn::{GaussianPolicy, Init};
 
@@ -30,62 +28,22 @@ pub const KNOBS: &[Knob] = &[];
 /// An A2C run in progress.
 pub type A2c = Learner<A2cConfig>;
 
-/// Every setting of A2C (ranges: `actor_critic::KNOBS`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct A2cConfig {
-    /// Discount γ.
-    pub gamma: f32,
-    /// GAE λ.
-    pub lambda: f32,
-    /// Actor learning rate.
-    pub actor_lr: f32,
-    /// Critic learning rate.
-    pub critic_lr: f32,
-    /// Anneal both learning rates linearly to 0 over `total_steps`.
-    pub anneal_lr: bool,
-    /// The run's planned length in env steps (for annealing).
-    pub total_steps: u64,
-    /// Environments stepped in lock-step.
-    pub num_envs: usize,
-    /// Steps per env per rollout; with `whole_episodes`, the minimum total.
-    pub rollout_steps: usize,
-    /// Collect whole episodes until at least `rollout_steps` steps (the study's way; one env).
-    pub whole_episodes: bool,
-    /// Entropy bonus coefficient.
-    pub ent_coef: f32,
-    /// L2 penalty coefficient on all critic parameters (the study's `l2_reg`).
-    pub critic_l2: f32,
-    /// Actor gradient-norm clip.
-    pub max_grad_norm: f32,
-    /// Critic gradient-norm clip; `None` (the study) does not clip.
-    pub critic_max_grad_norm: Option<f32>,
-    /// Normalise observations by running statistics, clipped to ±`obs_clip`.
-    pub normalize_obs: bool,
-    /// Observation clip.
-    pub obs_clip: f32,
-    /// Scale rewards by the running std of the discounted return, clipped to ±10.
-    pub normalize_reward: bool,
-    /// A time-limit truncation bootstraps from V(s_T) (false: treated as a fall, the study's way).
-    pub bootstrap_truncation: bool,
-    /// Standardise advantages over the batch (the study does; RL Zoo's A2C does not).
-    pub normalize_advantage: bool,
-    /// Initial log-std of the Gaussian policy.
-    pub init_log_std: f32,
-    /// tanh on the actor's mean (the study's A2C does this; its PPO does not).
-    pub tanh_mean: bool,
-    pub actor: NetConfig,
-    pub critic: NetConfig,
-}
-
-impl Default for A2cConfig {
-    fn default() -> Self {
-        Self::tuned()
+config! {
+    /// Every setting of A2C (ranges: `actor_critic::KNOBS`).
+    pub struct A2cConfig, own A2cOwn, knobs KNOBS {
+        after whole_episodes {}
+        after critic_max_grad_norm {}
+        after bootstrap_truncation {
+            /// Standardise advantages over the batch (the study does; RL Zoo's A2C does not).
+            normalize_advantage: bool,
+        }
     }
 }
 
 impl A2cConfig {
-    /// The study's settings (seed notes §3), with truncation bootstrapped.
+    /// The study's settings (seed notes §3), with truncation bootstrapped: the 200-Affine-ReLU-
+    /// 128-Affine-ReLU trunk with N(0, 0.1) init for both networks, one step of each per
+    /// rollout, advantages standardised per batch, a tanh on the mean.
     pub fn paper() -> Self {
         let net = NetConfig {
             hidden: vec![200, 128],
@@ -94,30 +52,7 @@ impl A2cConfig {
             init: Init::Normal,
             head_gain: 1.0,
         };
-        Self {
-            gamma: 0.99,
-            lambda: 0.99,
-            actor_lr: 4e-4,
-            critic_lr: 8e-4,
-            anneal_lr: false,
-            total_steps: 3_000_000,
-            num_envs: 1,
-            rollout_steps: 2048,
-            whole_episodes: true,
-            ent_coef: 0.0,
-            critic_l2: 1e-3,
-            max_grad_norm: 40.0,
-            critic_max_grad_norm: None,
-            normalize_obs: true,
-            obs_clip: 5.0,
-            normalize_reward: false,
-            bootstrap_truncation: true,
-            normalize_advantage: true,
-            init_log_std: -1.0,
-            tanh_mean: true,
-            actor: net.clone(),
-            critic: net,
-        }
+        Self::from_parts(Settings::paper(net, true), A2cOwn { normalize_advantage: true })
     }
 
     /// Our preset for learning to walk (see the module docs).
@@ -129,7 +64,7 @@ impl A2cConfig {
             init: Init::Orthogonal,
             head_gain,
         };
-        Self {
+        let shared = Settings {
             gamma: 0.99,
             lambda: 0.9,
             actor_lr: 7e-4,
@@ -147,29 +82,16 @@ impl A2cConfig {
             obs_clip: 10.0,
             normalize_reward: true,
             bootstrap_truncation: true,
-            normalize_advantage: false,
             init_log_std: -1.0,
             tanh_mean: false,
             actor: net(0.01),
             critic: net(1.0),
-        }
-    }
-
-    pub fn validate(&self) -> Result<(), String> {
-        self.settings().validate(self)?;
-        check_knobs("", KNOBS, self)
+        };
+        Self::from_parts(shared, A2cOwn { normalize_advantage: false })
     }
 }
 
 impl ActorCriticConfig for A2cConfig {
-    fn settings(&self) -> Settings {
-        settings_of!(self)
-    }
-
-    fn validate(&self) -> Result<(), String> {
-        A2cConfig::validate(self)
-    }
-
     /// GAE, then one critic step and one actor step on the whole batch; returns the metrics.
     fn update(&self, core: &mut ActorCritic) -> IterationMetrics {
         let started = core.clock.now();

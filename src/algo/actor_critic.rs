@@ -1,107 +1,26 @@
-//! The actor-critic core that A2C and PPO share, read top to bottom: the shared knobs, the
-//! settings the core reads from either config, the agent (networks, optimisers, normalisers,
-//! the env pool, the rollout buffer, the run clock), and the training loop — collect a rollout,
+//! The actor-critic core that A2C and PPO share, read top to bottom: the agent (networks,
+//! optimisers, normalisers, the env pool, the rollout buffer, the run clock) and the training
+//! loop — collect a rollout,
 //! then hand it to the algorithm's `update` (`a2c.rs`, `ppo.rs`), which calls back into the core
 //! for GAE, learning-rate annealing, one gradient step of either network and the metrics.
 
-use serde::Serialize;
-
 use super::envs::EnvPool;
 use super::metrics::{episode_stats, Clock, EpisodeRecord, IterationMetrics, RunClock, TrainReport};
-use super::nets::{value_loss, NetConfig};
+use super::nets::Networks;
 use super::normalizer::{ObsNormalizer, RewardScaler};
 use super::policy::{check_finite_actions, Policy};
 use super::rollout::{compute_gae, explained_variance, RolloutBuffer};
+pub(crate) use super::shared_config::config;
+pub use super::shared_config::{Settings, SharedSettings, KNOBS};
 use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
 use crate::env::{Action, EnvConfig};
-use crate::knobs::{check_knobs, Knob};
-use crate::nn::adam::clip_grad_norm;
 use crate::nn::gaussian::{entropy, log_prob};
-use crate::nn::{Adam, GaussianPolicy, Mlp};
+use crate::nn::Adam;
 use crate::random::Rng;
 
-/// The numeric knobs A2C and PPO share, and their ranges (each algorithm adds its own).
-pub const KNOBS: &[Knob] = &[
-    Knob::real("gamma", 0.0, 1.0, false, true, "discount γ"),
-    Knob::real("lambda", 0.0, 1.0, true, true, "GAE λ: how far advantages look ahead (0: one-step TD, 1: Monte Carlo)"),
-    Knob::real("actor_lr", 0.0, 1.0, false, true, "actor (policy) learning rate"),
-    Knob::real("critic_lr", 0.0, 1.0, false, true, "critic (value) learning rate"),
-    Knob::real("ent_coef", 0.0, 1.0, true, true, "entropy bonus coefficient"),
-    Knob::real("critic_l2", 0.0, 1.0, true, true, "L2 penalty on the critic's parameters"),
-    Knob::real("max_grad_norm", 0.0, 1e6, false, true, "actor gradient-norm clip"),
-    Knob::real("critic_max_grad_norm", 0.0, 1e6, false, true, "critic gradient-norm clip (none: no clip)").optional(),
-    Knob::real("obs_clip", 0.0, 1e6, false, true, "observation clip after normalisation"),
-    Knob::real("init_log_std", -5.0, 2.0, true, true, "initial log-std of the policy"),
-    Knob::int("num_envs", 1.0, 64.0, "environments stepped in lock-step"),
-    Knob::int("rollout_steps", 1.0, 100_000.0, "steps per env per rollout (whole episodes: the minimum total)"),
-    Knob::int("total_steps", 1.0, 1e12, "planned run length in env steps (for learning-rate annealing)"),
-];
-
-/// What the core reads from an A2C or PPO config (both spell these fields the same).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Settings {
-    pub gamma: f32,
-    pub lambda: f32,
-    pub actor_lr: f32,
-    pub critic_lr: f32,
-    pub anneal_lr: bool,
-    pub total_steps: u64,
-    pub num_envs: usize,
-    pub rollout_steps: usize,
-    pub whole_episodes: bool,
-    pub normalize_obs: bool,
-    pub obs_clip: f32,
-    pub normalize_reward: bool,
-    pub bootstrap_truncation: bool,
-    pub init_log_std: f32,
-    pub tanh_mean: bool,
-    pub actor: NetConfig,
-    pub critic: NetConfig,
-}
-
-/// [`Settings`] from a config that has every one of its fields (`A2cConfig`, `PpoConfig`).
-macro_rules! settings_of {
-    ($c:expr) => {
-        $crate::algo::actor_critic::Settings {
-            gamma: $c.gamma,
-            lambda: $c.lambda,
-            actor_lr: $c.actor_lr,
-            critic_lr: $c.critic_lr,
-            anneal_lr: $c.anneal_lr,
-            total_steps: $c.total_steps,
-            num_envs: $c.num_envs,
-            rollout_steps: $c.rollout_steps,
-            whole_episodes: $c.whole_episodes,
-            normalize_obs: $c.normalize_obs,
-            obs_clip: $c.obs_clip,
-            normalize_reward: $c.normalize_reward,
-            bootstrap_truncation: $c.bootstrap_truncation,
-            init_log_std: $c.init_log_std,
-            tanh_mean: $c.tanh_mean,
-            actor: $c.actor.clone(),
-            critic: $c.critic.clone(),
-        }
-    };
-}
-pub(crate) use settings_of;
-
-impl Settings {
-    /// Checks the shared knobs of `config` (serialised: the names are the fields') and the rules
-    /// between them.
-    pub fn validate(&self, config: &impl Serialize) -> Result<(), String> {
-        check_knobs("", KNOBS, config)?;
-        if self.whole_episodes && self.num_envs != 1 {
-            return Err("whole_episodes collects from one env: set num_envs to 1".into());
-        }
-        self.actor.validate("actor")?;
-        self.critic.validate("critic")
-    }
-}
-
-/// An algorithm on the core: its config, and the update it makes of a collected rollout.
-pub trait ActorCriticConfig: Clone {
-    fn settings(&self) -> Settings;
-    fn validate(&self) -> Result<(), String>;
+/// An algorithm on the core: its config (declared by `config!`, which gives it
+/// [`SharedSettings`]), and the update it makes of a collected rollout.
+pub trait ActorCriticConfig: SharedSettings + Clone {
     /// Learns from the rollout in `core.buffer` (through the core's `advantages` and
     /// `anneal_learning_rates`, and `core.nets`' `critic_step` and `actor_step`) and returns
     /// the iteration's metrics (from `core.finish_iteration`).
@@ -179,40 +98,6 @@ pub struct Losses {
     pub value_loss: f64,
     pub approx_kl: Option<f64>,
     pub clipfrac: Option<f64>,
-}
-
-/// The two networks and their optimisers.
-pub struct Networks {
-    pub actor: GaussianPolicy,
-    pub critic: Mlp,
-    pub actor_opt: Adam,
-    pub log_std_opt: Adam,
-    pub critic_opt: Adam,
-}
-
-impl Networks {
-    /// One critic step on mean (V − R)² + l2 · Σθ² over `obs` → `returns`, its gradient norm
-    /// clipped to `max_grad_norm` if given; returns the mean squared error.
-    pub fn critic_step(&mut self, obs: &[f32], returns: &[f32], l2: f32, max_grad_norm: Option<f32>) -> f64 {
-        self.critic.zero_grad();
-        let mse = value_loss(&mut self.critic, obs, returns, l2);
-        if let Some(max) = max_grad_norm {
-            clip_grad_norm(&mut [&mut self.critic.grads], max);
-        }
-        self.critic_opt.step(&mut self.critic.params, &self.critic.grads);
-        mse
-    }
-
-    /// One actor step: `loss` adds its gradient into the policy's (zeroed) gradients, whose
-    /// norm is clipped to `max_grad_norm` before Adam steps the weights and the log-std.
-    pub fn actor_step<T>(&mut self, max_grad_norm: f32, loss: impl FnOnce(&mut GaussianPolicy) -> T) -> T {
-        self.actor.zero_grad();
-        let out = loss(&mut self.actor);
-        clip_grad_norm(&mut [&mut self.actor.net.grads, &mut self.actor.log_std_grad], max_grad_norm);
-        self.actor_opt.step(&mut self.actor.net.params, &self.actor.net.grads);
-        self.log_std_opt.step(&mut self.actor.log_std, &self.actor.log_std_grad);
-        out
-    }
 }
 
 /// Networks, optimisers, environments and the rollout being collected.

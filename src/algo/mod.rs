@@ -27,7 +27,9 @@ pub mod policy;
 pub mod policy_file;
 pub mod ppo;
 pub mod q_learning;
+pub mod q_table;
 pub mod rollout;
+pub mod shared_config;
 pub mod solved;
 pub mod trainer;
 

@@ -1,10 +1,11 @@
-//! The actor and critic networks of A2C and PPO, described by a serde config.
+//! The actor and critic networks of A2C and PPO: described by a serde config, and with their
+//! optimisers, one gradient step of either.
 
 use serde::{Deserialize, Serialize};
 
 use crate::knobs::{check_knobs, Knob};
-use crate::nn::adam::{add_l2, l2_penalty};
-use crate::nn::{init_mlp, GaussianPolicy, Init, LayerSpec, Mlp};
+use crate::nn::adam::{add_l2, clip_grad_norm, l2_penalty};
+use crate::nn::{init_mlp, Adam, GaussianPolicy, Init, LayerSpec, Mlp};
 use crate::random::Rng;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -132,4 +133,38 @@ pub fn value_loss(critic: &mut Mlp, obs: &[f32], returns: &[f32], l2: f32) -> f6
 pub fn value_loss_parts(critic: &mut Mlp, obs: &[f32], returns: &[f32], l2: f32) -> (f64, f64) {
     let mse = value_loss(critic, obs, returns, l2);
     (mse, mse + l2_penalty(&critic.params, l2) as f64)
+}
+
+/// The two networks and their optimisers.
+pub struct Networks {
+    pub actor: GaussianPolicy,
+    pub critic: Mlp,
+    pub actor_opt: Adam,
+    pub log_std_opt: Adam,
+    pub critic_opt: Adam,
+}
+
+impl Networks {
+    /// One critic step on mean (V − R)² + l2 · Σθ² over `obs` → `returns`, its gradient norm
+    /// clipped to `max_grad_norm` if given; returns the mean squared error.
+    pub fn critic_step(&mut self, obs: &[f32], returns: &[f32], l2: f32, max_grad_norm: Option<f32>) -> f64 {
+        self.critic.zero_grad();
+        let mse = value_loss(&mut self.critic, obs, returns, l2);
+        if let Some(max) = max_grad_norm {
+            clip_grad_norm(&mut [&mut self.critic.grads], max);
+        }
+        self.critic_opt.step(&mut self.critic.params, &self.critic.grads);
+        mse
+    }
+
+    /// One actor step: `loss` adds its gradient into the policy's (zeroed) gradients, whose
+    /// norm is clipped to `max_grad_norm` before Adam steps the weights and the log-std.
+    pub fn actor_step<T>(&mut self, max_grad_norm: f32, loss: impl FnOnce(&mut GaussianPolicy) -> T) -> T {
+        self.actor.zero_grad();
+        let out = loss(&mut self.actor);
+        clip_grad_norm(&mut [&mut self.actor.net.grads, &mut self.actor.log_std_grad], max_grad_norm);
+        self.actor_opt.step(&mut self.actor.net.params, &self.actor.net.grads);
+        self.log_std_opt.step(&mut self.actor.log_std, &self.actor.log_std_grad);
+        out
+    }
 }

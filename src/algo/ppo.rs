@@ -16,14 +16,12 @@
 //! mean (bounded actions, so the torque cost has a gradient), log-std starting at −1 instead
 //! of 0, and 128-128 tanh networks instead of 64-64.
 
-use serde::{Deserialize, Serialize};
-
-use super::actor_critic::{settings_of, ActorCritic, ActorCriticConfig, Learner, Losses, Settings};
+use super::actor_critic::{config, ActorCritic, ActorCriticConfig, Learner, Losses, Settings};
 use super::metrics::IterationMetrics;
 use super::nets::{Activation, NetConfig, Norm};
 use super::rollout::standardize;
 use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
-use crate::knobs::{check_knobs, Knob};
+use crate::knobs::Knob;
 use crate::nn::gaussian::{entropy, log_prob, log_prob_grad};
 use crate::nn::math::exp;
 use crate::nn::{GaussianPolicy, Init};
@@ -39,68 +37,29 @@ pub const KNOBS: &[Knob] = &[
 /// A PPO run in progress.
 pub type Ppo = Learner<PpoConfig>;
 
-/// Every setting of PPO (ranges: `actor_critic::KNOBS` and `KNOBS`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PpoConfig {
-    /// Discount γ.
-    pub gamma: f32,
-    /// GAE λ.
-    pub lambda: f32,
-    /// Actor learning rate.
-    pub actor_lr: f32,
-    /// Critic learning rate.
-    pub critic_lr: f32,
-    /// Anneal both learning rates linearly to 0 over `total_steps`.
-    pub anneal_lr: bool,
-    /// The run's planned length in env steps (for annealing).
-    pub total_steps: u64,
-    /// Environments stepped in lock-step.
-    pub num_envs: usize,
-    /// Steps per env per rollout; with `whole_episodes`, the minimum total.
-    pub rollout_steps: usize,
-    /// Collect whole episodes until at least `rollout_steps` steps (the study's way; one env).
-    pub whole_episodes: bool,
-    /// Passes over each rollout.
-    pub epochs: usize,
-    /// Minibatch size.
-    pub minibatch_size: usize,
-    /// Surrogate clip ε.
-    pub clip: f32,
-    /// Entropy bonus coefficient.
-    pub ent_coef: f32,
-    /// L2 penalty coefficient on all critic parameters (the study's `l2_reg`).
-    pub critic_l2: f32,
-    /// Actor gradient-norm clip.
-    pub max_grad_norm: f32,
-    /// Critic gradient-norm clip; `None` (the study) does not clip.
-    pub critic_max_grad_norm: Option<f32>,
-    /// Standardise advantages per minibatch (CleanRL) instead of once per batch (the study).
-    pub norm_adv_per_minibatch: bool,
-    /// Normalise observations by running statistics, clipped to ±`obs_clip`.
-    pub normalize_obs: bool,
-    /// Observation clip.
-    pub obs_clip: f32,
-    /// Scale rewards by the running std of the discounted return, clipped to ±10.
-    pub normalize_reward: bool,
-    /// A time-limit truncation bootstraps from V(s_T) (false: treated as a fall, the study's way).
-    pub bootstrap_truncation: bool,
-    /// Initial log-std of the Gaussian policy.
-    pub init_log_std: f32,
-    /// tanh on the actor's mean (the study's A2C does this; its PPO does not).
-    pub tanh_mean: bool,
-    pub actor: NetConfig,
-    pub critic: NetConfig,
-}
-
-impl Default for PpoConfig {
-    fn default() -> Self {
-        Self::tuned()
+config! {
+    /// Every setting of PPO (ranges: `actor_critic::KNOBS` and `KNOBS`).
+    pub struct PpoConfig, own PpoOwn, knobs KNOBS {
+        after whole_episodes {
+            /// Passes over each rollout.
+            epochs: usize,
+            /// Minibatch size.
+            minibatch_size: usize,
+            /// Surrogate clip ε.
+            clip: f32,
+        }
+        after critic_max_grad_norm {
+            /// Standardise advantages per minibatch (CleanRL) instead of once per batch (the study).
+            norm_adv_per_minibatch: bool,
+        }
+        after bootstrap_truncation {}
     }
 }
 
 impl PpoConfig {
-    /// The study's settings (seed notes §4), with truncation bootstrapped.
+    /// The study's settings (seed notes §4), with truncation bootstrapped: 128-128 tanh
+    /// networks with PyTorch's default init and heads scaled by 0.1, 10 epochs of minibatch 64,
+    /// clip 0.2, batch-wide advantage standardisation, no tanh on the mean.
     pub fn paper() -> Self {
         let net = NetConfig {
             hidden: vec![128, 128],
@@ -109,33 +68,8 @@ impl PpoConfig {
             init: Init::TorchDefault,
             head_gain: 0.1,
         };
-        Self {
-            gamma: 0.99,
-            lambda: 0.99,
-            actor_lr: 4e-4,
-            critic_lr: 8e-4,
-            anneal_lr: false,
-            total_steps: 3_000_000,
-            num_envs: 1,
-            rollout_steps: 2048,
-            whole_episodes: true,
-            epochs: 10,
-            minibatch_size: 64,
-            clip: 0.2,
-            ent_coef: 0.0,
-            critic_l2: 1e-3,
-            max_grad_norm: 40.0,
-            critic_max_grad_norm: None,
-            norm_adv_per_minibatch: false,
-            normalize_obs: true,
-            obs_clip: 5.0,
-            normalize_reward: false,
-            bootstrap_truncation: true,
-            init_log_std: -1.0,
-            tanh_mean: false,
-            actor: net.clone(),
-            critic: net,
-        }
+        let own = PpoOwn { epochs: 10, minibatch_size: 64, clip: 0.2, norm_adv_per_minibatch: false };
+        Self::from_parts(Settings::paper(net, false), own)
     }
 
     /// Our preset for learning to walk (see the module docs).
@@ -147,7 +81,7 @@ impl PpoConfig {
             init: Init::Orthogonal,
             head_gain,
         };
-        Self {
+        let shared = Settings {
             gamma: 0.99,
             lambda: 0.95,
             actor_lr: 3e-4,
@@ -157,14 +91,10 @@ impl PpoConfig {
             num_envs: 16,
             rollout_steps: 256,
             whole_episodes: false,
-            epochs: 10,
-            minibatch_size: 256,
-            clip: 0.18,
             ent_coef: 0.0,
             critic_l2: 0.0,
             max_grad_norm: 0.5,
             critic_max_grad_norm: Some(0.5),
-            norm_adv_per_minibatch: true,
             normalize_obs: true,
             obs_clip: 10.0,
             normalize_reward: true,
@@ -173,24 +103,12 @@ impl PpoConfig {
             tanh_mean: true,
             actor: net(0.01),
             critic: net(1.0),
-        }
-    }
-
-    pub fn validate(&self) -> Result<(), String> {
-        self.settings().validate(self)?;
-        check_knobs("", KNOBS, self)
+        };
+        Self::from_parts(shared, PpoOwn { epochs: 10, minibatch_size: 256, clip: 0.18, norm_adv_per_minibatch: true })
     }
 }
 
 impl ActorCriticConfig for PpoConfig {
-    fn settings(&self) -> Settings {
-        settings_of!(self)
-    }
-
-    fn validate(&self) -> Result<(), String> {
-        PpoConfig::validate(self)
-    }
-
     /// GAE, then `epochs` passes of clipped-surrogate minibatch updates; returns the metrics.
     fn update(&self, core: &mut ActorCritic) -> IterationMetrics {
         let started = core.clock.now();

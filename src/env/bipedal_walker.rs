@@ -34,7 +34,7 @@
 use std::fmt;
 
 use super::lidar::{LidarScene, LIDAR_RAYS};
-use super::physics::{BodyPose, PhysicsSettings, RobotState, WalkerWorld, FPS, SPEED_HIP, SPEED_KNEE};
+use super::physics::{BodyPose, PhysicsSettings, RobotState, WalkerWorld, FPS, MOTORS_TORQUE, SPEED_HIP, SPEED_KNEE};
 use super::rng::Draws;
 use super::terrain::{Terrain, SCALE, TERRAIN_GRASS, TERRAIN_LENGTH, TERRAIN_STARTPAD, TERRAIN_STEP};
 use crate::random::Rng;
@@ -46,6 +46,8 @@ pub type Observation = [f32; OBS_DIM];
 /// Action values: hip and knee torque of each leg.
 pub const ACT_DIM: usize = 4;
 pub type Action = [f32; ACT_DIM];
+/// Reward lost per N·m of motor torque used, per step (Gymnasium's `0.00035 * MOTORS_TORQUE`).
+pub const TORQUE_COST: f64 = 0.00035;
 /// The hull's initial x-force is drawn from U(−INITIAL_RANDOM, INITIAL_RANDOM) newtons.
 pub const INITIAL_RANDOM: f64 = 5.0;
 pub const VIEWPORT_W: f64 = 600.0;
@@ -234,7 +236,7 @@ impl BipedalWalker {
         let shaping = self.shaping(pose.x);
         let mut reward = shaping - self.prev_shaping;
         self.prev_shaping = shaping;
-        reward -= action.iter().map(|a| 0.00035 * 80.0 * a.abs().min(1.0) as f64).sum::<f64>();
+        reward -= action.iter().map(|a| TORQUE_COST * MOTORS_TORQUE as f64 * a.abs().min(1.0) as f64).sum::<f64>();
 
         let x = pose.x as f64;
         let mut terminated = false;

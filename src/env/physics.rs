@@ -17,6 +17,8 @@ pub const SPEED_KNEE: f32 = 6.0;
 pub const LEG_DOWN: f32 = -8.0 / SCALE as f32;
 pub const LEG_W: f32 = 8.0 / SCALE as f32;
 pub const LEG_H: f32 = 34.0 / SCALE as f32;
+/// The shin is narrower than the thigh (`LEG_W`).
+pub const SHIN_W: f32 = 0.8 * LEG_W;
 /// Hull pentagon in pixels (divide by SCALE), as `HULL_POLY` in Gymnasium.
 pub const HULL_POLY: [[f32; 2]; 5] = [[-30.0, 9.0], [6.0, 9.0], [34.0, 1.0], [34.0, -8.0], [-30.0, -8.0]];
 pub const HULL_DENSITY: f32 = 5.0;
@@ -256,7 +258,7 @@ impl WalkerWorld {
 
             let parts = [
                 (thigh_c, thigh_angle, v_thigh, w_thigh, LEG_W / 2.0),
-                (shin_c, shin_angle, v_shin, w_shin, 0.8 * LEG_W / 2.0),
+                (shin_c, shin_angle, v_shin, w_shin, SHIN_W / 2.0),
             ];
             for (c, angle, v, w, half_w) in parts {
                 let h = world

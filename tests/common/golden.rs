@@ -1,7 +1,15 @@
-// Golden trajectory checksums, asserted natively (tests/determinism.rs) and in wasm
-// (tests/wasm.rs): `trajectory_checksum(config, 3, steps)` with the tuned heuristic.
-// Regenerate with `cargo test --test determinism -- --ignored --nocapture print_golden`
-// only when the physics or the tuned constants change on purpose.
+// Golden checksums, asserted natively (tests/determinism.rs) and in wasm (tests/wasm.rs):
+// trajectories (`trajectory_checksum(config, 3, steps)` with the tuned heuristic) and three
+// short training runs (`algo::checksum_runs`). They pin the exact bits of the env and of the
+// learners, the same in every build.
+//
+// When regenerating them is legitimate: only for a change that is MEANT to change results, and
+// named as such in its commit — the physics or the tuned heuristic's constants (trajectories),
+// a learner's arithmetic or random draws, a preset, or the policy-file format (training runs).
+// A refactor, a speed-up or a new platform must leave every value as it is; if one changes,
+// find out why (a reordered sum, a fused multiply-add, a draw taken in a different order)
+// instead of regenerating. Regenerate with
+// `cargo test --test determinism -- --ignored --nocapture print_golden`.
 #[allow(dead_code)]
 const GOLDEN_CHECKSUM_NORMAL: u64 = 0xd97e_1a55_1bbb_b216;
 #[allow(dead_code)]
