@@ -8,8 +8,8 @@ use serde::{Deserialize, Serialize};
 
 use super::metrics::TrainReport;
 
-/// The return that counts as solving BipedalWalker-v3.
-pub const SOLVED_RETURN: f64 = 300.0;
+/// The return that counts as solving BipedalWalker-v3 (the env's own threshold).
+pub const SOLVED_RETURN: f64 = crate::env::bipedal_walker::REWARD_THRESHOLD;
 /// Over how many episodes the mean is taken.
 pub const SOLVED_EPISODES: usize = 100;
 

@@ -46,6 +46,9 @@ pub type Observation = [f32; OBS_DIM];
 /// Action values: hip and knee torque of each leg.
 pub const ACT_DIM: usize = 4;
 pub type Action = [f32; ACT_DIM];
+/// The return at which BipedalWalker-v3 counts as solved (Gymnasium registers the env with
+/// `reward_threshold=300`); the rule built on it is `algo::solved`.
+pub const REWARD_THRESHOLD: f64 = 300.0;
 /// Reward lost per N·m of motor torque used, per step (Gymnasium's `0.00035 * MOTORS_TORQUE`).
 pub const TORQUE_COST: f64 = 0.00035;
 /// The hull's initial x-force is drawn from U(−INITIAL_RANDOM, INITIAL_RANDOM) newtons.

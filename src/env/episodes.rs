@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::bipedal_walker::{Action, BipedalWalker, EnvConfig, EnvError, Observation, FINISH_X};
+use super::bipedal_walker::{Action, BipedalWalker, EnvConfig, EnvError, Observation, FINISH_X, REWARD_THRESHOLD};
 use super::heuristic::{Heuristic, HeuristicParams};
 use super::rng::{Draws, RecordedDraws};
 use crate::hash::Fnv1a;
@@ -80,7 +80,7 @@ pub struct Summary {
     pub std: f64,
     pub min: f64,
     pub max: f64,
-    /// Share of episodes with a return ≥ 300.
+    /// Share of episodes with a return ≥ 300 (`REWARD_THRESHOLD`).
     pub share_300: f64,
     pub share_fell: f64,
     pub share_finished: f64,
@@ -107,7 +107,7 @@ impl Summary {
             std: (rets.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / n).sqrt(),
             min: rets.first().copied().unwrap_or(0.0),
             max: rets.last().copied().unwrap_or(0.0),
-            share_300: share(&|r| r.ret >= 300.0),
+            share_300: share(&|r| r.ret >= REWARD_THRESHOLD),
             share_fell: share(&|r| r.fell),
             share_finished: share(&|r| r.finished),
             mean_length: reports.iter().map(|r| r.length as f64).sum::<f64>() / n,
