@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Sets everything up and runs every test: formatting, clippy, native tests (including the wgpu
-# render test on lavapipe), wasm tests in Node, the Node smoke test of the nodejs package, and
-# the playground end to end in headless Chromium, on its WebGL2 and its WebGPU path, against the
-# page served by scripts/serve.sh (the README's run command).
+# render test on lavapipe), wasm tests in Node, the Node smoke test of the nodejs package, the
+# Gymnasium scorer against the CLI in Box2D's own env (a pinned venv from PyPI, made on first
+# use), and the playground end to end in headless Chromium, on its WebGL2 and its WebGPU path,
+# against the page served by scripts/serve.sh (the README's run command).
 #
 # `--slow` runs only the slow learning checks instead (the `#[ignore]`d tests: e.g. tuned PPO
 # lifting its return well above random within 400k env steps; a few minutes on 2 cores).
@@ -37,6 +38,10 @@ wasm-pack test --node --release
 step "Node: the nodejs package (WalkerEnv from JavaScript)"
 wasm-pack build --target nodejs --release --out-dir target/pkg-node --no-pack
 node tests/node/smoke.mjs target/pkg-node
+step "Gymnasium: scripts/gymnasium_eval.py against wl act and wl eval, in Box2D's own env"
+# The pinned venv is made on first use (scripts/gymnasium.sh); target/debug/walker-lab is the
+# binary cargo test built for tests/cli.rs.
+bash scripts/gymnasium.sh tests/gymnasium/eval_test.py target/debug/walker-lab
 step "browser: the playground in headless Chromium (served by scripts/serve.sh)"
 port=${TEST_PORT:-8799}
 bash scripts/serve.sh "$port" > target/serve.log 2>&1 &

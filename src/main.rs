@@ -6,7 +6,7 @@ mod cli;
 use clap::{Parser, Subcommand};
 use cli::bench::{self, BenchArgs};
 use cli::env_cmds::{self, CheckArgs, HeuristicArgs, ReplayArgs, TuneArgs};
-use cli::eval::{self as eval_cmd, ConfigArgs, EvalArgs};
+use cli::eval::{self as eval_cmd, ActArgs, ConfigArgs, EvalArgs};
 use cli::sweep::{self, SweepArgs};
 use cli::train::{self as train_cmd, TrainArgs};
 
@@ -32,6 +32,8 @@ enum Command {
     Report(cli::report::ReportArgs),
     /// Evaluate a policy file deterministically (mean or greedy action) on unseen seeds.
     Eval(EvalArgs),
+    /// Print a policy's deterministic action for each observation read from stdin (JSON lines).
+    Act(ActArgs),
     /// Print a preset's full config as JSON (the fields `--set` accepts, with their values).
     Config(ConfigArgs),
     /// Run the scripted heuristic controller over a range of seeds.
@@ -63,6 +65,7 @@ fn main() {
         Command::Sweep(a) => sweep::sweep(a),
         Command::Report(a) => cli::report::report(a),
         Command::Eval(a) => eval_cmd::eval(a),
+        Command::Act(a) => eval_cmd::act(a),
         Command::Config(a) => eval_cmd::config(a),
         Command::Heuristic(a) => env_cmds::heuristic(a),
         Command::Bench(a) => bench::bench(a),

@@ -1,8 +1,8 @@
 //! The actor-critic core that A2C and PPO share, read top to bottom: the agent (networks,
 //! optimisers, normalisers, the env pool, the rollout buffer, the run clock) and the training
-//! loop — collect a rollout,
-//! then hand it to the algorithm's `update` (`a2c.rs`, `ppo.rs`), which calls back into the core
-//! for GAE, learning-rate annealing, one gradient step of either network and the metrics.
+//! loop — collect a rollout, then hand it to the algorithm's `update` (`a2c.rs`, `ppo.rs`),
+//! which calls back into the core for GAE, learning-rate annealing, one gradient step of either
+//! network (`nets.rs`) and the metrics. The configs' shared part is `shared_config.rs`.
 
 use super::envs::EnvPool;
 use super::metrics::{episode_stats, Clock, EpisodeRecord, IterationMetrics, RunClock, TrainReport};

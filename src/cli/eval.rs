@@ -1,5 +1,5 @@
-//! `eval` (deterministic evaluation of a policy file on unseen seeds) and `config` (a preset's
-//! knobs as JSON).
+//! `eval` (deterministic evaluation of a policy file on unseen seeds), `act` (a policy's action
+//! for given observations) and `config` (a preset's knobs as JSON).
 
 use std::fs;
 use std::path::PathBuf;
@@ -8,7 +8,9 @@ use clap::Args;
 use serde_json::json;
 use walker_lab::algo::policy_file::PolicyFile;
 use walker_lab::algo::AlgoConfig;
+use walker_lab::env::bipedal_walker::OBS_DIM;
 use walker_lab::env::episodes::Summary;
+use walker_lab::env::Observation;
 
 use super::args::RunArgs;
 use super::parallel::evaluate_parallel;
@@ -92,4 +94,36 @@ pub fn config(a: ConfigArgs) -> Result<(), String> {
     let c = a.run.config(None)?;
     println!("{}", serde_json::to_string_pretty(&c.to_json()).expect("json"));
     Ok(())
+}
+
+/// Reads observations from stdin, one JSON array of 24 numbers per line, and prints the
+/// policy's deterministic action for each as a JSON array (for checking another reader of the
+/// policy format against this one, e.g. `scripts/gymnasium_eval.py`).
+#[derive(Args)]
+pub struct ActArgs {
+    /// A policy file written by `train` (or the page).
+    #[arg(long)]
+    pub policy: PathBuf,
+}
+
+pub fn act(a: ActArgs) -> Result<(), String> {
+    use std::io::{BufRead, Write};
+    let text = fs::read_to_string(&a.policy).map_err(|e| format!("{}: {e}", a.policy.display()))?;
+    let policy =
+        PolicyFile::from_json(&text).and_then(|f| f.policy()).map_err(|e| format!("{}: {e}", a.policy.display()))?;
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    for (i, line) in std::io::stdin().lock().lines().enumerate() {
+        let line = line.map_err(|e| format!("reading stdin: {e}"))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let obs: Vec<f32> =
+            serde_json::from_str(&line).map_err(|e| format!("line {}: not a JSON list of numbers: {e}", i + 1))?;
+        let obs: Observation = obs
+            .as_slice()
+            .try_into()
+            .map_err(|_| format!("line {}: an observation has {OBS_DIM} numbers, got {}", i + 1, obs.len()))?;
+        writeln!(out, "{}", serde_json::to_string(&policy.act(&obs)).expect("json")).map_err(|e| e.to_string())?;
+    }
+    out.flush().map_err(|e| e.to_string())
 }
