@@ -1,13 +1,14 @@
 //! The CLI: one file per subcommand (`train`, `sweep`, `report`, `eval`, `bench`, `env_cmds`),
 //! and the plumbing they share, which imports no command file: the shared flags (`args`), one
 //! training run (`run`), a resumable batch of runs (`batch`), threads (`parallel`), text output
-//! (`print`) and SVG plots (`plot`).
+//! (`print`), SVG plots (`plot`) and scores in Gymnasium's own env (`gymnasium`).
 
 pub mod args;
 pub mod batch;
 pub mod bench;
 pub mod env_cmds;
 pub mod eval;
+pub mod gymnasium;
 pub mod parallel;
 pub mod plot;
 pub mod print;

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use walker_lab::algo::{Algo, Preset};
 
-use super::{Experiment, ReportArgs, STUDY_300, STUDY_SECONDS};
+use super::{Experiment, GymScores, ReportArgs, STUDY_300, STUDY_SECONDS};
 use crate::cli::batch::{mean_sd, symbol, SweepRun};
 
 /// Every experiment's name as `experiments()` lists them, to name the ones not run yet.
@@ -20,6 +20,9 @@ struct Report<'a> {
     /// The experiments run (or found) so far, each with its runs.
     done: &'a [(Experiment, Vec<SweepRun>)],
     eval_episodes: u64,
+    /// The best policies' scores in Gymnasium's own env, and why there are none if so.
+    gym: &'a GymScores,
+    gym_missing: Option<&'a str>,
 }
 
 impl Report<'_> {
@@ -33,8 +36,14 @@ impl Report<'_> {
 }
 
 /// The whole of REPORT.md.
-pub(super) fn markdown(args: &ReportArgs, done: &[(Experiment, Vec<SweepRun>)], eval_episodes: u64) -> String {
-    let doc = Report { args, done, eval_episodes };
+pub(super) fn markdown(
+    args: &ReportArgs,
+    done: &[(Experiment, Vec<SweepRun>)],
+    eval_episodes: u64,
+    gym: &GymScores,
+    gym_missing: Option<&str>,
+) -> String {
+    let doc = Report { args, done, eval_episodes, gym, gym_missing };
     let mut m = String::new();
     header(&mut m, &doc);
     figure_3(&mut m, &doc);
@@ -201,14 +210,16 @@ fn tuned_presets(w: &mut String, doc: &Report) {
             w,
             "Each seed's run keeps the policy with the best periodic evaluation (on selection seeds \
              1,000,000 onwards); that policy and the final one are then evaluated on the held-out \
-             seeds 0–{}. Solved = mean ≥ 300 over 100 held-out episodes.\n",
-            doc.eval_episodes - 1
+             seeds 0–{}. Solved = mean ≥ 300 over 100 held-out episodes. The best policy is also \
+             scored on the same seeds in Gymnasium's own Box2D env (`scripts/gymnasium_eval.py`){}.\n",
+            doc.eval_episodes - 1,
+            doc.gym_missing.map_or(String::new(), |why| format!(": not here, {why}"))
         );
         let _ = writeln!(
             w,
-            "| run | seed | env steps | training s | first evaluation ≥ 300 (steps, s) | best policy taken at (steps, s) | best policy: held-out mean ± sd, ≥ 300, fell | solved | final policy: held-out mean |"
+            "| run | seed | env steps | training s | first evaluation ≥ 300 (steps, s) | best policy taken at (steps, s) | best policy: held-out mean ± sd, ≥ 300, fell | solved | best policy in Gymnasium's env: mean ± sd, ≥ 300, fell | final policy: held-out mean |"
         );
-        let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(w, "|---|---|---|---|---|---|---|---|---|---|");
         for (e, runs) in &tuned {
             for r in runs {
                 let s = &r.summary;
@@ -221,7 +232,7 @@ fn tuned_presets(w: &mut String, doc: &Report) {
                     best.map_or("—".into(), |(b, _)| format!("{}, {:.0}", b.at.global_step, b.at.train_seconds));
                 let _ = writeln!(
                     w,
-                    "| {}{} | {} | {} | {:.0} | {first} | {taken} | {} | {} | {:.1} |",
+                    "| {}{} | {} | {} | {:.0} | {first} | {taken} | {} | {} | {} | {:.1} |",
                     e.algo.name(),
                     if e.hardcore { " (hardcore)" } else { "" },
                     s.seed,
@@ -235,6 +246,13 @@ fn tuned_presets(w: &mut String, doc: &Report) {
                         100.0 * ev.share_fell
                     )),
                     if best.is_some_and(|(b, _)| b.solved) { "**yes**" } else { "no" },
+                    doc.gym.get(&(e.name, r.value.to_bits(), s.seed)).map_or("—".into(), |g| format!(
+                        "{:.1} ± {:.1}, {:.0}%, {:.0}%",
+                        g.mean,
+                        g.std,
+                        100.0 * g.share_300,
+                        100.0 * g.share_fell
+                    )),
                     eval_mean(r)
                 );
             }

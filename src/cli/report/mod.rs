@@ -17,7 +17,11 @@ use walker_lab::algo::{Algo, AlgoConfig, Preset, STUDY_ALPHAS, STUDY_LAMBDAS};
 use walker_lab::env::EnvConfig;
 
 use super::batch::{run_jobs, write_outputs, Batch, Job, SweepRun};
+use super::gymnasium::{self, GymScore};
 use super::run::Budget;
+
+/// Gymnasium scores of the runs' best policies, by (experiment, swept value's bits, seed).
+pub(crate) type GymScores = std::collections::HashMap<(&'static str, u64, u64), GymScore>;
 
 #[derive(Args)]
 pub struct ReportArgs {
@@ -164,6 +168,11 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
         a.runs.display()
     );
     let mut done: Vec<(Experiment, Vec<SweepRun>)> = Vec::new();
+    let gym_missing = gymnasium::unavailable();
+    if let Some(why) = &gym_missing {
+        eprintln!("report: the Gymnasium column is skipped: {why}");
+    }
+    let mut gym = GymScores::new();
     for (e, jobs) in plan {
         // A part not asked for still enters the report if its runs are already there.
         let have_all = jobs.iter().all(|j| j.dir.join("result.json").exists());
@@ -189,9 +198,19 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
         let dir = figures.join(e.name);
         fs::create_dir_all(&dir).map_err(|err| format!("{}: {err}", dir.display()))?;
         write_outputs(&dir, e.algo, e.preset.name(), e.param, &e.values, &runs, eval_episodes)?;
+        if gym_missing.is_none() && batch.policies {
+            for job in &jobs {
+                let (policy, cache) = gymnasium::best_policy_paths(&job.dir);
+                if policy.exists() {
+                    eprintln!("{}: seed {}: scoring its best policy in Gymnasium's env", e.name, job.seed);
+                    let s = gymnasium::score(&policy, eval_episodes, e.hardcore, &cache)?;
+                    gym.insert((e.name, job.value.to_bits(), job.seed), s);
+                }
+            }
+        }
         done.push((e, runs));
     }
-    let text = markdown::markdown(&a, &done, eval_episodes);
+    let text = markdown::markdown(&a, &done, eval_episodes, &gym, gym_missing.as_deref());
     if let Some(parent) = a.out.parent() {
         fs::create_dir_all(parent).map_err(|err| format!("{}: {err}", parent.display()))?;
     }
