@@ -33,6 +33,7 @@
 
 use std::fmt;
 
+use super::contact_flags::ContactFlag;
 use super::lidar::{LidarScene, LIDAR_RAYS};
 use super::physics::{BodyPose, PhysicsSettings, RobotState, WalkerWorld, FPS, MOTORS_TORQUE, SPEED_HIP, SPEED_KNEE};
 use super::rng::Draws;
@@ -142,6 +143,8 @@ pub struct BipedalWalker {
     prev_shaping: f64,
     game_over: bool,
     leg_contact: [bool; 2],
+    /// Gymnasium's contact flags, replayed (with `PhysicsSettings::box2d_contact_flags`).
+    contact_flags: [ContactFlag; 2],
     steps: u32,
 }
 
@@ -170,6 +173,7 @@ impl BipedalWalker {
             prev_shaping: 0.0,
             game_over: false,
             leg_contact: [false; 2],
+            contact_flags: Default::default(),
             steps: 0,
         };
         env.start(push);
@@ -204,6 +208,7 @@ impl BipedalWalker {
         self.last_wrapped_angle = pose.angle;
         self.game_over = false;
         self.leg_contact = [false; 2];
+        self.contact_flags = Default::default();
         self.steps = 0;
         self.lidar = self.lidar_scene.scan([pose.x, pose.y]);
         self.prev_shaping = self.shaping(pose.x);
@@ -223,7 +228,13 @@ impl BipedalWalker {
         if self.world.touching(robot.hull_collider) {
             self.game_over = true;
         }
-        self.leg_contact = [self.world.touching(robot.leg_colliders[1]), self.world.touching(robot.leg_colliders[3])];
+        let shins = [robot.leg_colliders[1], robot.leg_colliders[3]];
+        self.leg_contact = if self.config.physics.box2d_contact_flags {
+            let (world, flags, step) = (&self.world, &mut self.contact_flags, self.steps);
+            std::array::from_fn(|i| flags[i].update(&world.terrain_contacts(shins[i]), step))
+        } else {
+            shins.map(|c| self.world.touching(c))
+        };
         let pose = self.world.body_pose(robot.hull);
         let mut delta = pose.angle - self.last_wrapped_angle;
         if delta > std::f32::consts::PI {

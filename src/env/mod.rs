@@ -2,6 +2,7 @@
 //! rewards and termination), its terrain generator, lidar, the scripted heuristic controller.
 
 pub mod bipedal_walker;
+pub mod contact_flags;
 pub mod episodes;
 pub mod heuristic;
 pub mod lidar;

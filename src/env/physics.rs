@@ -70,6 +70,11 @@ pub struct PhysicsSettings {
     pub terrain_polyline: bool,
     /// Mix friction as Box2D does, sqrt(f1·f2) (true), or with rapier's default average (false).
     pub geometric_mean_friction: bool,
+    /// The shins' contact flags as Gymnasium's Box2D callbacks leave them (per terrain segment,
+    /// the last Begin/End event wins: `contact_flags.rs`) instead of whether the shin touches the
+    /// ground. Left out of the JSON while off, so files written before it read the same.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub box2d_contact_flags: bool,
 }
 
 impl Default for PhysicsSettings {
@@ -84,6 +89,7 @@ impl Default for PhysicsSettings {
             limit_slop: 0.0,
             terrain_polyline: true,
             geometric_mean_friction: true,
+            box2d_contact_flags: false,
         }
     }
 }
@@ -326,6 +332,24 @@ impl WalkerWorld {
             .narrow_phase
             .contact_pairs_with(collider)
             .any(|pair| pair.manifolds().iter().any(|m| m.points.iter().any(|p| p.dist <= limit)))
+    }
+
+    /// The terrain pieces near `collider`, each `(piece, touching)`: a piece is a polyline
+    /// segment or an obstacle (collider index in the high bits, segment index in the low ones).
+    /// For `contact_flags::ContactFlag`.
+    pub fn terrain_contacts(&self, collider: ColliderHandle) -> Vec<(u64, bool)> {
+        let limit = self.settings.touch_distance;
+        let mut out = Vec::new();
+        for pair in self.world.narrow_phase.contact_pairs_with(collider) {
+            let ours_first = pair.collider1 == collider;
+            let other = if ours_first { pair.collider2 } else { pair.collider1 };
+            for m in pair.manifolds() {
+                let segment = if ours_first { m.subshape2 } else { m.subshape1 };
+                let piece = ((other.into_raw_parts().0 as u64) << 32) | segment as u64;
+                out.push((piece, m.points.iter().any(|p| p.dist <= limit)));
+            }
+        }
+        out
     }
 
     pub fn body_pose(&self, h: RigidBodyHandle) -> BodyPose {
