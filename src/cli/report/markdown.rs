@@ -114,7 +114,8 @@ fn table_1(w: &mut String, doc: &Report) {
         w,
         "The study's times are wall clock around each λ's (or α's) loop, including a `savefig` every \
          iteration, pickling every 100 and printing; its A2C and PPO rows look hand-edited, and \
-         its α = 1e-4 entry is a typo for the logged 284.1 s (`seed_code_notes.md` §5–6). Ours \
+         its α = 1e-4 entry (248.1) is a typo for the logged 284.1 s, which the column uses \
+         (`seed_code_notes.md` §5–6). Ours \
          are collection and updates only, one core per run (two runs share the machine's two \
          cores). Q-learning's iteration is an episode; A2C's and PPO's is at least 2048 env steps \
          of whole episodes and an update, as in the study's code.\n"

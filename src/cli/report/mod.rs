@@ -64,7 +64,8 @@ struct Experiment {
 
 /// The study's Table 1: seconds for 1000 iterations, per value.
 const STUDY_SECONDS: [(Algo, f64, f64); 20] = [
-    (Algo::QLearning, 1e-4, 248.1),
+    // The printed table says 248.1, a typo for the 284.1 s its log records (seed notes §5–6).
+    (Algo::QLearning, 1e-4, 284.1),
     (Algo::QLearning, 1e-3, 340.3),
     (Algo::QLearning, 1e-2, 331.7),
     (Algo::QLearning, 0.1, 535.8),
