@@ -35,10 +35,12 @@ use std::fmt;
 
 use super::contact_flags::ContactFlag;
 use super::lidar::{LidarScene, LIDAR_RAYS};
-use super::physics::{BodyPose, PhysicsSettings, RobotState, WalkerWorld, FPS, MOTORS_TORQUE, SPEED_HIP, SPEED_KNEE};
+use super::physics::{
+    BodyPose, Perturbation, PhysicsSettings, RobotState, WalkerWorld, FPS, MOTORS_TORQUE, SPEED_HIP, SPEED_KNEE,
+};
 use super::rng::Draws;
 use super::terrain::{Terrain, SCALE, TERRAIN_GRASS, TERRAIN_LENGTH, TERRAIN_STARTPAD, TERRAIN_STEP};
-use crate::random::Rng;
+use crate::random::{splitmix64, Rng};
 use serde::{Deserialize, Serialize};
 
 /// Observation values: hull angle and velocities, per-leg joints and contact, 10 lidar rays.
@@ -50,6 +52,9 @@ pub type Action = [f32; ACT_DIM];
 /// The return at which BipedalWalker-v3 counts as solved (Gymnasium registers the env with
 /// `reward_threshold=300`); the rule built on it is `algo::solved`.
 pub const REWARD_THRESHOLD: f64 = 300.0;
+/// Mixed into an episode's seed for its domain-randomisation draws, so they never share the
+/// terrain's stream.
+const RANDOMIZATION_STREAM: u64 = 0xd0_a1b2_4e5a_7d01;
 /// Reward lost per N·m of motor torque used, per step (Gymnasium's `0.00035 * MOTORS_TORQUE`).
 pub const TORQUE_COST: f64 = 0.00035;
 /// The hull's initial x-force is drawn from U(−INITIAL_RANDOM, INITIAL_RANDOM) newtons.
@@ -160,7 +165,7 @@ impl BipedalWalker {
         let mut rng = Rng::new(0);
         let terrain = Terrain::generate(config.hardcore, &mut rng);
         let push = rng.uniform(-INITIAL_RANDOM, INITIAL_RANDOM);
-        let world = WalkerWorld::new(&config.physics, &terrain, &SPAWN);
+        let world = WalkerWorld::new(&config.physics, &terrain, &SPAWN, Perturbation::NOMINAL);
         let lidar_scene = LidarScene::new(&terrain);
         let mut env = Self {
             config,
@@ -184,17 +189,32 @@ impl BipedalWalker {
         &self.config
     }
 
-    /// Starts a new episode; the same seed gives the same terrain, push and trajectory.
-    pub fn reset(&mut self, seed: u64) -> Observation {
-        self.reset_with(&mut Rng::new(seed))
+    /// This episode's factors on the nominal physics (all 1 without domain randomisation).
+    pub fn perturbation(&self) -> Perturbation {
+        self.world.perturbation()
     }
 
-    /// Starts a new episode from any source of draws (e.g. Gymnasium's recorded ones).
+    /// Starts a new episode; the same seed gives the same terrain, push, physics (with
+    /// `PhysicsSettings::randomize`, drawn from a stream of its own) and trajectory.
+    pub fn reset(&mut self, seed: u64) -> Observation {
+        let p = match &self.config.physics.randomize {
+            Some(r) => r.draw(&mut Rng::new(splitmix64(seed) ^ RANDOMIZATION_STREAM)),
+            None => Perturbation::NOMINAL,
+        };
+        self.reset_perturbed(&mut Rng::new(seed), p)
+    }
+
+    /// Starts a new episode from any source of draws (e.g. Gymnasium's recorded ones), with
+    /// the nominal physics.
     pub fn reset_with(&mut self, draws: &mut impl Draws) -> Observation {
+        self.reset_perturbed(draws, Perturbation::NOMINAL)
+    }
+
+    fn reset_perturbed(&mut self, draws: &mut impl Draws, p: Perturbation) -> Observation {
         self.terrain = Terrain::generate(self.config.hardcore, draws);
         let push = draws.uniform(-INITIAL_RANDOM, INITIAL_RANDOM);
         self.lidar_scene = LidarScene::new(&self.terrain);
-        self.world = WalkerWorld::new(&self.config.physics, &self.terrain, &SPAWN);
+        self.world = WalkerWorld::new(&self.config.physics, &self.terrain, &SPAWN, p);
         self.start(push)
     }
 

@@ -12,6 +12,6 @@ pub mod terrain;
 
 pub use bipedal_walker::{Action, BipedalWalker, EnvConfig, EnvError, Observation, Step};
 pub use heuristic::{Heuristic, HeuristicParams};
-pub use physics::PhysicsSettings;
+pub use physics::{Perturbation, PhysicsSettings, Randomization};
 pub use rng::{Draws, RecordedDraws};
 pub use terrain::Terrain;

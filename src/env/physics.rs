@@ -9,7 +9,8 @@ use rapier2d::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::terrain::{Terrain, FRICTION, SCALE};
-use crate::knobs::{check_knobs, Knob};
+use crate::knobs::{check_knobs, check_range, Knob};
+use crate::random::Rng;
 
 pub const MOTORS_TORQUE: f32 = 80.0;
 pub const SPEED_HIP: f32 = 4.0;
@@ -75,6 +76,59 @@ pub struct PhysicsSettings {
     /// ground. Left out of the JSON while off, so files written before it read the same.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub box2d_contact_flags: bool,
+    /// Domain randomisation: every `reset(seed)` draws the episode's friction, motor strength
+    /// and body densities from these ranges (`None`: Gymnasium's values). Left out of the JSON
+    /// while off.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub randomize: Option<Randomization>,
+}
+
+/// Ranges of the factors [`Randomization::draw`] applies to the nominal physics, per episode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Randomization {
+    /// The ground's friction (the contact friction is the geometric mean with a body's).
+    pub friction: [f32; 2],
+    /// The motors' torque cap (`MOTORS_TORQUE`); the reward's torque cost stays nominal.
+    pub torque: [f32; 2],
+    /// Every body's density, so its mass and inertia.
+    pub density: [f32; 2],
+}
+
+/// The widest factor a randomisation may draw, either way.
+pub const RANDOMIZATION_LIMITS: [f32; 2] = [0.5, 2.0];
+
+impl Randomization {
+    pub fn validate(&self) -> Result<(), String> {
+        for (name, [lo, hi]) in [("friction", self.friction), ("torque", self.torque), ("density", self.density)] {
+            let what = format!("physics.randomize.{name}");
+            let [min, max] = RANDOMIZATION_LIMITS;
+            check_range(&what, lo as f64, min as f64, max as f64, true, true)?;
+            check_range(&what, hi as f64, min as f64, max as f64, true, true)?;
+            if lo > hi {
+                return Err(format!("{what}: the range's low end {lo} is above its high end {hi}"));
+            }
+        }
+        Ok(())
+    }
+
+    /// One episode's factors, each uniform in its range.
+    pub fn draw(&self, rng: &mut Rng) -> Perturbation {
+        let mut u = |[lo, hi]: [f32; 2]| lo + (hi - lo) * rng.uniform01() as f32;
+        Perturbation { friction: u(self.friction), torque: u(self.torque), density: u(self.density) }
+    }
+}
+
+/// One episode's factors on the nominal physics ([`Perturbation::NOMINAL`]: Gymnasium's).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Perturbation {
+    pub friction: f32,
+    pub torque: f32,
+    pub density: f32,
+}
+
+impl Perturbation {
+    pub const NOMINAL: Self = Self { friction: 1.0, torque: 1.0, density: 1.0 };
 }
 
 impl Default for PhysicsSettings {
@@ -90,6 +144,7 @@ impl Default for PhysicsSettings {
             terrain_polyline: true,
             geometric_mean_friction: true,
             box2d_contact_flags: false,
+            randomize: None,
         }
     }
 }
@@ -97,7 +152,8 @@ impl Default for PhysicsSettings {
 impl PhysicsSettings {
     /// Checks every field against [`PHYSICS_KNOBS`].
     pub fn validate(&self) -> Result<(), String> {
-        check_knobs("physics", PHYSICS_KNOBS, self)
+        check_knobs("physics", PHYSICS_KNOBS, self)?;
+        self.randomize.as_ref().map_or(Ok(()), Randomization::validate)
     }
 
     fn integration_parameters(&self) -> IntegrationParameters {
@@ -154,6 +210,8 @@ pub struct WalkerWorld {
     pub world: PhysicsWorld,
     pub robot: Robot,
     settings: PhysicsSettings,
+    /// This episode's factors on the nominal physics.
+    perturbation: Perturbation,
 }
 
 fn rot(angle: f32, v: [f32; 2]) -> [f32; 2] {
@@ -177,7 +235,7 @@ fn carry(v: [f32; 2], w: f32, r: [f32; 2]) -> [f32; 2] {
 impl WalkerWorld {
     /// Builds terrain and robot. The robot is placed by forward kinematics from `state`, so the
     /// joints start consistent (no joint error for rapier to fix with velocity bias).
-    pub fn new(settings: &PhysicsSettings, terrain: &Terrain, state: &RobotState) -> Self {
+    pub fn new(settings: &PhysicsSettings, terrain: &Terrain, state: &RobotState, p: Perturbation) -> Self {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, GRAVITY);
         world.integration_parameters = settings.integration_parameters();
@@ -190,7 +248,7 @@ impl WalkerWorld {
         // collisions at vertices), obstacles are convex quads.
         let ground = world.bodies.insert(RigidBodyBuilder::fixed());
         let terrain_collider = |b: ColliderBuilder| {
-            b.friction(FRICTION)
+            b.friction(FRICTION * p.friction)
                 .friction_combine_rule(rule)
                 .restitution(0.0)
                 .contact_skin(skin)
@@ -215,7 +273,7 @@ impl WalkerWorld {
 
         // Robot: poses by forward kinematics from the hull (spec §6.1).
         let robot_collider = |b: ColliderBuilder, density: f32, friction: f32| {
-            b.density(density)
+            b.density(density * p.density)
                 .friction(friction)
                 .friction_combine_rule(rule)
                 .restitution(0.0)
@@ -286,7 +344,7 @@ impl WalkerWorld {
             hull_collider,
             leg_colliders: leg_colliders.try_into().expect("four leg colliders"),
         };
-        Self { world, robot, settings: settings.clone() }
+        Self { world, robot, settings: settings.clone(), perturbation: p }
     }
 
     /// Sets the four motors from an action (spec §6.2): the sign picks the target speed, |a|
@@ -303,8 +361,13 @@ impl WalkerWorld {
             };
             let joint = self.world.impulse_joints.get_mut(self.robot.joints[j], true).expect("joint exists");
             joint.data.set_motor_velocity(JointAxis::AngX, target, self.settings.motor_factor);
-            joint.data.set_motor_max_force(JointAxis::AngX, MOTORS_TORQUE * a.abs().min(1.0));
+            let cap = MOTORS_TORQUE * self.perturbation.torque;
+            joint.data.set_motor_max_force(JointAxis::AngX, cap * a.abs().min(1.0));
         }
+    }
+
+    pub fn perturbation(&self) -> Perturbation {
+        self.perturbation
     }
 
     pub fn step(&mut self) {
