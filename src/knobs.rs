@@ -66,10 +66,6 @@ impl Knob {
         }
         Ok(())
     }
-
-    pub fn check(&self, v: f64) -> Result<(), String> {
-        self.check_value(self.name, v)
-    }
 }
 
 /// Checks every knob of a serialised config. A NaN or infinity serialises as `null`, so `null`

@@ -35,9 +35,8 @@ use std::fmt;
 
 use super::contact_flags::ContactFlag;
 use super::lidar::{LidarScene, LIDAR_RAYS};
-use super::physics::{
-    BodyPose, Perturbation, PhysicsSettings, RobotState, WalkerWorld, FPS, MOTORS_TORQUE, SPEED_HIP, SPEED_KNEE,
-};
+use super::physics::{BodyPose, PhysicsSettings, RobotState, WalkerWorld, FPS, MOTORS_TORQUE, SPEED_HIP, SPEED_KNEE};
+use super::randomization::Perturbation;
 use super::rng::Draws;
 use super::terrain::{Terrain, SCALE, TERRAIN_GRASS, TERRAIN_LENGTH, TERRAIN_STARTPAD, TERRAIN_STEP};
 use crate::random::{splitmix64, Rng};

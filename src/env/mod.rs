@@ -7,11 +7,13 @@ pub mod episodes;
 pub mod heuristic;
 pub mod lidar;
 pub mod physics;
+pub mod randomization;
 pub mod rng;
 pub mod terrain;
 
 pub use bipedal_walker::{Action, BipedalWalker, EnvConfig, EnvError, Observation, Step};
 pub use heuristic::{Heuristic, HeuristicParams};
-pub use physics::{Perturbation, PhysicsSettings, Randomization};
+pub use physics::PhysicsSettings;
+pub use randomization::{Perturbation, Randomization};
 pub use rng::{Draws, RecordedDraws};
 pub use terrain::Terrain;

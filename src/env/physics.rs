@@ -8,9 +8,9 @@
 use rapier2d::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::randomization::{Perturbation, Randomization};
 use super::terrain::{Terrain, FRICTION, SCALE};
-use crate::knobs::{check_knobs, check_range, Knob};
-use crate::random::Rng;
+use crate::knobs::{check_knobs, Knob};
 
 pub const MOTORS_TORQUE: f32 = 80.0;
 pub const SPEED_HIP: f32 = 4.0;
@@ -81,54 +81,6 @@ pub struct PhysicsSettings {
     /// while off.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub randomize: Option<Randomization>,
-}
-
-/// Ranges of the factors [`Randomization::draw`] applies to the nominal physics, per episode.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Randomization {
-    /// The ground's friction (the contact friction is the geometric mean with a body's).
-    pub friction: [f32; 2],
-    /// The motors' torque cap (`MOTORS_TORQUE`); the reward's torque cost stays nominal.
-    pub torque: [f32; 2],
-    /// Every body's density, so its mass and inertia.
-    pub density: [f32; 2],
-}
-
-/// The widest factor a randomisation may draw, either way.
-pub const RANDOMIZATION_LIMITS: [f32; 2] = [0.5, 2.0];
-
-impl Randomization {
-    pub fn validate(&self) -> Result<(), String> {
-        for (name, [lo, hi]) in [("friction", self.friction), ("torque", self.torque), ("density", self.density)] {
-            let what = format!("physics.randomize.{name}");
-            let [min, max] = RANDOMIZATION_LIMITS;
-            check_range(&what, lo as f64, min as f64, max as f64, true, true)?;
-            check_range(&what, hi as f64, min as f64, max as f64, true, true)?;
-            if lo > hi {
-                return Err(format!("{what}: the range's low end {lo} is above its high end {hi}"));
-            }
-        }
-        Ok(())
-    }
-
-    /// One episode's factors, each uniform in its range.
-    pub fn draw(&self, rng: &mut Rng) -> Perturbation {
-        let mut u = |[lo, hi]: [f32; 2]| lo + (hi - lo) * rng.uniform01() as f32;
-        Perturbation { friction: u(self.friction), torque: u(self.torque), density: u(self.density) }
-    }
-}
-
-/// One episode's factors on the nominal physics ([`Perturbation::NOMINAL`]: Gymnasium's).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Perturbation {
-    pub friction: f32,
-    pub torque: f32,
-    pub density: f32,
-}
-
-impl Perturbation {
-    pub const NOMINAL: Self = Self { friction: 1.0, torque: 1.0, density: 1.0 };
 }
 
 impl Default for PhysicsSettings {
