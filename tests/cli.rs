@@ -185,6 +185,9 @@ fn report_quick_runs_the_whole_pipeline_and_resumes() {
         "| a2c | λ = 0.99 | iteration 1 |",
         "## The tuned presets: solving",
         "ppo (hardcore)",
+        "## The honest re-run: fresh seeds, an untouched test block",
+        "| ppo | 101 |", // a fresh seed, scored on the test block
+        "| a2c | 101 |",
         "## What agrees with the study",
         "This is a `--quick` report",
     ] {

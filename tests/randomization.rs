@@ -15,7 +15,7 @@ fn with(randomize: Randomization) -> EnvConfig {
 
 #[test]
 fn ranges_of_one_leave_every_bit_as_the_nominal_physics_and_off_leaves_the_json_alone() {
-    let ones = with(Randomization { friction: [1.0, 1.0], torque: [1.0, 1.0], density: [1.0, 1.0] });
+    let ones = with(Randomization { friction: [1.0, 1.0], torque: [1.0, 1.0], density: [1.0, 1.0], solvers: vec![] });
     assert_eq!(trajectory_checksum(&ones, 3, 600), trajectory_checksum(&EnvConfig::default(), 3, 600));
     let json = serde_json::to_string(&PhysicsSettings::default()).unwrap();
     assert!(!json.contains("randomize") && !json.contains("box2d_contact_flags"), "{json}");
@@ -23,7 +23,7 @@ fn ranges_of_one_leave_every_bit_as_the_nominal_physics_and_off_leaves_the_json_
 
 #[test]
 fn each_seed_draws_its_own_physics_within_the_ranges_and_the_same_seed_the_same() {
-    let r = Randomization { friction: [0.7, 1.3], torque: [0.8, 1.2], density: [0.9, 1.1] };
+    let r = Randomization { friction: [0.7, 1.3], torque: [0.8, 1.2], density: [0.9, 1.1], solvers: vec![] };
     let mut env = BipedalWalker::new(with(r.clone()));
     let mut draws = Vec::new();
     for seed in 0..20 {
@@ -48,14 +48,61 @@ fn each_seed_draws_its_own_physics_within_the_ranges_and_the_same_seed_the_same(
 #[test]
 fn a_weaker_motor_turns_the_hip_slower_and_bad_ranges_are_refused_by_name() {
     let (hip, _) = motor_check(&EnvConfig::default());
-    let weak = with(Randomization { friction: [1.0, 1.0], torque: [0.5, 0.5], density: [1.0, 1.0] });
+    let weak = with(Randomization { friction: [1.0, 1.0], torque: [0.5, 0.5], density: [1.0, 1.0], solvers: vec![] });
     let (weak_hip, _) = motor_check(&weak);
     assert!(weak_hip < hip - 0.2, "hip speed {weak_hip} with half the torque, {hip} with all of it");
     for (r, needle) in [
-        (Randomization { friction: [0.4, 1.0], torque: [1.0, 1.0], density: [1.0, 1.0] }, "physics.randomize.friction"),
-        (Randomization { friction: [1.0, 1.0], torque: [1.2, 0.9], density: [1.0, 1.0] }, "low end 1.2 is above"),
+        (
+            Randomization { friction: [0.4, 1.0], torque: [1.0, 1.0], density: [1.0, 1.0], solvers: vec![] },
+            "physics.randomize.friction",
+        ),
+        (
+            Randomization { friction: [1.0, 1.0], torque: [1.2, 0.9], density: [1.0, 1.0], solvers: vec![] },
+            "low end 1.2 is above",
+        ),
     ] {
         let e = with(r).validate().unwrap_err();
         assert!(e.contains(needle), "{e}");
     }
+}
+
+#[test]
+fn a_solver_list_draws_one_solver_per_episode_and_a_single_step_changes_the_trajectory() {
+    let r = Randomization { solvers: vec![[4, 12], [1, 32]], ..serde_json::from_str("{}").unwrap() };
+    let mut env = BipedalWalker::new(with(r.clone()));
+    let solvers: Vec<_> = (0..40)
+        .map(|seed| {
+            env.reset(seed);
+            env.perturbation().solver.expect("a solver per episode")
+        })
+        .collect();
+    assert!(solvers.contains(&[4, 12]) && solvers.contains(&[1, 32]), "{solvers:?}");
+    // The factors' draws come first, so adding solvers leaves them as they were.
+    let factors = Randomization { friction: [0.7, 1.3], torque: [0.8, 1.2], density: [0.9, 1.1], solvers: vec![] };
+    let mut a = BipedalWalker::new(with(factors.clone()));
+    let mut b = BipedalWalker::new(with(Randomization { solvers: vec![[1, 32]], ..factors }));
+    a.reset(3);
+    b.reset(3);
+    let (pa, pb) = (a.perturbation(), b.perturbation());
+    assert_eq!((pa.friction, pa.torque, pa.density), (pb.friction, pb.torque, pb.density));
+    // Always the default solver: the nominal bits; always one coarse step: other bits, and
+    // the same bits as setting that solver directly.
+    let default_only = with(Randomization { solvers: vec![[4, 12]], ..r.clone() });
+    assert_eq!(trajectory_checksum(&default_only, 3, 400), trajectory_checksum(&EnvConfig::default(), 3, 400));
+    let coarse = with(Randomization { solvers: vec![[1, 32]], ..r });
+    let direct = EnvConfig {
+        physics: PhysicsSettings { substeps: 1, pgs_iterations: 32, ..PhysicsSettings::default() },
+        ..EnvConfig::default()
+    };
+    assert_eq!(trajectory_checksum(&coarse, 3, 400), trajectory_checksum(&direct, 3, 400));
+    assert_ne!(trajectory_checksum(&coarse, 3, 400), trajectory_checksum(&EnvConfig::default(), 3, 400));
+}
+
+#[test]
+fn a_solver_out_of_range_is_refused_with_its_place_in_the_list() {
+    let r = Randomization { solvers: vec![[4, 12], [0, 32]], ..serde_json::from_str("{}").unwrap() };
+    let e = with(r).validate().unwrap_err();
+    assert!(e.contains("physics.randomize.solvers[1].substeps"), "{e}");
+    let e = serde_json::from_str::<Randomization>(r#"{"solvers":[[4]]}"#).unwrap_err().to_string();
+    assert!(e.contains("length 2") || e.contains("2 elements") || e.contains("array"), "{e}");
 }

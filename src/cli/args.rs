@@ -18,14 +18,19 @@ pub struct EnvArgs {
 
 impl EnvArgs {
     pub fn config(&self) -> Result<EnvConfig, String> {
-        let physics: PhysicsSettings = match &self.physics {
-            Some(text) => serde_json::from_str(text).map_err(|e| format!("--physics: {e}"))?,
+        let physics = match &self.physics {
+            Some(text) => parse_physics(text)?,
             None => PhysicsSettings::default(),
         };
         let config = EnvConfig { hardcore: self.hardcore, physics, ..EnvConfig::default() };
         config.validate()?;
         Ok(config)
     }
+}
+
+/// `--physics JSON`: the fields given override the defaults (checked with the env's config).
+pub fn parse_physics(text: &str) -> Result<PhysicsSettings, String> {
+    serde_json::from_str(text).map_err(|e| format!("--physics {text}: {e}"))
 }
 
 /// The knobs shared by `train`, `sweep` and `config`: algorithm, preset and overrides.

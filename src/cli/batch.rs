@@ -50,6 +50,8 @@ pub struct Batch<'a> {
     pub budget: Budget,
     pub eval_every: u64,
     pub eval_episodes: u64,
+    /// The held-out evaluation's first seed (`RunOptions::test_first_seed`).
+    pub test_first_seed: u64,
     /// Names the swept parameter in progress lines ("lambda", "alpha").
     pub param: &'a str,
     pub json: bool,
@@ -113,6 +115,8 @@ struct Stored {
     budget: String,
     eval_every: u64,
     eval_episodes: u64,
+    #[serde(default)]
+    test_first_seed: u64,
     run: SweepRun,
 }
 
@@ -125,6 +129,7 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
             && stored.budget == format!("{:?}", batch.budget)
             && stored.eval_every == batch.eval_every
             && stored.eval_episodes == batch.eval_episodes
+            && stored.test_first_seed == batch.test_first_seed
     };
     let result_file = dir.join("result.json");
     if let Some(stored) =
@@ -148,6 +153,7 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
         budget: batch.budget,
         eval_every: batch.eval_every,
         eval_episodes: batch.eval_episodes,
+        test_first_seed: batch.test_first_seed,
         threads: 1,
         progress: false,
     };
@@ -171,6 +177,7 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
         budget: format!("{:?}", batch.budget),
         eval_every: batch.eval_every,
         eval_episodes: batch.eval_episodes,
+        test_first_seed: batch.test_first_seed,
         run,
     };
     fs::write(&result_file, serde_json::to_string(&stored).expect("json")).map_err(|e| e.to_string())?;
@@ -201,6 +208,18 @@ pub fn mean_sd(xs: &[f64]) -> (f64, f64) {
     let m = xs.iter().sum::<f64>() / n;
     let sd = if xs.len() > 1 { (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { 0.0 };
     (m, sd)
+}
+
+/// The half-width of a 95% confidence interval for the mean of `xs` (Student's t, n − 1
+/// degrees of freedom); NaN for fewer than two values.
+pub fn ci95_half_width(xs: &[f64]) -> f64 {
+    // t quantiles at 0.975 for 1..=10 degrees of freedom, then the normal's.
+    const T975: [f64; 10] = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228];
+    if xs.len() < 2 {
+        return f64::NAN;
+    }
+    let t = T975.get(xs.len() - 2).copied().unwrap_or(1.96);
+    t * mean_sd(xs).1 / (xs.len() as f64).sqrt()
 }
 
 pub fn write_outputs(

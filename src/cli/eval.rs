@@ -12,7 +12,7 @@ use walker_lab::env::bipedal_walker::OBS_DIM;
 use walker_lab::env::episodes::Summary;
 use walker_lab::env::Observation;
 
-use super::args::RunArgs;
+use super::args::{parse_physics, RunArgs};
 use super::parallel::evaluate_parallel;
 use super::print::episode_line;
 use super::run::solved;
@@ -31,6 +31,10 @@ pub struct EvalArgs {
     /// Evaluate on hardcore terrain whatever the policy was trained on.
     #[arg(long)]
     pub hardcore: bool,
+    /// Physics settings as JSON, replacing those the policy was trained with (fields left out
+    /// take the defaults), e.g. to ask how a gait fares under other physics.
+    #[arg(long, value_name = "JSON")]
+    pub physics: Option<String>,
     #[arg(long, default_value_t = 2)]
     pub threads: usize,
     #[arg(long)]
@@ -43,6 +47,10 @@ pub fn eval(a: EvalArgs) -> Result<(), String> {
     let policy = file.policy()?;
     let mut env = file.env.clone();
     env.hardcore |= a.hardcore;
+    if let Some(text) = &a.physics {
+        env.physics = parse_physics(text)?;
+        env.validate()?;
+    }
     let end = a.first_seed.checked_add(a.episodes).ok_or("--first-seed + --episodes overflows")?;
     let reports = evaluate_parallel(&policy, &env, a.first_seed..end, a.threads)?;
     let s = Summary::of(&reports);

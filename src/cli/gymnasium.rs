@@ -29,6 +29,8 @@ struct Cached {
     /// FNV-1a of the policy file's text.
     policy: String,
     episodes: u64,
+    #[serde(default)]
+    first_seed: u64,
     hardcore: bool,
     env: String,
     result: GymScore,
@@ -45,19 +47,26 @@ pub fn unavailable() -> Option<String> {
     None
 }
 
-/// The policy at `policy` scored on Gymnasium's seeds 0..episodes, from `cache` if it holds the
-/// score of this very file.
-pub fn score(policy: &Path, episodes: u64, hardcore: bool, cache: &Path) -> Result<GymScore, String> {
+/// The policy at `policy` scored on Gymnasium's seeds first_seed..first_seed + episodes, from
+/// `cache` if it holds that score of this very file.
+pub fn score(policy: &Path, first_seed: u64, episodes: u64, hardcore: bool, cache: &Path) -> Result<GymScore, String> {
     let text = std::fs::read(policy).map_err(|e| format!("{}: {e}", policy.display()))?;
     let key = Fnv1a::hex_of(&text);
-    let fresh = |c: &Cached| c.policy == key && c.episodes == episodes && c.hardcore == hardcore;
+    let fresh =
+        |c: &Cached| c.policy == key && c.episodes == episodes && c.first_seed == first_seed && c.hardcore == hardcore;
     if let Some(c) = std::fs::read_to_string(cache).ok().and_then(|t| serde_json::from_str::<Cached>(&t).ok()) {
         if fresh(&c) {
             return Ok(c.result);
         }
     }
     let mut cmd = Command::new(PYTHON);
-    cmd.arg(SCRIPT).arg("--policy").arg(policy).args(["--episodes", &episodes.to_string(), "--json"]);
+    cmd.arg(SCRIPT).arg("--policy").arg(policy).args([
+        "--episodes",
+        &episodes.to_string(),
+        "--first-seed",
+        &first_seed.to_string(),
+        "--json",
+    ]);
     if hardcore {
         cmd.arg("--hardcore");
     }
@@ -72,7 +81,7 @@ pub fn score(policy: &Path, episodes: u64, hardcore: bool, cache: &Path) -> Resu
         .ok_or_else(|| format!("{SCRIPT} on {}: no summary line", policy.display()))?;
     let result: GymScore = serde_json::from_value(last["result"].clone()).map_err(|e| format!("{SCRIPT}: {e}"))?;
     let env = last["env"].as_str().unwrap_or("gymnasium").to_string();
-    let cached = Cached { policy: key, episodes, hardcore, env, result: result.clone() };
+    let cached = Cached { policy: key, episodes, first_seed, hardcore, env, result: result.clone() };
     std::fs::write(cache, serde_json::to_string_pretty(&cached).expect("json"))
         .map_err(|e| format!("{}: {e}", cache.display()))?;
     Ok(result)

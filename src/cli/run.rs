@@ -18,9 +18,15 @@ pub fn solved(s: &Summary) -> bool {
     algo::solved(s.episodes, s.mean)
 }
 
-/// Periodic evaluations use these seeds, apart from the final evaluation's 0..n and from
-/// training's (≥ 2^63), so choosing the best policy on them does not bias its reported score.
+/// Periodic evaluations use these seeds, apart from the final evaluation's (0..n unless a run
+/// says otherwise) and from training's (≥ 2^63), so choosing the best policy on them does not
+/// bias its reported score.
 pub const SELECTION_SEEDS: u64 = 1_000_000;
+
+/// A block of test seeds that nothing looked at while the presets and the physics were tuned
+/// (those used 0..100 and the development block 1000..1050): the report's fresh-seed runs are
+/// scored here, in both envs.
+pub const TEST_SEEDS: u64 = 2_000_000;
 
 /// How a run ends.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,6 +69,12 @@ pub struct RunSummary {
     /// Env steps and training seconds at that first solving evaluation.
     pub first_eval_300_steps: Option<u64>,
     pub first_eval_300_seconds: Option<f64>,
+    /// Wall-clock seconds spent in periodic evaluations, apart from `train_seconds`.
+    #[serde(default)]
+    pub eval_seconds: f64,
+    /// The first seed of the held-out evaluation at the end (0 before test blocks existed).
+    #[serde(default)]
+    pub test_first_seed: u64,
     /// Every periodic evaluation (selection seeds, see [`SELECTION_SEEDS`]).
     pub evaluations: Vec<EvalPoint>,
     /// The policy with the best periodic evaluation, evaluated on the held-out seeds.
@@ -80,6 +92,9 @@ pub struct EvalPoint {
     pub iteration: u64,
     pub global_step: u64,
     pub train_seconds: f64,
+    /// Periodic evaluation seconds so far, this one included.
+    #[serde(default)]
+    pub eval_seconds: f64,
     pub mean: f64,
     pub std: f64,
     pub share_300: f64,
@@ -89,7 +104,7 @@ pub struct EvalPoint {
 pub struct BestPolicy {
     /// When it was taken, and its score on the selection seeds.
     pub at: EvalPoint,
-    /// Its deterministic evaluation on the held-out seeds 0..n.
+    /// Its deterministic evaluation on the held-out seeds.
     pub eval: Option<Summary>,
     pub solved: bool,
 }
@@ -108,6 +123,8 @@ pub struct RunOptions {
     /// Episodes per evaluation: periodic ones (at least 1) and the held-out one at the end
     /// (none when 0).
     pub eval_episodes: u64,
+    /// The held-out evaluation's seeds are test_first_seed..test_first_seed + eval_episodes.
+    pub test_first_seed: u64,
     /// Threads for evaluation; training itself is one thread.
     pub threads: usize,
     /// Show a progress bar and the periodic evaluations on stderr.
@@ -220,12 +237,15 @@ fn periodic_evaluation(
     summary: &mut RunSummary,
     best: &mut Option<PolicyFile>,
 ) -> Result<(), String> {
+    let t = Instant::now();
     let seeds = SELECTION_SEEDS..SELECTION_SEEDS + opts.eval_episodes.max(1);
     let s = Summary::of(&evaluate_parallel(&trainer.policy(), &opts.env, seeds, opts.threads)?);
+    summary.eval_seconds += t.elapsed().as_secs_f64();
     let point = EvalPoint {
         iteration: trainer.iteration() - 1,
         global_step: trainer.global_step(),
         train_seconds,
+        eval_seconds: summary.eval_seconds,
         mean: s.mean,
         std: s.std,
         share_300: s.share_300,
@@ -257,13 +277,14 @@ fn periodic_evaluation(
 
 /// The end of every run: the final and best policy files go to `save` (if any) first, so an
 /// evaluation failure cannot lose the trained weights; then both policies are evaluated on the
-/// held-out seeds 0..eval_episodes.
+/// held-out seeds (`test_first_seed`..).
 pub fn finish(
     opts: &RunOptions,
     out: &mut RunOutput,
     mut save: Option<impl FnMut(&str, &PolicyFile) -> Result<(), String>>,
 ) -> Result<(), String> {
     out.summary.preset = opts.preset.name().to_string();
+    out.summary.test_first_seed = opts.test_first_seed;
     if let Some(save) = save.as_mut() {
         let file = PolicyFile::from_trainer(&out.trainer, Some(opts.preset), &opts.env, opts.seed)?;
         save("policy.json", &file)?;
@@ -288,5 +309,7 @@ pub fn finish(
 }
 
 fn held_out(policy: &Policy, opts: &RunOptions) -> Result<Summary, String> {
-    Ok(Summary::of(&evaluate_parallel(policy, &opts.env, 0..opts.eval_episodes, opts.threads)?))
+    let first = opts.test_first_seed;
+    let end = first.checked_add(opts.eval_episodes).ok_or("the test seeds overflow u64")?;
+    Ok(Summary::of(&evaluate_parallel(policy, &opts.env, first..end, opts.threads)?))
 }

@@ -89,6 +89,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), String> {
         budget,
         eval_every: a.eval_every,
         eval_episodes: a.eval_episodes,
+        test_first_seed: 0,
         param,
         json: a.json,
         metrics: true,

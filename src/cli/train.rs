@@ -31,13 +31,18 @@ pub struct TrainArgs {
     /// run.json, summary.json.
     #[arg(long)]
     pub out: PathBuf,
-    /// Deterministic evaluation episodes at the end (seeds 0..n, never used in training).
+    /// Deterministic evaluation episodes at the end (seeds test-first-seed.., never used in
+    /// training).
     #[arg(long, default_value_t = 100)]
     pub eval_episodes: u64,
+    /// First seed of the evaluation at the end: 0, or 2000000 for the block of test seeds that
+    /// nothing was tuned on (see the README's *Seeds*).
+    #[arg(long, default_value_t = 0)]
+    pub test_first_seed: u64,
     /// Also evaluate every n iterations (0: only at the end), on separate selection seeds
     /// (1,000,000 onwards): for the iteration at which the 100-episode mean first reaches 300,
     /// and to keep the best policy seen (best-policy.json), which is then evaluated on the
-    /// held-out seeds 0..n like the final one.
+    /// held-out seeds like the final one.
     #[arg(long, default_value_t = 0)]
     pub eval_every: u64,
     /// Threads for evaluation (training itself is one thread).
@@ -71,6 +76,7 @@ pub fn train(a: TrainArgs) -> Result<(), String> {
         budget,
         eval_every: a.eval_every,
         eval_episodes: a.eval_episodes,
+        test_first_seed: a.test_first_seed,
         threads: a.threads,
         progress: true,
     };

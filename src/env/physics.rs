@@ -40,7 +40,7 @@ const ROBOT_GROUP: Group = Group::GROUP_6;
 /// The numeric physics settings and their ranges (checked by `validate`).
 pub const PHYSICS_KNOBS: &[Knob] = &[
     Knob::int("substeps", 1.0, 64.0, "rapier substeps per env step"),
-    Knob::int("pgs_iterations", 1.0, 32.0, "PGS iterations per substep"),
+    Knob::int("pgs_iterations", 1.0, 256.0, "PGS iterations per substep (Box2D: 180 in one step)"),
     Knob::real("motor_factor", 0.0, f64::MAX, false, true, "velocity motor damping factor"),
     Knob::real("contact_skin", 0.0, 0.05, true, true, "contact skin on every collider (m)"),
     Knob::real("touch_distance", 0.0, 0.1, true, true, "distance that counts as touching (m)"),
@@ -191,6 +191,10 @@ impl WalkerWorld {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, GRAVITY);
         world.integration_parameters = settings.integration_parameters();
+        if let Some([substeps, pgs]) = p.solver {
+            world.integration_parameters.num_solver_iterations = substeps;
+            world.integration_parameters.num_internal_pgs_iterations = pgs;
+        }
         let rule = settings.friction_rule();
         let terrain_groups = InteractionGroups::new(TERRAIN_GROUP, Group::ALL, InteractionTestMode::And);
         let robot_groups = InteractionGroups::new(ROBOT_GROUP, TERRAIN_GROUP, InteractionTestMode::And);

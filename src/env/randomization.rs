@@ -1,22 +1,37 @@
 //! Domain randomisation: the ranges of factors on the nominal physics (ground friction, motor
-//! torque cap, body densities) that `PhysicsSettings::randomize` gives, and one episode's draw
-//! of them, which `physics.rs` applies when it builds the world.
+//! torque cap, body densities) and the solvers (substeps × PGS iterations) that
+//! `PhysicsSettings::randomize` gives, and one episode's draw of them, which `physics.rs`
+//! applies when it builds the world.
 
 use serde::{Deserialize, Serialize};
 
+use super::physics::PHYSICS_KNOBS;
 use crate::knobs::{check_knobs, Knob};
 use crate::random::Rng;
 
 /// Ranges of the factors [`Randomization::draw`] applies to the nominal physics, per episode.
+/// A range left out is [1, 1] (nominal).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Randomization {
     /// The ground's friction (the contact friction is the geometric mean with a body's).
+    #[serde(default = "nominal")]
     pub friction: [f32; 2],
     /// The motors' torque cap (`MOTORS_TORQUE`); the reward's torque cost stays nominal.
+    #[serde(default = "nominal")]
     pub torque: [f32; 2],
     /// Every body's density, so its mass and inertia.
+    #[serde(default = "nominal")]
     pub density: [f32; 2],
+    /// Solvers to train across, [substeps, PGS iterations] each: every episode steps with one
+    /// of them, drawn uniformly (empty: the settings' own). Box2D solves one coarse step, rapier
+    /// converges best with substeps; a gait that walks under both is less tied to either.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub solvers: Vec<[usize; 2]>,
+}
+
+fn nominal() -> [f32; 2] {
+    [1.0, 1.0]
 }
 
 /// Each range's ends are factors within 0.5–2 (a list knob of two values, low then high).
@@ -29,6 +44,13 @@ pub const RANDOMIZATION_KNOBS: &[Knob] = &[
 impl Randomization {
     pub fn validate(&self) -> Result<(), String> {
         check_knobs("physics.randomize", RANDOMIZATION_KNOBS, self)?;
+        // The same ranges as the settings' own solver fields.
+        let solver_knobs: Vec<Knob> =
+            PHYSICS_KNOBS.iter().filter(|k| matches!(k.name, "substeps" | "pgs_iterations")).copied().collect();
+        for (i, &[substeps, pgs_iterations]) in self.solvers.iter().enumerate() {
+            let solver = serde_json::json!({ "substeps": substeps, "pgs_iterations": pgs_iterations });
+            check_knobs(&format!("physics.randomize.solvers[{i}]"), &solver_knobs, &solver)?;
+        }
         for (name, [lo, hi]) in [("friction", self.friction), ("torque", self.torque), ("density", self.density)] {
             if lo > hi {
                 return Err(format!("physics.randomize.{name}: the range's low end {lo} is above its high end {hi}"));
@@ -37,10 +59,14 @@ impl Randomization {
         Ok(())
     }
 
-    /// One episode's factors, each uniform in its range.
+    /// One episode's factors, each uniform in its range, then its solver.
     pub fn draw(&self, rng: &mut Rng) -> Perturbation {
         let mut u = |[lo, hi]: [f32; 2]| lo + (hi - lo) * rng.uniform01() as f32;
-        Perturbation { friction: u(self.friction), torque: u(self.torque), density: u(self.density) }
+        let (friction, torque, density) = (u(self.friction), u(self.torque), u(self.density));
+        let solver = (!self.solvers.is_empty()).then(|| {
+            self.solvers[((rng.uniform01() * self.solvers.len() as f64) as usize).min(self.solvers.len() - 1)]
+        });
+        Perturbation { friction, torque, density, solver }
     }
 }
 
@@ -50,8 +76,10 @@ pub struct Perturbation {
     pub friction: f32,
     pub torque: f32,
     pub density: f32,
+    /// [substeps, PGS iterations] in place of the settings' own.
+    pub solver: Option<[usize; 2]>,
 }
 
 impl Perturbation {
-    pub const NOMINAL: Self = Self { friction: 1.0, torque: 1.0, density: 1.0 };
+    pub const NOMINAL: Self = Self { friction: 1.0, torque: 1.0, density: 1.0, solver: None };
 }

@@ -9,8 +9,16 @@ use super::{Experiment, GymScores, ReportArgs, STUDY_300, STUDY_SECONDS};
 use crate::cli::batch::{mean_sd, symbol, SweepRun};
 
 /// Every experiment's name as `experiments()` lists them, to name the ones not run yet.
-const EXPERIMENTS: [&str; 6] =
-    ["q-learning-paper", "a2c-paper", "ppo-paper", "ppo-tuned", "a2c-tuned", "ppo-tuned-hardcore"];
+const EXPERIMENTS: [&str; 8] = [
+    "q-learning-paper",
+    "a2c-paper",
+    "ppo-paper",
+    "ppo-tuned",
+    "a2c-tuned",
+    "ppo-tuned-hardcore",
+    "ppo-tuned-fresh",
+    "a2c-tuned-fresh",
+];
 /// The three that re-run the study with its settings: Figure 3, Table 1 and reaching 300.
 const PAPER: [&str; 3] = ["q-learning-paper", "a2c-paper", "ppo-paper"];
 
@@ -30,8 +38,14 @@ impl Report<'_> {
         self.done.iter().find(|(e, _)| e.name == name)
     }
 
+    /// The tuned presets' runs on seeds 1.. (scored on 0..n, the seeds they were tuned on).
     fn tuned(&self) -> Vec<&(Experiment, Vec<SweepRun>)> {
-        self.done.iter().filter(|(e, _)| e.preset == Preset::Tuned).collect()
+        self.done.iter().filter(|(e, _)| e.preset == Preset::Tuned && e.test_first_seed == 0).collect()
+    }
+
+    /// The honest re-run: fresh training seeds, scored on the test block.
+    fn fresh(&self) -> Vec<&(Experiment, Vec<SweepRun>)> {
+        self.done.iter().filter(|(e, _)| e.test_first_seed != 0).collect()
     }
 }
 
@@ -51,6 +65,7 @@ pub(super) fn markdown(
     slow_runs(&mut m, &doc);
     reaching_300(&mut m, &doc);
     tuned_presets(&mut m, &doc);
+    fresh_seeds(&mut m, &doc);
     findings(&mut m, &doc);
     m
 }
@@ -258,6 +273,120 @@ fn tuned_presets(w: &mut String, doc: &Report) {
                 );
             }
         }
+    }
+}
+
+/// The tuned presets re-run on fresh seeds and scored on the untouched test block in both envs:
+/// per seed, then over seeds with 95% intervals, the share solved and the time to solve.
+fn fresh_seeds(w: &mut String, doc: &Report) {
+    let fresh = doc.fresh();
+    if fresh.is_empty() {
+        return;
+    }
+    let n = doc.eval_episodes;
+    let first = fresh[0].0.test_first_seed;
+    let _ = writeln!(w, "\n## The honest re-run: fresh seeds, an untouched test block\n");
+    let _ = writeln!(
+        w,
+        "The tuned presets were chosen on seed 1 by scores on seeds 0–99, so the table above \
+         mixes tuning and testing. Here each preset is trained again on seeds never used before \
+         ({}), its best policy is chosen on the selection seeds (1,000,000 onwards) as before, and \
+         that policy is scored once on the test block {first}–{} that nothing looked at while the \
+         presets and the physics were tuned, in our port and in Gymnasium's own Box2D env{}. \
+         *Taken at* is where the chosen policy was saved: env steps, training seconds (collection \
+         and updates, one core) and, apart, the periodic evaluations' seconds up to then.\n",
+        fresh
+            .iter()
+            .flat_map(|(_, r)| r.iter().map(|r| r.summary.seed))
+            .fold(Vec::new(), |mut v, s| {
+                if !v.contains(&s) {
+                    v.push(s)
+                }
+                v
+            })
+            .iter()
+            .map(|s| s.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        first + n - 1,
+        doc.gym_missing.map_or(String::new(), |why| format!(" (Gymnasium: not here, {why})"))
+    );
+    let _ = writeln!(
+        w,
+        "| run | seed | taken at: steps, training s, evaluation s | our port: mean ± sd, ≥ 300, fell | Gymnasium: mean ± sd, ≥ 300, fell | solved: port / Gymnasium |"
+    );
+    let _ = writeln!(w, "|---|---|---|---|---|---|");
+    let score = |m: f64, sd: f64, s3: f64, f: f64| format!("{m:.1} ± {sd:.1}, {:.0}%, {:.0}%", 100.0 * s3, 100.0 * f);
+    let yes = |b: bool| if b { "**yes**" } else { "no" };
+    let mut summary = Vec::new();
+    for (e, runs) in &fresh {
+        let (mut port, mut gym, mut both_times) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut port_solved, mut gym_solved, mut both) = (0, 0, 0);
+        for r in runs {
+            let s = &r.summary;
+            let Some((b, ev)) = s.best.as_ref().and_then(|b| b.eval.as_ref().map(|ev| (b, ev))) else { continue };
+            let g = doc.gym.get(&(e.name, r.value.to_bits(), s.seed));
+            let gym_ok = g.is_some_and(|g| walker_lab::algo::solved(g.episodes as usize, g.mean));
+            port.push(ev.mean);
+            port_solved += b.solved as usize;
+            if let Some(g) = g {
+                gym.push(g.mean);
+                gym_solved += gym_ok as usize;
+            }
+            if b.solved && gym_ok {
+                both += 1;
+                both_times.push((b.at.train_seconds, b.at.eval_seconds, b.at.global_step));
+            }
+            let _ = writeln!(
+                w,
+                "| {} | {} | {}, {:.0}, {:.0} | {} | {} | {} / {} |",
+                e.algo.name(),
+                s.seed,
+                b.at.global_step,
+                b.at.train_seconds,
+                b.at.eval_seconds,
+                score(ev.mean, ev.std, ev.share_300, ev.share_fell),
+                g.map_or("—".into(), |g| score(g.mean, g.std, g.share_300, g.share_fell)),
+                yes(b.solved),
+                if g.is_some() { yes(gym_ok) } else { "—" }
+            );
+        }
+        summary.push((e.algo, port, gym, port_solved, gym_solved, both, both_times));
+    }
+    let _ = writeln!(w, "\nOver seeds (mean of the seeds' test means, ± the half-width of a 95% t-interval):\n");
+    let _ = writeln!(
+        w,
+        "| algorithm | seeds | our port | Gymnasium | solved in our port | in Gymnasium | in both | time to the solving policy: training s (median, range), evaluation s, env steps |"
+    );
+    let _ = writeln!(w, "|---|---|---|---|---|---|---|---|");
+    for (algo, port, gym, ps, gs, both, mut times) in summary {
+        let interval = |xs: &[f64]| {
+            if xs.is_empty() {
+                "—".to_string()
+            } else if xs.len() == 1 {
+                format!("{:.1} (one seed)", xs[0])
+            } else {
+                format!("{:.1} ± {:.1}", mean_sd(xs).0, crate::cli::batch::ci95_half_width(xs))
+            }
+        };
+        times.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let time = match (times.first(), times.get(times.len() / 2), times.last()) {
+            (Some(lo), Some(mid), Some(hi)) => {
+                format!("{:.0} ({:.0}–{:.0}), {:.0}, {}", mid.0, lo.0, hi.0, mid.1, mid.2)
+            }
+            _ => "none solved both".into(),
+        };
+        let _ = writeln!(
+            w,
+            "| {} | {} | {} | {} | {ps} of {} | {} | {both} of {} | {time} |",
+            algo.name(),
+            port.len(),
+            interval(&port),
+            interval(&gym),
+            port.len(),
+            if gym.is_empty() { "—".to_string() } else { format!("{gs} of {}", gym.len()) },
+            port.len()
+        );
     }
 }
 

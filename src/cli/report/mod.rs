@@ -18,7 +18,7 @@ use walker_lab::env::EnvConfig;
 
 use super::batch::{run_jobs, write_outputs, Batch, Job, SweepRun};
 use super::gymnasium::{self, GymScore};
-use super::run::Budget;
+use super::run::{Budget, TEST_SEEDS};
 
 /// Gymnasium scores of the runs' best policies, by (experiment, swept value's bits, seed).
 pub(crate) type GymScores = std::collections::HashMap<(&'static str, u64, u64), GymScore>;
@@ -43,8 +43,9 @@ pub struct ReportArgs {
     #[arg(long, default_value_t = 2)]
     pub threads: usize,
     /// Only these parts (the report then covers what has been run so far): q-learning, a2c,
-    /// ppo, tuned (PPO), a2c-tuned, hardcore.
-    #[arg(long, value_delimiter = ',', value_parser = ["q-learning", "a2c", "ppo", "tuned", "a2c-tuned", "hardcore"])]
+    /// ppo, tuned (PPO), a2c-tuned, hardcore, fresh (both tuned presets on the fresh seeds,
+    /// scored on the test block).
+    #[arg(long, value_delimiter = ',', value_parser = ["q-learning", "a2c", "ppo", "tuned", "a2c-tuned", "hardcore", "fresh"])]
     pub only: Option<Vec<String>>,
 }
 
@@ -56,7 +57,11 @@ struct Experiment {
     preset: Preset,
     param: &'static str,
     values: Vec<f64>,
+    /// Training seeds first_seed..first_seed + seeds.
+    first_seed: u64,
     seeds: u64,
+    /// The held-out evaluation's first seed (both envs).
+    test_first_seed: u64,
     budget: Budget,
     eval_every: u64,
     hardcore: bool,
@@ -91,6 +96,10 @@ const STUDY_SECONDS: [(Algo, f64, f64); 20] = [
 const STUDY_300: [(Algo, f64, u64); 5] =
     [(Algo::A2c, 0.97, 20), (Algo::A2c, 0.99, 1), (Algo::Ppo, 0.5, 675), (Algo::Ppo, 0.7, 48), (Algo::Ppo, 0.9, 196)];
 
+/// The fresh training seeds (first, count) and the test block's first seed. Seeds 1-3 trained
+/// the tuned presets and 21-24 screened physics settings; 101-105 were kept for this.
+const FRESH: (u64, u64, u64) = (101, 5, TEST_SEEDS);
+
 fn experiments(a: &ReportArgs) -> Vec<Experiment> {
     let q = a.quick;
     let lambda = |algo| match AlgoConfig::preset(algo, Preset::Tuned) {
@@ -98,6 +107,8 @@ fn experiments(a: &ReportArgs) -> Vec<Experiment> {
         AlgoConfig::Ppo(c) => c.lambda.to_string().parse().expect("a number"),
         AlgoConfig::QLearning(_) => f64::NAN,
     };
+    // One fresh seed in a quick report.
+    let fresh = if q { (FRESH.0, 1, FRESH.2) } else { FRESH };
     let paper = |name, part, algo, param, values: &[f64], iterations, eval_every| Experiment {
         name,
         part,
@@ -105,19 +116,23 @@ fn experiments(a: &ReportArgs) -> Vec<Experiment> {
         preset: Preset::Paper,
         param,
         values: values.to_vec(),
+        first_seed: 1,
         seeds: a.seeds,
+        test_first_seed: 0,
         budget: Budget::Iterations(if q { iterations } else { 1000 }),
         eval_every: if q { 1 } else { eval_every },
         hardcore: false,
     };
-    let tuned = |name, part, algo, steps: u64, eval_every, hardcore, seeds| Experiment {
+    let tuned = |name, part, algo, steps: u64, eval_every, hardcore, (first_seed, seeds, test_first_seed)| Experiment {
         name,
         part,
         algo,
         preset: Preset::Tuned,
         param: "lambda",
         values: vec![lambda(algo)],
+        first_seed,
         seeds,
+        test_first_seed,
         budget: Budget::Steps(if q { steps / 1000 } else { steps }),
         eval_every: if q { 1 } else { eval_every },
         hardcore,
@@ -127,9 +142,12 @@ fn experiments(a: &ReportArgs) -> Vec<Experiment> {
         paper("a2c-paper", "a2c", Algo::A2c, "lambda", &STUDY_LAMBDAS, 2, 50),
         paper("ppo-paper", "ppo", Algo::Ppo, "lambda", &STUDY_LAMBDAS, 2, 50),
         // Periodic evaluation every ~100k env steps: 25 PPO iterations of 4096, 800 A2C ones of 128.
-        tuned("ppo-tuned", "tuned", Algo::Ppo, 5_000_000, 25, false, a.seeds),
-        tuned("a2c-tuned", "a2c-tuned", Algo::A2c, 5_000_000, 800, false, a.seeds),
-        tuned("ppo-tuned-hardcore", "hardcore", Algo::Ppo, 5_000_000, 25, true, 1),
+        tuned("ppo-tuned", "tuned", Algo::Ppo, 5_000_000, 25, false, (1, a.seeds, 0)),
+        tuned("a2c-tuned", "a2c-tuned", Algo::A2c, 5_000_000, 800, false, (1, a.seeds, 0)),
+        tuned("ppo-tuned-hardcore", "hardcore", Algo::Ppo, 5_000_000, 25, true, (1, 1, 0)),
+        // The honest re-run (issue 13): seeds never used before, the test block nobody tuned on.
+        tuned("ppo-tuned-fresh", "fresh", Algo::Ppo, 5_000_000, 25, false, fresh),
+        tuned("a2c-tuned-fresh", "fresh", Algo::A2c, 5_000_000, 800, false, fresh),
     ]
 }
 
@@ -146,7 +164,7 @@ fn plan(a: &ReportArgs) -> Result<Vec<(Experiment, Vec<Job>)>, String> {
             }
             let config = AlgoConfig::from_preset(e.algo, e.preset, &serde_json::Value::Object(o))
                 .map_err(|err| format!("{}: {err}", e.name))?;
-            for seed in 1..=e.seeds {
+            for seed in e.first_seed..e.first_seed + e.seeds {
                 let dir = a.runs.join(e.name).join(format!("{}={v}", e.param)).join(format!("seed{seed}"));
                 jobs.push(Job { value: v, seed, config: config.clone(), dir });
             }
@@ -187,6 +205,7 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
             budget: e.budget,
             eval_every: e.eval_every,
             eval_episodes,
+            test_first_seed: e.test_first_seed,
             param: e.param,
             json: false,
             // Kept small enough to commit: no per-iteration metrics; policies only for the
@@ -204,7 +223,7 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
                 let (policy, cache) = gymnasium::best_policy_paths(&job.dir);
                 if policy.exists() {
                     eprintln!("{}: seed {}: scoring its best policy in Gymnasium's env", e.name, job.seed);
-                    let s = gymnasium::score(&policy, eval_episodes, e.hardcore, &cache)?;
+                    let s = gymnasium::score(&policy, e.test_first_seed, eval_episodes, e.hardcore, &cache)?;
                     gym.insert((e.name, job.value.to_bits(), job.seed), s);
                 }
             }
