@@ -5,6 +5,7 @@
 // With --milestones [algo] [limit-s]: one run of the tuned preset (PPO by default) in one worker
 // until the mean of its last 100 training episodes passes 0 and then 200 (or the time limit):
 // wall time, training time and env steps at each.
+// With --first-frame: milliseconds from navigation to the shipped walker's first frame.
 // With --fps: the viewer's frame rate while the shipped walker plays, with one PPO run training,
 // and with the study's λ sweep (six workers) training.
 // Usage (with the page served): node scripts/bench_browser.mjs http://127.0.0.1:8080/ [seconds] [--json] [--plot]
@@ -45,6 +46,23 @@ if (process.argv.includes('--milestones')) {
     }
   }
   if (found.length < marks.length) console.log(`browser ${algo} tuned: mean > ${marks[found.length]} not reached within ${limit} s`);
+  await ctx.close();
+  fs.rmSync(dir, { recursive: true, force: true });
+  process.exit(0);
+}
+if (process.argv.includes('--first-frame')) {
+  // The time from navigation to the shipped walker's first drawn frame, on the GPU path the
+  // page picks (WebGPU here, with the flags above), best of three fresh loads.
+  const times = [];
+  for (let i = 0; i < 3; i++) {
+    await page.goto(`${url}?r=${i}${renderer}`);
+    await page.waitForFunction(() => document.getElementById('view-status').textContent.startsWith('watching'), null, { timeout: 30000 });
+    times.push(await page.evaluate(() => window.walkerLab.firstFrameMs));
+  }
+  const renderer_ = await page.evaluate(() => window.walkerLab.renderer);
+  const ms = Math.min(...times);
+  if (json) console.log(JSON.stringify({ bench: 'browser_first_frame', renderer: renderer_, ms, all: times }));
+  else console.log(`browser first frame (${renderer_}): ${ms.toFixed(0)} ms after navigation (best of ${times.map((t) => t.toFixed(0)).join(', ')})`);
   await ctx.close();
   fs.rmSync(dir, { recursive: true, force: true });
   process.exit(0);

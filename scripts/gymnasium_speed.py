@@ -1,15 +1,17 @@
 """Gymnasium's BipedalWalker-v3 under uniform random actions, one thread: the reference speed
 beside `walker-lab bench --only env`, measured on the same host.
 
-    pip install gymnasium==1.4.0 box2d pygame && python3 scripts/gymnasium_speed.py [STEPS]
+    bash scripts/gymnasium.sh scripts/gymnasium_speed.py [STEPS] [--json]
 """
+import json
 import sys
 import time
 
 import gymnasium as gym
 import numpy as np
 
-steps = int(sys.argv[1]) if len(sys.argv) > 1 else 50_000
+args = [a for a in sys.argv[1:] if not a.startswith("--")]
+steps = int(args[0]) if args else 50_000
 env = gym.make("BipedalWalker-v3")
 rng = np.random.default_rng(0)
 env.reset(seed=0)
@@ -19,4 +21,8 @@ for _ in range(steps):
     if terminated or truncated:
         env.reset()
 cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
-print(f"gymnasium BipedalWalker-v3: {steps} steps, {steps / cpu:.0f} per CPU-second, {steps / wall:.0f} per wall second")
+if "--json" in sys.argv:
+    print(json.dumps({"bench": "gymnasium_env", "steps": steps, "steps_per_cpu_second": steps / cpu,
+                      "steps_per_second": steps / wall, "gymnasium": gym.__version__}))
+else:
+    print(f"gymnasium BipedalWalker-v3: {steps} steps, {steps / cpu:.0f} per CPU-second, {steps / wall:.0f} per wall second")

@@ -10,8 +10,8 @@ gaits slow, the good ones good -- is a setting whose training signal is closer t
     python3 scripts/transfer_fit.py --out target/fit --policies name=path ... \
         --variants name='{"substeps":1,"pgs_iterations":32}' ...
 
-Writes OUT/gym/NAME.json (Gymnasium summaries), OUT/port/VARIANT/NAME.json and OUT/fit.md,
-a table with one row per variant: the mean absolute gap of mean returns, their correlation, the
+Writes OUT/gym/NAME.json (Gymnasium summaries, cached), OUT/port/VARIANT/NAME.json (cached),
+OUT/fit.json (all of them) and OUT/fit.md, a table with one row per variant: the mean absolute gap of mean returns, their correlation, the
 mean gap of episode lengths, and each policy's port mean.
 """
 
@@ -79,8 +79,10 @@ def main():
         )
         print(f"[fit] gymnasium {name}: {gym[name]['mean']:.1f}", file=sys.stderr)
     rows = []
+    everything = {"first_seed": a.first_seed, "episodes": a.episodes, "policies": dict(policies), "gymnasium": gym,
+                  "variants": dict(variants), "port": {}}
     for vname, physics in variants:
-        port = {}
+        port = everything["port"][vname] = {}
         for name, path in policies:
             cmd = [WL, "eval", "--policy", path, "--physics", physics, "--threads", str(a.threads), "--json"] + seeds
             port[name] = cached(f"{a.out}/port/{vname}/{name}.json", lambda: summary(cmd))
@@ -101,6 +103,8 @@ def main():
         lines.append(
             f"| {vname} | `{physics}` | {gap:.1f} | {bias:+.1f} | {r:.2f} | {lgap:.0f} | " + " | ".join(f"{x:.0f}" for x in p) + " |"
         )
+    with open(f"{a.out}/fit.json", "w") as f:
+        json.dump(everything, f, indent=1)
     with open(f"{a.out}/fit.md", "w") as f:
         f.write("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -117,6 +117,9 @@ struct Stored {
     eval_episodes: u64,
     #[serde(default)]
     test_first_seed: u64,
+    /// The training env as JSON (absent in runs stored before it was kept: the default env).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    env: Option<String>,
     run: SweepRun,
 }
 
@@ -124,8 +127,10 @@ struct Stored {
 fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
     let dir = &job.dir;
     let config_text = job.config.to_json().to_string();
+    let env_text = serde_json::to_string(&batch.env).expect("json");
     let key = |stored: &Stored| {
         stored.config == config_text
+            && stored.env.as_ref().is_none_or(|e| *e == env_text)
             && stored.budget == format!("{:?}", batch.budget)
             && stored.eval_every == batch.eval_every
             && stored.eval_episodes == batch.eval_episodes
@@ -178,6 +183,7 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
         eval_every: batch.eval_every,
         eval_episodes: batch.eval_episodes,
         test_first_seed: batch.test_first_seed,
+        env: Some(env_text.clone()),
         run,
     };
     fs::write(&result_file, serde_json::to_string(&stored).expect("json")).map_err(|e| e.to_string())?;

@@ -45,7 +45,8 @@ pub fn eval(a: EvalArgs) -> Result<(), String> {
     let text = fs::read_to_string(&a.policy).map_err(|e| format!("{}: {e}", a.policy.display()))?;
     let file = PolicyFile::from_json(&text).map_err(|e| format!("{}: {e}", a.policy.display()))?;
     let policy = file.policy()?;
-    let mut env = file.env.clone();
+    // The policy's env without its training-time randomisation (`EnvConfig::nominal`).
+    let mut env = file.env.nominal();
     env.hardcore |= a.hardcore;
     if let Some(text) = &a.physics {
         env.physics = parse_physics(text)?;

@@ -228,7 +228,8 @@ fn progress_bar(budget: Budget, show: bool) -> ProgressBar {
 }
 
 /// Scores the policy on the selection seeds: the first solving evaluation, and the best policy
-/// so far (kept as a policy file).
+/// so far (kept as a policy file). Evaluations run on the nominal env (`EnvConfig::nominal`:
+/// no domain randomisation), whatever the training env.
 fn periodic_evaluation(
     opts: &RunOptions,
     trainer: &Trainer,
@@ -239,7 +240,7 @@ fn periodic_evaluation(
 ) -> Result<(), String> {
     let t = Instant::now();
     let seeds = SELECTION_SEEDS..SELECTION_SEEDS + opts.eval_episodes.max(1);
-    let s = Summary::of(&evaluate_parallel(&trainer.policy(), &opts.env, seeds, opts.threads)?);
+    let s = Summary::of(&evaluate_parallel(&trainer.policy(), &opts.env.nominal(), seeds, opts.threads)?);
     summary.eval_seconds += t.elapsed().as_secs_f64();
     let point = EvalPoint {
         iteration: trainer.iteration() - 1,
@@ -311,5 +312,5 @@ pub fn finish(
 fn held_out(policy: &Policy, opts: &RunOptions) -> Result<Summary, String> {
     let first = opts.test_first_seed;
     let end = first.checked_add(opts.eval_episodes).ok_or("the test seeds overflow u64")?;
-    Ok(Summary::of(&evaluate_parallel(policy, &opts.env, first..end, opts.threads)?))
+    Ok(Summary::of(&evaluate_parallel(policy, &opts.env.nominal(), first..end, opts.threads)?))
 }

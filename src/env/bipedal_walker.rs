@@ -94,6 +94,14 @@ impl EnvConfig {
         Self { hardcore: true, ..Self::default() }
     }
 
+    /// The env a policy trained here is evaluated on: this one without domain randomisation,
+    /// which is a training device, not the env a score is claimed for.
+    pub fn nominal(&self) -> Self {
+        let mut c = self.clone();
+        c.physics.randomize = None;
+        c
+    }
+
     pub fn time_limit(&self) -> u32 {
         self.max_episode_steps.unwrap_or(if self.hardcore { TIME_LIMIT_HARDCORE } else { TIME_LIMIT_NORMAL })
     }

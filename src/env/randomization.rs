@@ -30,6 +30,16 @@ pub struct Randomization {
     pub solvers: Vec<[usize; 2]>,
 }
 
+impl Randomization {
+    /// Training across two solvers, rapier's converged 4 × 12 (the default) and a Box2D-like
+    /// single coarse step of 32 PGS iterations, with nominal friction, torque and masses: the
+    /// setting under which tuned PPO's gait carried over to Gymnasium's Box2D env in the
+    /// transfer screen (`docs/PHYSICS.md`, *Transfer*).
+    pub fn across_solvers() -> Self {
+        Self { friction: nominal(), torque: nominal(), density: nominal(), solvers: vec![[4, 12], [1, 32]] }
+    }
+}
+
 fn nominal() -> [f32; 2] {
     [1.0, 1.0]
 }

@@ -290,8 +290,10 @@ fn fresh_seeds(w: &mut String, doc: &Report) {
         w,
         "The tuned presets were chosen on seed 1 by scores on seeds 0–99, so the table above \
          mixes tuning and testing. Here each preset is trained again on seeds never used before \
-         ({}), its best policy is chosen on the selection seeds (1,000,000 onwards) as before, and \
-         that policy is scored once on the test block {first}–{} that nothing looked at while the \
+         ({}), across two solvers (`{}`: rapier's 4 × 12 and a Box2D-like single coarse step, one \
+         drawn per episode; `docs/PHYSICS.md`, *Transfer*), its best policy is chosen on the \
+         selection seeds (1,000,000 onwards) of the nominal port as before, and that policy is \
+         scored once on the test block {first}–{} that nothing looked at while the \
          presets and the physics were tuned, in our port and in Gymnasium's own Box2D env{}. \
          *Taken at* is where the chosen policy was saved: env steps, training seconds (collection \
          and updates, one core) and, apart, the periodic evaluations' seconds up to then.\n",
@@ -308,6 +310,7 @@ fn fresh_seeds(w: &mut String, doc: &Report) {
             .map(|s| s.to_string())
             .collect::<Vec<_>>()
             .join(", "),
+        fresh[0].0.randomize.as_ref().map_or("none".into(), |r| serde_json::to_string(&r.solvers).expect("json")),
         first + n - 1,
         doc.gym_missing.map_or(String::new(), |why| format!(" (Gymnasium: not here, {why})"))
     );

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use serde_json::json;
 use walker_lab::algo::{Algo, AlgoConfig, Preset, STUDY_ALPHAS, STUDY_LAMBDAS};
-use walker_lab::env::EnvConfig;
+use walker_lab::env::{EnvConfig, Randomization};
 
 use super::batch::{run_jobs, write_outputs, Batch, Job, SweepRun};
 use super::gymnasium::{self, GymScore};
@@ -65,6 +65,8 @@ struct Experiment {
     budget: Budget,
     eval_every: u64,
     hardcore: bool,
+    /// Domain randomisation while training (evaluations are on the nominal env).
+    randomize: Option<Randomization>,
 }
 
 /// The study's Table 1: seconds for 1000 iterations, per value.
@@ -122,8 +124,11 @@ fn experiments(a: &ReportArgs) -> Vec<Experiment> {
         budget: Budget::Iterations(if q { iterations } else { 1000 }),
         eval_every: if q { 1 } else { eval_every },
         hardcore: false,
+        randomize: None,
     };
     let tuned = |name, part, algo, steps: u64, eval_every, hardcore, (first_seed, seeds, test_first_seed)| Experiment {
+        // The fresh-seed runs train across solvers, the setting that made the gait transfer.
+        randomize: (test_first_seed != 0).then(Randomization::across_solvers),
         name,
         part,
         algo,
@@ -198,7 +203,8 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
         if !wanted(&e) && !have_all {
             continue;
         }
-        let env = if e.hardcore { EnvConfig::hardcore() } else { EnvConfig::default() };
+        let mut env = if e.hardcore { EnvConfig::hardcore() } else { EnvConfig::default() };
+        env.physics.randomize = e.randomize.clone();
         let batch = Batch {
             env,
             preset: e.preset,
