@@ -27,6 +27,8 @@ mkdir -p "$XDG_RUNTIME_DIR" && chmod 700 "$XDG_RUNTIME_DIR"
 
 step "cargo fmt --check"
 cargo fmt --all -- --check
+step "the README's Speed table is the one docs/figures.json renders (scripts/figures.sh measures it)"
+python3 scripts/figures.py check docs/figures.json README.md
 step "cargo clippy --all-targets -- -D warnings"
 cargo clippy --all-targets -- -D warnings
 step "cargo test"

@@ -79,10 +79,19 @@ fn thin<T: Clone>(v: Vec<T>) -> Vec<T> {
 /// whose directory already holds the result of the same config and budget is not run again, so
 /// an interrupted batch resumes.
 pub fn run_jobs(jobs: &[Job], batch: &Batch, threads: usize) -> Result<Vec<SweepRun>, String> {
-    let param = batch.param;
-    let mut runs = run_queue(jobs.len(), threads, |i| {
-        let job = &jobs[i];
-        let (v, seed) = (job.value, job.seed);
+    Ok(run_groups(&[(jobs, batch)], threads)?.pop().expect("one group"))
+}
+
+/// [`run_jobs`] for several groups at once, each with its own settings, from one queue (so no
+/// core idles while a group's last run finishes); the runs come back per group, sorted by value,
+/// then seed.
+pub fn run_groups(groups: &[(&[Job], &Batch)], threads: usize) -> Result<Vec<Vec<SweepRun>>, String> {
+    let index: Vec<(usize, usize)> =
+        groups.iter().enumerate().flat_map(|(g, (jobs, _))| (0..jobs.len()).map(move |j| (g, j))).collect();
+    let done = run_queue(index.len(), threads, |k| {
+        let (g, j) = index[k];
+        let (job, batch) = (&groups[g].0[j], groups[g].1);
+        let (param, v, seed) = (batch.param, job.value, job.seed);
         let (r, resumed) = one_run(job, batch).map_err(|e| format!("{param} = {v}, seed {seed}: {e}"))?;
         if batch.json {
             println!("{}", json!({ "run": { "value": r.value, "summary": &r.summary }, "resumed": resumed }));
@@ -100,10 +109,16 @@ pub fn run_jobs(jobs: &[Job], batch: &Batch, threads: usize) -> Result<Vec<Sweep
                 s.eval.as_ref().map_or(f64::NAN, |e| e.mean)
             );
         }
-        Ok(r)
+        Ok((g, r))
     })?;
-    runs.sort_by(|x, y| x.value.total_cmp(&y.value).then(x.summary.seed.cmp(&y.summary.seed)));
-    Ok(runs)
+    let mut out: Vec<Vec<SweepRun>> = groups.iter().map(|_| Vec::new()).collect();
+    for (g, r) in done {
+        out[g].push(r);
+    }
+    for runs in &mut out {
+        runs.sort_by(|x, y| x.value.total_cmp(&y.value).then(x.summary.seed.cmp(&y.summary.seed)));
+    }
+    Ok(out)
 }
 
 /// The file a finished run leaves in its directory: what it was, and what it measured.

@@ -9,13 +9,14 @@ use super::{Experiment, GymScores, ReportArgs, STUDY_300, STUDY_SECONDS};
 use crate::cli::batch::{mean_sd, symbol, SweepRun};
 
 /// Every experiment's name as `experiments()` lists them, to name the ones not run yet.
-const EXPERIMENTS: [&str; 8] = [
+const EXPERIMENTS: [&str; 9] = [
     "q-learning-paper",
     "a2c-paper",
     "ppo-paper",
     "ppo-tuned",
     "a2c-tuned",
     "ppo-tuned-hardcore",
+    "ppo-tuned-fresh-solvers",
     "ppo-tuned-fresh",
     "a2c-tuned-fresh",
 ];
@@ -290,10 +291,10 @@ fn fresh_seeds(w: &mut String, doc: &Report) {
         w,
         "The tuned presets were chosen on seed 1 by scores on seeds 0–99, so the table above \
          mixes tuning and testing. Here each preset is trained again on seeds never used before \
-         ({}), across two solvers (`{}`: rapier's 4 × 12 and a Box2D-like single coarse step, one \
-         drawn per episode; `docs/PHYSICS.md`, *Transfer*), its best policy is chosen on the \
-         selection seeds (1,000,000 onwards) of the nominal port as before, and that policy is \
-         scored once on the test block {first}–{} that nothing looked at while the \
+         ({}) — as they are, and tuned PPO also *across solvers* (`randomize.solvers` = `{}`: \
+         rapier's 4 × 12 and a Box2D-like single coarse step, one drawn per episode; \
+         `docs/PHYSICS.md`, *Transfer*) — its best policy is chosen on the selection seeds \
+         (1,000,000 onwards) of the nominal port as before, and that policy is scored once on the test block {first}–{} that nothing looked at while the \
          presets and the physics were tuned, in our port and in Gymnasium's own Box2D env{}. \
          *Taken at* is where the chosen policy was saved: env steps, training seconds (collection \
          and updates, one core) and, apart, the periodic evaluations' seconds up to then.\n",
@@ -310,7 +311,7 @@ fn fresh_seeds(w: &mut String, doc: &Report) {
             .map(|s| s.to_string())
             .collect::<Vec<_>>()
             .join(", "),
-        fresh[0].0.randomize.as_ref().map_or("none".into(), |r| serde_json::to_string(&r.solvers).expect("json")),
+        serde_json::to_string(&walker_lab::env::Randomization::across_solvers().solvers).expect("json"),
         first + n - 1,
         doc.gym_missing.map_or(String::new(), |why| format!(" (Gymnasium: not here, {why})"))
     );
@@ -343,7 +344,7 @@ fn fresh_seeds(w: &mut String, doc: &Report) {
             let _ = writeln!(
                 w,
                 "| {} | {} | {}, {:.0}, {:.0} | {} | {} | {} / {} |",
-                e.algo.name(),
+                label(e),
                 s.seed,
                 b.at.global_step,
                 b.at.train_seconds,
@@ -354,7 +355,7 @@ fn fresh_seeds(w: &mut String, doc: &Report) {
                 if g.is_some() { yes(gym_ok) } else { "—" }
             );
         }
-        summary.push((e.algo, port, gym, port_solved, gym_solved, both, both_times));
+        summary.push((label(e), port, gym, port_solved, gym_solved, both, both_times));
     }
     let _ = writeln!(w, "\nOver seeds (mean of the seeds' test means, ± the half-width of a 95% t-interval):\n");
     let _ = writeln!(
@@ -362,7 +363,7 @@ fn fresh_seeds(w: &mut String, doc: &Report) {
         "| algorithm | seeds | our port | Gymnasium | solved in our port | in Gymnasium | in both | time to the solving policy: training s (median, range), evaluation s, env steps |"
     );
     let _ = writeln!(w, "|---|---|---|---|---|---|---|---|");
-    for (algo, port, gym, ps, gs, both, mut times) in summary {
+    for (name, port, gym, ps, gs, both, mut times) in summary {
         let interval = |xs: &[f64]| {
             if xs.is_empty() {
                 "—".to_string()
@@ -382,7 +383,7 @@ fn fresh_seeds(w: &mut String, doc: &Report) {
         let _ = writeln!(
             w,
             "| {} | {} | {} | {} | {ps} of {} | {} | {both} of {} | {time} |",
-            algo.name(),
+            name,
             port.len(),
             interval(&port),
             interval(&gym),
@@ -391,6 +392,11 @@ fn fresh_seeds(w: &mut String, doc: &Report) {
             port.len()
         );
     }
+}
+
+/// A fresh-seed experiment's name in its tables: the algorithm, and how it trained.
+fn label(e: &Experiment) -> String {
+    format!("{}{}", e.algo.name(), if e.randomize.is_some() { ", across solvers" } else { "" })
 }
 
 /// What agrees with the study and what does not, from the numbers above.

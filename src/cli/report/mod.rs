@@ -16,7 +16,7 @@ use serde_json::json;
 use walker_lab::algo::{Algo, AlgoConfig, Preset, STUDY_ALPHAS, STUDY_LAMBDAS};
 use walker_lab::env::{EnvConfig, Randomization};
 
-use super::batch::{run_jobs, write_outputs, Batch, Job, SweepRun};
+use super::batch::{run_groups, write_outputs, Batch, Job, SweepRun};
 use super::gymnasium::{self, GymScore};
 use super::run::{Budget, TEST_SEEDS};
 
@@ -127,8 +127,7 @@ fn experiments(a: &ReportArgs) -> Vec<Experiment> {
         randomize: None,
     };
     let tuned = |name, part, algo, steps: u64, eval_every, hardcore, (first_seed, seeds, test_first_seed)| Experiment {
-        // The fresh-seed runs train across solvers, the setting that made the gait transfer.
-        randomize: (test_first_seed != 0).then(Randomization::across_solvers),
+        randomize: None,
         name,
         part,
         algo,
@@ -151,6 +150,12 @@ fn experiments(a: &ReportArgs) -> Vec<Experiment> {
         tuned("a2c-tuned", "a2c-tuned", Algo::A2c, 5_000_000, 800, false, (1, a.seeds, 0)),
         tuned("ppo-tuned-hardcore", "hardcore", Algo::Ppo, 5_000_000, 25, true, (1, 1, 0)),
         // The honest re-run (issue 13): seeds never used before, the test block nobody tuned on.
+        // Tuned PPO trained across solvers, the setting under which the gait transferred in the
+        // screen (docs/PHYSICS.md, Transfer); then both tuned presets as they are.
+        Experiment {
+            randomize: Some(Randomization::across_solvers()),
+            ..tuned("ppo-tuned-fresh-solvers", "fresh", Algo::Ppo, 5_000_000, 25, false, fresh)
+        },
         tuned("ppo-tuned-fresh", "fresh", Algo::Ppo, 5_000_000, 25, false, fresh),
         tuned("a2c-tuned-fresh", "fresh", Algo::A2c, 5_000_000, 800, false, fresh),
     ]
@@ -197,30 +202,39 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
         eprintln!("report: the Gymnasium column is skipped: {why}");
     }
     let mut gym = GymScores::new();
-    for (e, jobs) in plan {
-        // A part not asked for still enters the report if its runs are already there.
-        let have_all = jobs.iter().all(|j| j.dir.join("result.json").exists());
-        if !wanted(&e) && !have_all {
-            continue;
-        }
-        let mut env = if e.hardcore { EnvConfig::hardcore() } else { EnvConfig::default() };
-        env.physics.randomize = e.randomize.clone();
-        let batch = Batch {
-            env,
-            preset: e.preset,
-            budget: e.budget,
-            eval_every: e.eval_every,
-            eval_episodes,
-            test_first_seed: e.test_first_seed,
-            param: e.param,
-            json: false,
-            // Kept small enough to commit: no per-iteration metrics; policies only for the
-            // tuned runs (64-64 networks), whose best policy may be shipped.
-            metrics: false,
-            policies: e.preset == Preset::Tuned,
-        };
+    // A part not asked for still enters the report if its runs are already there.
+    let plan: Vec<(Experiment, Vec<Job>)> = plan
+        .into_iter()
+        .filter(|(e, jobs)| wanted(e) || jobs.iter().all(|j| j.dir.join("result.json").exists()))
+        .collect();
+    let batches: Vec<Batch> = plan
+        .iter()
+        .map(|(e, _)| {
+            let mut env = if e.hardcore { EnvConfig::hardcore() } else { EnvConfig::default() };
+            env.physics.randomize = e.randomize.clone();
+            Batch {
+                env,
+                preset: e.preset,
+                budget: e.budget,
+                eval_every: e.eval_every,
+                eval_episodes,
+                test_first_seed: e.test_first_seed,
+                param: e.param,
+                json: false,
+                // Kept small enough to commit: no per-iteration metrics; policies only for the
+                // tuned runs, whose best policy may be shipped.
+                metrics: false,
+                policies: e.preset == Preset::Tuned,
+            }
+        })
+        .collect();
+    for (e, jobs) in &plan {
         eprintln!("{}: {} runs", e.name, jobs.len());
-        let runs = run_jobs(&jobs, &batch, a.threads)?; // sorted by value, then seed
+    }
+    // One queue for every run, so no core idles while an experiment's last run finishes.
+    let groups: Vec<(&[Job], &Batch)> = plan.iter().zip(&batches).map(|((_, j), b)| (j.as_slice(), b)).collect();
+    let all_runs = run_groups(&groups, a.threads)?; // per experiment, sorted by value, then seed
+    for (((e, jobs), batch), runs) in plan.into_iter().zip(&batches).zip(all_runs) {
         let dir = figures.join(e.name);
         fs::create_dir_all(&dir).map_err(|err| format!("{}: {err}", dir.display()))?;
         write_outputs(&dir, e.algo, e.preset.name(), e.param, &e.values, &runs, eval_episodes)?;
