@@ -21,6 +21,10 @@ pub struct GymScore {
     pub std: f64,
     pub share_300: f64,
     pub share_fell: f64,
+    /// Mean episode length (1600 for a gait that never finishes nor falls); absent in scores
+    /// cached before it was kept, which are then taken again.
+    #[serde(default)]
+    pub mean_length: Option<f64>,
 }
 
 /// The cache file: the score and what it was taken of.
@@ -52,8 +56,13 @@ pub fn unavailable() -> Option<String> {
 pub fn score(policy: &Path, first_seed: u64, episodes: u64, hardcore: bool, cache: &Path) -> Result<GymScore, String> {
     let text = std::fs::read(policy).map_err(|e| format!("{}: {e}", policy.display()))?;
     let key = Fnv1a::hex_of(&text);
-    let fresh =
-        |c: &Cached| c.policy == key && c.episodes == episodes && c.first_seed == first_seed && c.hardcore == hardcore;
+    let fresh = |c: &Cached| {
+        c.policy == key
+            && c.episodes == episodes
+            && c.first_seed == first_seed
+            && c.hardcore == hardcore
+            && c.result.mean_length.is_some()
+    };
     if let Some(c) = std::fs::read_to_string(cache).ok().and_then(|t| serde_json::from_str::<Cached>(&t).ok()) {
         if fresh(&c) {
             return Ok(c.result);

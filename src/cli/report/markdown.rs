@@ -317,10 +317,13 @@ fn fresh_seeds(w: &mut String, doc: &Report) {
     );
     let _ = writeln!(
         w,
-        "| run | seed | taken at: steps, training s, evaluation s | our port: mean ± sd, ≥ 300, fell | Gymnasium: mean ± sd, ≥ 300, fell | solved: port / Gymnasium |"
+        "| run | seed | taken at: steps, training s, evaluation s | our port: mean ± sd, ≥ 300, fell, mean length | Gymnasium: mean ± sd, ≥ 300, fell, mean length | solved: port / Gymnasium |"
     );
     let _ = writeln!(w, "|---|---|---|---|---|---|");
-    let score = |m: f64, sd: f64, s3: f64, f: f64| format!("{m:.1} ± {sd:.1}, {:.0}%, {:.0}%", 100.0 * s3, 100.0 * f);
+    let score = |m: f64, sd: f64, s3: f64, f: f64, len: Option<f64>| {
+        let len = len.map_or(String::new(), |l| format!(", {l:.0}"));
+        format!("{m:.1} ± {sd:.1}, {:.0}%, {:.0}%{len}", 100.0 * s3, 100.0 * f)
+    };
     let yes = |b: bool| if b { "**yes**" } else { "no" };
     let mut summary = Vec::new();
     for (e, runs) in &fresh {
@@ -349,8 +352,8 @@ fn fresh_seeds(w: &mut String, doc: &Report) {
                 b.at.global_step,
                 b.at.train_seconds,
                 b.at.eval_seconds,
-                score(ev.mean, ev.std, ev.share_300, ev.share_fell),
-                g.map_or("—".into(), |g| score(g.mean, g.std, g.share_300, g.share_fell)),
+                score(ev.mean, ev.std, ev.share_300, ev.share_fell, Some(ev.mean_length)),
+                g.map_or("—".into(), |g| score(g.mean, g.std, g.share_300, g.share_fell, g.mean_length)),
                 yes(b.solved),
                 if g.is_some() { yes(gym_ok) } else { "—" }
             );
