@@ -456,6 +456,24 @@ fn findings(w: &mut String, doc: &Report) {
             all.len()
         );
     }
+    for (e, runs) in doc.fresh() {
+        let gym_ok = |r: &SweepRun| {
+            doc.gym
+                .get(&(e.name, r.value.to_bits(), r.summary.seed))
+                .is_some_and(|g| walker_lab::algo::solved(g.episodes as usize, g.mean))
+        };
+        let port_ok = |r: &SweepRun| r.summary.best.as_ref().is_some_and(|b| b.solved);
+        let _ = writeln!(
+            w,
+            "- **Fresh seeds, {}.** On the untouched test block, {} of {} seeds' chosen policies solve our \
+             port, {} solve Gymnasium's Box2D env and {} solve both.",
+            label(e),
+            count(runs, port_ok),
+            runs.len(),
+            count(runs, gym_ok),
+            count(runs, |r| port_ok(r) && gym_ok(r))
+        );
+    }
 }
 
 /// A2C's or PPO's finding: where 300 was reached by each rule, and the best and worst λ.
