@@ -117,7 +117,7 @@ def render_tables(d):
         m = mlp[0]
         gemm = {x["what"]: x["gmacs"] for x in pick(r, "gemm")}
         wide = gemm.get("forward 128→128")
-        narrow = [v for k, v in gemm.items() if "→4" in k or "→1" in k or "128×4" in k]
+        narrow = [v for k, v in gemm.items() if re.search(r"→[14]\b", k) or "128×4" in k]
         out.append(
             f"| MLP {m['net']}, minibatch {m['batch']}, forward + backward | {fmt(m['samples_per_second_forward_backward'])} samples/s; "
             f"forward {m['forward_gmacs']:.1f}, backward {m['backward_gmacs']:.1f} GMAC/s | 128×128 products {fmt(wide, 1)} GMAC/s; "
