@@ -2,7 +2,7 @@
 # Runs a Python script with Gymnasium's own Box2D BipedalWalker-v3 at hand, in a pinned venv
 # that this script makes on first use (target/gymnasium-venv; ~150 MB from PyPI, under a minute)
 # and reuses after. Nothing else in Walker Lab needs Python.
-#   bash scripts/gymnasium.sh scripts/gymnasium_eval.py --policy www/pretrained/ppo-tuned.json
+#   bash scripts/gymnasium.sh scripts/gymnasium_eval.py --policy www/pretrained/walker.json
 set -euo pipefail
 cd "$(dirname "$0")/.."
 venv=target/gymnasium-venv

@@ -6,7 +6,7 @@ uses (linear, tanh, relu, the study's eval-mode batch norm `affine`, `batch_norm
 and Q-learning's sparse table. It plays the policy's deterministic action (the Gaussian's mean,
 or the table's greedy action) on the given seeds and prints the same summary as `wl eval`.
 
-    bash scripts/gymnasium.sh scripts/gymnasium_eval.py --policy www/pretrained/ppo-tuned.json --episodes 100
+    bash scripts/gymnasium.sh scripts/gymnasium_eval.py --policy www/pretrained/walker.json --episodes 100
 
 (`scripts/gymnasium.sh` makes the pinned venv on first use: gymnasium 1.4.0, Box2D, numpy.)
 Exit status 2 with a message naming the problem for a missing, corrupt or mismatched file.

@@ -466,10 +466,13 @@ fn tuned_ppo_lifts_the_return_well_above_random_within_400k_steps() {
 fn the_shipped_walker_loads_and_walks() {
     // www/pretrained/ is what the page plays first: a valid, current policy file that finishes
     // the course. Its full evaluation (100 held-out seeds) is in the README; here, five of them.
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/www/pretrained/ppo-tuned.json"))
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/www/pretrained/walker.json"))
         .expect("the shipped policy file");
     let file = walker_lab::algo::policy_file::PolicyFile::from_json(&text).expect("a valid policy file");
-    assert_eq!(file.algo, walker_lab::algo::Algo::Ppo);
+    // A2C `tuned`, fresh seed 101's best policy: it solves both our port and Gymnasium's env on
+    // the test block (docs/REPORT.md, *The honest re-run*).
+    assert_eq!(file.algo, walker_lab::algo::Algo::A2c);
+    assert_eq!(file.seed, 101);
     let policy = file.policy().expect("a policy");
     let mut env = walker_lab::env::BipedalWalker::new(walker_lab::env::EnvConfig::default());
     let reports = walker_lab::algo::evaluate(&policy, &mut env, 0..5).expect("evaluation");

@@ -8,7 +8,7 @@ import { Runs } from './runs.js';
 import { createRenderer } from './view.js';
 
 const $ = (id) => document.getElementById(id);
-const PRETRAINED = 'www/pretrained/ppo-tuned.json';
+const PRETRAINED = 'www/pretrained/walker.json';
 
 // ---------- the form and the runs ----------
 

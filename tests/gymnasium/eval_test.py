@@ -24,7 +24,7 @@ sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import gymnasium_eval as ge  # noqa: E402
 
 WL = os.path.abspath(sys.argv[1])
-SHIPPED = os.path.join(ROOT, "www", "pretrained", "ppo-tuned.json")
+SHIPPED = os.path.join(ROOT, "www", "pretrained", "walker.json")
 EVAL = os.path.join(ROOT, "scripts", "gymnasium_eval.py")
 
 
