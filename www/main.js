@@ -62,7 +62,7 @@ async function loadPretrained() {
   try {
     const r = await fetch(PRETRAINED);
     if (!r.ok) throw new Error(`${r.status} ${r.statusText}`);
-    loadIntoViewer(await r.text(), 'the shipped PPO walker');
+    loadIntoViewer(await r.text(), 'the shipped walker');
   } catch (e) {
     $('view-status').textContent = `no pretrained walker: ${e.message ?? e}`;
   }
