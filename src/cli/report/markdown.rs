@@ -1,12 +1,15 @@
 //! REPORT.md's text, one function per section, from the runs `report` gathered: what it says is
 //! computed here; what was run is decided in the parent module.
 
+mod fresh;
+
 use std::fmt::Write as _;
 
 use walker_lab::algo::{Algo, Preset};
 
 use super::{Experiment, GymScores, ReportArgs, STUDY_300, STUDY_SECONDS};
 use crate::cli::batch::{mean_sd, symbol, SweepRun};
+use crate::cli::gymnasium::GymScore;
 
 /// Every experiment's name as `experiments()` lists them, to name the ones not run yet.
 const EXPERIMENTS: [&str; 9] = [
@@ -48,6 +51,16 @@ impl Report<'_> {
     fn fresh(&self) -> Vec<&(Experiment, Vec<SweepRun>)> {
         self.done.iter().filter(|(e, _)| e.test_first_seed != 0).collect()
     }
+
+    /// The run's best policy scored in Gymnasium's own env, if it was.
+    fn gym_score(&self, e: &Experiment, r: &SweepRun) -> Option<&GymScore> {
+        self.gym.get(&(e.name, r.value.to_bits(), r.summary.seed))
+    }
+
+    /// Whether that score solves the env (the core's rule).
+    fn gym_solved(&self, e: &Experiment, r: &SweepRun) -> bool {
+        self.gym_score(e, r).is_some_and(|g| walker_lab::algo::solved(g.episodes as usize, g.mean))
+    }
 }
 
 /// The whole of REPORT.md.
@@ -66,7 +79,7 @@ pub(super) fn markdown(
     slow_runs(&mut m, &doc);
     reaching_300(&mut m, &doc);
     tuned_presets(&mut m, &doc);
-    fresh_seeds(&mut m, &doc);
+    fresh::section(&mut m, &doc);
     findings(&mut m, &doc);
     m
 }
@@ -263,7 +276,7 @@ fn tuned_presets(w: &mut String, doc: &Report) {
                         100.0 * ev.share_fell
                     )),
                     if best.is_some_and(|(b, _)| b.solved) { "**yes**" } else { "no" },
-                    doc.gym.get(&(e.name, r.value.to_bits(), s.seed)).map_or("—".into(), |g| format!(
+                    doc.gym_score(e, r).map_or("—".into(), |g| format!(
                         "{:.1} ± {:.1}, {:.0}%, {:.0}%",
                         g.mean,
                         g.std,
@@ -275,131 +288,6 @@ fn tuned_presets(w: &mut String, doc: &Report) {
             }
         }
     }
-}
-
-/// The tuned presets re-run on fresh seeds and scored on the untouched test block in both envs:
-/// per seed, then over seeds with 95% intervals, the share solved and the time to solve.
-fn fresh_seeds(w: &mut String, doc: &Report) {
-    let fresh = doc.fresh();
-    if fresh.is_empty() {
-        return;
-    }
-    let n = doc.eval_episodes;
-    let first = fresh[0].0.test_first_seed;
-    let _ = writeln!(w, "\n## The honest re-run: fresh seeds, an untouched test block\n");
-    let _ = writeln!(
-        w,
-        "The tuned presets were chosen on seed 1 by scores on seeds 0–99, so the table above \
-         mixes tuning and testing. Here each preset is trained again on seeds never used before \
-         ({}) — as they are, and tuned PPO also *across solvers* (`randomize.solvers` = `{}`: \
-         rapier's 4 × 12 and a Box2D-like single coarse step, one drawn per episode; \
-         `docs/PHYSICS.md`, *Transfer*) — its best policy is chosen on the selection seeds \
-         (1,000,000 onwards) of the nominal port as before, and that policy is scored once on the test block {first}–{} that nothing looked at while the \
-         presets and the physics were tuned, in our port and in Gymnasium's own Box2D env{}. \
-         *Taken at* is where the chosen policy was saved: env steps, training seconds (collection \
-         and updates, one core) and, apart, the periodic evaluations' seconds up to then.\n",
-        fresh
-            .iter()
-            .flat_map(|(_, r)| r.iter().map(|r| r.summary.seed))
-            .fold(Vec::new(), |mut v, s| {
-                if !v.contains(&s) {
-                    v.push(s)
-                }
-                v
-            })
-            .iter()
-            .map(|s| s.to_string())
-            .collect::<Vec<_>>()
-            .join(", "),
-        serde_json::to_string(&walker_lab::env::Randomization::across_solvers().solvers).expect("json"),
-        first + n - 1,
-        doc.gym_missing.map_or(String::new(), |why| format!(" (Gymnasium: not here, {why})"))
-    );
-    let _ = writeln!(
-        w,
-        "| run | seed | taken at: steps, training s, evaluation s | our port: mean ± sd, ≥ 300, fell, mean length | Gymnasium: mean ± sd, ≥ 300, fell, mean length | solved: port / Gymnasium |"
-    );
-    let _ = writeln!(w, "|---|---|---|---|---|---|");
-    let score = |m: f64, sd: f64, s3: f64, f: f64, len: Option<f64>| {
-        let len = len.map_or(String::new(), |l| format!(", {l:.0}"));
-        format!("{m:.1} ± {sd:.1}, {:.0}%, {:.0}%{len}", 100.0 * s3, 100.0 * f)
-    };
-    let yes = |b: bool| if b { "**yes**" } else { "no" };
-    let mut summary = Vec::new();
-    for (e, runs) in &fresh {
-        let (mut port, mut gym, mut both_times) = (Vec::new(), Vec::new(), Vec::new());
-        let (mut port_solved, mut gym_solved, mut both) = (0, 0, 0);
-        for r in runs {
-            let s = &r.summary;
-            let Some((b, ev)) = s.best.as_ref().and_then(|b| b.eval.as_ref().map(|ev| (b, ev))) else { continue };
-            let g = doc.gym.get(&(e.name, r.value.to_bits(), s.seed));
-            let gym_ok = g.is_some_and(|g| walker_lab::algo::solved(g.episodes as usize, g.mean));
-            port.push(ev.mean);
-            port_solved += b.solved as usize;
-            if let Some(g) = g {
-                gym.push(g.mean);
-                gym_solved += gym_ok as usize;
-            }
-            if b.solved && gym_ok {
-                both += 1;
-                both_times.push((b.at.train_seconds, b.at.eval_seconds, b.at.global_step));
-            }
-            let _ = writeln!(
-                w,
-                "| {} | {} | {}, {:.0}, {:.0} | {} | {} | {} / {} |",
-                label(e),
-                s.seed,
-                b.at.global_step,
-                b.at.train_seconds,
-                b.at.eval_seconds,
-                score(ev.mean, ev.std, ev.share_300, ev.share_fell, Some(ev.mean_length)),
-                g.map_or("—".into(), |g| score(g.mean, g.std, g.share_300, g.share_fell, g.mean_length)),
-                yes(b.solved),
-                if g.is_some() { yes(gym_ok) } else { "—" }
-            );
-        }
-        summary.push((label(e), port, gym, port_solved, gym_solved, both, both_times));
-    }
-    let _ = writeln!(w, "\nOver seeds (mean of the seeds' test means, ± the half-width of a 95% t-interval):\n");
-    let _ = writeln!(
-        w,
-        "| algorithm | seeds | our port | Gymnasium | solved in our port | in Gymnasium | in both | time to the solving policy: training s (median, range), evaluation s, env steps |"
-    );
-    let _ = writeln!(w, "|---|---|---|---|---|---|---|---|");
-    for (name, port, gym, ps, gs, both, mut times) in summary {
-        let interval = |xs: &[f64]| {
-            if xs.is_empty() {
-                "—".to_string()
-            } else if xs.len() == 1 {
-                format!("{:.1} (one seed)", xs[0])
-            } else {
-                format!("{:.1} ± {:.1}", mean_sd(xs).0, crate::cli::batch::ci95_half_width(xs))
-            }
-        };
-        times.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let time = match (times.first(), times.get(times.len() / 2), times.last()) {
-            (Some(lo), Some(mid), Some(hi)) => {
-                format!("{:.0} ({:.0}–{:.0}), {:.0}, {}", mid.0, lo.0, hi.0, mid.1, mid.2)
-            }
-            _ => "none solved both".into(),
-        };
-        let _ = writeln!(
-            w,
-            "| {} | {} | {} | {} | {ps} of {} | {} | {both} of {} | {time} |",
-            name,
-            port.len(),
-            interval(&port),
-            interval(&gym),
-            port.len(),
-            if gym.is_empty() { "—".to_string() } else { format!("{gs} of {}", gym.len()) },
-            port.len()
-        );
-    }
-}
-
-/// A fresh-seed experiment's name in its tables: the algorithm, and how it trained.
-fn label(e: &Experiment) -> String {
-    format!("{}{}", e.algo.name(), if e.randomize.is_some() { ", across solvers" } else { "" })
 }
 
 /// What agrees with the study and what does not, from the numbers above.
@@ -457,17 +345,13 @@ fn findings(w: &mut String, doc: &Report) {
         );
     }
     for (e, runs) in doc.fresh() {
-        let gym_ok = |r: &SweepRun| {
-            doc.gym
-                .get(&(e.name, r.value.to_bits(), r.summary.seed))
-                .is_some_and(|g| walker_lab::algo::solved(g.episodes as usize, g.mean))
-        };
+        let gym_ok = |r: &SweepRun| doc.gym_solved(e, r);
         let port_ok = |r: &SweepRun| r.summary.best.as_ref().is_some_and(|b| b.solved);
         let _ = writeln!(
             w,
             "- **Fresh seeds, {}.** On the untouched test block, {} of {} seeds' chosen policies solve our \
              port, {} solve Gymnasium's Box2D env and {} solve both.",
-            label(e),
+            fresh::label(e),
             count(runs, port_ok),
             runs.len(),
             count(runs, gym_ok),
