@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Issue 13's screen: does a physics or observation setting make the gait transfer to Gymnasium's
-# own Box2D env? Trains tuned PPO with each setting on screening seeds, two runs at a time (one
-# core each), and scores every run's best policy on a development block of seeds in both envs.
-#   bash scripts/transfer_screen.sh OUT STEPS SEED... -- NAME=PHYSICS_JSON ...
+# own Box2D env? Trains a tuned preset (PPO, or ALGO=a2c) with each setting on screening seeds,
+# two runs at a time (one core each), and scores every run's best policy on a development block
+# of seeds in both envs.
+#   [ALGO=a2c] bash scripts/transfer_screen.sh OUT STEPS SEED... -- NAME=PHYSICS_JSON ...
 # e.g. bash scripts/transfer_screen.sh target/screen 1500000 21 22 -- plain='{}' box2d_flags='{"box2d_contact_flags":true}'
 # Seeds: screening uses its own training seeds (not the report's 1-3, nor the fresh ones kept for
 # the final runs) and scores on the development block 1000-1049; the test block is left alone.
@@ -14,6 +15,9 @@ seeds=()
 while [[ $1 != -- ]]; do seeds+=("$1"); shift; done
 shift
 wl=./target/release/walker-lab
+algo=${ALGO:-ppo}
+# Periodic evaluation every ~100k env steps, as in the report: 25 PPO iterations, 800 A2C ones.
+every=$([[ $algo == a2c ]] && echo 800 || echo 25)
 cargo build --release --quiet  # a stale binary would miss new settings
 dev_first=1000 dev_n=50
 jobs=()
@@ -22,8 +26,8 @@ run() {
   local name=$1 seed=$2 physics=$3 dir="$out/$1/seed$2"
   mkdir -p "$dir"
   if [[ ! -f $dir/best-policy.json ]]; then
-    "$wl" train --algo ppo --preset tuned --steps "$steps" --seed "$seed" --physics "$physics" \
-      --eval-every 25 --eval-episodes 100 --threads 1 --out "$dir" --json > "$dir/train.jsonl" 2> "$dir/train.log"
+    "$wl" train --algo "$algo" --preset tuned --steps "$steps" --seed "$seed" --physics "$physics" \
+      --eval-every $every --eval-episodes 100 --threads 1 --out "$dir" --json > "$dir/train.jsonl" 2> "$dir/train.log"
   fi
   "$wl" eval --policy "$dir/best-policy.json" --first-seed $dev_first --episodes $dev_n --threads 1 --json \
     | tail -1 > "$dir/port.json"

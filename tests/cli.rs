@@ -212,3 +212,31 @@ fn report_quick_runs_the_whole_pipeline_and_resumes() {
     let _ = std::fs::remove_dir_all(&runs);
     let _ = std::fs::remove_dir_all(&doc);
 }
+
+#[test]
+fn replay_takes_a_recorded_gymnasium_trace_and_refuses_a_bad_one_by_step_and_field() {
+    // A trace that scripts/motor_load.py recorded in Gymnasium: the hips split at full torque.
+    let good = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/transfer/motor-load/traces/split-1.0.json");
+    let o = wl(&["replay", "--trace", good, "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let summary: serde_json::Value = serde_json::from_str(out.lines().last().unwrap()).unwrap();
+    assert_eq!(summary["compared"], 51, "{summary}");
+    // The first step is the fixture's start, which the port matches.
+    assert!(summary["steps_within_tolerance"].as_u64().unwrap() >= 1, "{summary}");
+
+    let dir = tmp("trace");
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.json");
+    let obs = vec![0.0; 24];
+    for (text, needle) in [
+        (serde_json::json!([{ "action": [0, 0, 0, 0], "obs": [0, 0, 0] }]).to_string(), "step 0: \"obs\" has 3 numbers, not 24"),
+        (serde_json::json!([{ "action": [0, 0, 0, 0], "obs": obs }, { "action": [0, "x", 0, 0], "obs": obs }]).to_string(), "step 1: \"action\""),
+        ("[]".to_string(), "no steps"),
+        ("{".to_string(), "not JSON"),
+    ] {
+        std::fs::write(&bad, text).unwrap();
+        refused(&["replay", "--trace", bad.to_str().unwrap()], needle);
+    }
+    refused(&["replay", "--trace", "/nonexistent/trace.json"], "--trace /nonexistent/trace.json");
+}

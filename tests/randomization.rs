@@ -15,7 +15,7 @@ fn with(randomize: Randomization) -> EnvConfig {
 
 #[test]
 fn ranges_of_one_leave_every_bit_as_the_nominal_physics_and_off_leaves_the_json_alone() {
-    let ones = with(Randomization { friction: [1.0, 1.0], torque: [1.0, 1.0], density: [1.0, 1.0], solvers: vec![] });
+    let ones = with(Randomization { friction: [1.0, 1.0], torque: [1.0, 1.0], density: [1.0, 1.0], ..Randomization::NOMINAL });
     assert_eq!(trajectory_checksum(&ones, 3, 600), trajectory_checksum(&EnvConfig::default(), 3, 600));
     let json = serde_json::to_string(&PhysicsSettings::default()).unwrap();
     assert!(!json.contains("randomize") && !json.contains("box2d_contact_flags"), "{json}");
@@ -23,7 +23,7 @@ fn ranges_of_one_leave_every_bit_as_the_nominal_physics_and_off_leaves_the_json_
 
 #[test]
 fn each_seed_draws_its_own_physics_within_the_ranges_and_the_same_seed_the_same() {
-    let r = Randomization { friction: [0.7, 1.3], torque: [0.8, 1.2], density: [0.9, 1.1], solvers: vec![] };
+    let r = Randomization { friction: [0.7, 1.3], torque: [0.8, 1.2], density: [0.9, 1.1], ..Randomization::NOMINAL };
     let mut env = BipedalWalker::new(with(r.clone()));
     let mut draws = Vec::new();
     for seed in 0..20 {
@@ -48,16 +48,16 @@ fn each_seed_draws_its_own_physics_within_the_ranges_and_the_same_seed_the_same(
 #[test]
 fn a_weaker_motor_turns_the_hip_slower_and_bad_ranges_are_refused_by_name() {
     let (hip, _) = motor_check(&EnvConfig::default());
-    let weak = with(Randomization { friction: [1.0, 1.0], torque: [0.5, 0.5], density: [1.0, 1.0], solvers: vec![] });
+    let weak = with(Randomization { friction: [1.0, 1.0], torque: [0.5, 0.5], density: [1.0, 1.0], ..Randomization::NOMINAL });
     let (weak_hip, _) = motor_check(&weak);
     assert!(weak_hip < hip - 0.2, "hip speed {weak_hip} with half the torque, {hip} with all of it");
     for (r, needle) in [
         (
-            Randomization { friction: [0.4, 1.0], torque: [1.0, 1.0], density: [1.0, 1.0], solvers: vec![] },
+            Randomization { friction: [0.4, 1.0], torque: [1.0, 1.0], density: [1.0, 1.0], ..Randomization::NOMINAL },
             "physics.randomize.friction",
         ),
         (
-            Randomization { friction: [1.0, 1.0], torque: [1.2, 0.9], density: [1.0, 1.0], solvers: vec![] },
+            Randomization { friction: [1.0, 1.0], torque: [1.2, 0.9], density: [1.0, 1.0], ..Randomization::NOMINAL },
             "low end 1.2 is above",
         ),
     ] {
@@ -78,7 +78,7 @@ fn a_solver_list_draws_one_solver_per_episode_and_a_single_step_changes_the_traj
         .collect();
     assert!(solvers.contains(&[4, 12]) && solvers.contains(&[1, 32]), "{solvers:?}");
     // The factors' draws come first, so adding solvers leaves them as they were.
-    let factors = Randomization { friction: [0.7, 1.3], torque: [0.8, 1.2], density: [0.9, 1.1], solvers: vec![] };
+    let factors = Randomization { friction: [0.7, 1.3], torque: [0.8, 1.2], density: [0.9, 1.1], ..Randomization::NOMINAL };
     let mut a = BipedalWalker::new(with(factors.clone()));
     let mut b = BipedalWalker::new(with(Randomization { solvers: vec![[1, 32]], ..factors }));
     a.reset(3);
@@ -105,4 +105,50 @@ fn a_solver_out_of_range_is_refused_with_its_place_in_the_list() {
     assert!(e.contains("physics.randomize.solvers[1].substeps"), "{e}");
     let e = serde_json::from_str::<Randomization>(r#"{"solvers":[[4]]}"#).unwrap_err().to_string();
     assert!(e.contains("length 2") || e.contains("2 elements") || e.contains("array"), "{e}");
+}
+
+/// The lowest shin end's height just after reset: the foot's clearance at spawn.
+fn lowest_foot(env: &BipedalWalker) -> f32 {
+    let w = env.world();
+    [1, 3]
+        .iter()
+        .map(|&k| {
+            let pose = w.body_pose(w.robot.legs[k]);
+            let [_, half_h] = w.leg_half_extents(k);
+            pose.y - half_h * pose.angle.cos()
+        })
+        .fold(f32::INFINITY, f32::min)
+}
+
+#[test]
+fn longer_and_wider_legs_are_built_as_drawn_with_the_feet_starting_where_they_did() {
+    let r = Randomization { leg_length: [1.2, 1.2], leg_width: [0.8, 0.8], ..Randomization::NOMINAL };
+    let mut long = BipedalWalker::new(with(r));
+    let mut plain = BipedalWalker::new(EnvConfig::default());
+    long.reset(4);
+    plain.reset(4);
+    let (p, w) = (long.perturbation(), long.world());
+    assert_eq!((p.leg_length, p.leg_width), (1.2, 0.8));
+    for k in 0..4 {
+        let ([lw, lh], [nw, nh]) = (w.leg_half_extents(k), plain.world().leg_half_extents(k));
+        assert!((lw - 0.8 * nw).abs() < 1e-6 && (lh - 1.2 * nh).abs() < 1e-6, "leg {k}: {lw}×{lh} against {nw}×{nh}");
+    }
+    let (hl, hp) = (w.body_pose(w.robot.hull).y, plain.world().body_pose(plain.world().robot.hull).y);
+    assert!(hl > hp + 0.1, "the hull starts higher on longer legs: {hl} against {hp}");
+    assert!((lowest_foot(&long) - lowest_foot(&plain)).abs() < 1e-3, "{} {}", lowest_foot(&long), lowest_foot(&plain));
+    let geometry = with(Randomization { leg_length: [0.9, 1.1], leg_width: [0.8, 1.2], ..Randomization::NOMINAL });
+    assert_ne!(trajectory_checksum(&geometry, 3, 300), trajectory_checksum(&EnvConfig::default(), 3, 300));
+    // The geometry is drawn last: the other factors and the solver are drawn as without it.
+    let factors = Randomization { friction: [0.7, 1.3], solvers: vec![[4, 12], [1, 32]], ..Randomization::NOMINAL };
+    let mut a = BipedalWalker::new(with(factors.clone()));
+    let mut b = BipedalWalker::new(with(Randomization { leg_length: [0.9, 1.1], ..factors }));
+    for seed in 0..10 {
+        a.reset(seed);
+        b.reset(seed);
+        let (pa, pb) = (a.perturbation(), b.perturbation());
+        assert_eq!((pa.friction, pa.solver), (pb.friction, pb.solver));
+        assert!((0.9..=1.1).contains(&pb.leg_length) && pa.leg_length == 1.0, "{pb:?}");
+    }
+    let e = with(Randomization { leg_length: [0.4, 1.0], ..Randomization::NOMINAL }).validate().unwrap_err();
+    assert!(e.contains("physics.randomize.leg_length"), "{e}");
 }

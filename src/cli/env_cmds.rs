@@ -45,6 +45,12 @@ pub struct ReplayArgs {
     /// Print every step, not just the summary of the first 60.
     #[arg(long)]
     pub all: bool,
+    /// Replay this trace instead of the fixtures' heuristic ones: a JSON list of
+    /// {"action": [4], "obs": [24]} recorded in Gymnasium's BipedalWalker-v3 from `reset(seed=0)`
+    /// (the normal fixture's terrain), whose first action is the fixture's
+    /// (`scripts/motor_load.py` writes them).
+    #[arg(long, value_name = "FILE")]
+    pub trace: Option<String>,
     #[arg(long)]
     pub json: bool,
 }
@@ -123,19 +129,27 @@ fn fixture(index: usize) -> (String, RecordedDraws, Vec<(Action, Observation)>) 
     let all: serde_json::Value = serde_json::from_str(FIXTURES).expect("embedded fixture parses");
     let entry = &all[index];
     let draws = RecordedDraws::from_json(&entry["rng_calls_in_order"]).expect("embedded draws parse");
-    let arr = |v: &serde_json::Value| -> Vec<f32> {
-        v.as_array().expect("list").iter().map(|x| x.as_f64().expect("number") as f32).collect()
-    };
-    let trace = entry["heuristic_trace_first_200"]
-        .as_array()
-        .expect("trace")
-        .iter()
-        .map(|s| {
-            let (a, o) = (arr(&s["action"]), arr(&s["obs"]));
-            (a.try_into().expect("4 actions"), o.try_into().expect("24 floats"))
-        })
-        .collect();
+    let trace = parse_trace(&entry["heuristic_trace_first_200"]).expect("embedded trace parses");
     (entry["env_id"].as_str().unwrap_or("?").to_string(), draws, trace)
+}
+
+/// A trace: a list of {"action": 4 numbers, "obs": 24 numbers}; an error names the step and field.
+fn parse_trace(v: &serde_json::Value) -> Result<Vec<(Action, Observation)>, String> {
+    fn floats<const N: usize>(v: &serde_json::Value, t: usize, key: &str) -> Result<[f32; N], String> {
+        let list = v[key].as_array().ok_or_else(|| format!("step {t}: \"{key}\" is not a list"))?;
+        let x: Vec<f32> = list
+            .iter()
+            .map(|x| x.as_f64().filter(|x| x.is_finite()).map(|x| x as f32))
+            .collect::<Option<_>>()
+            .ok_or_else(|| format!("step {t}: \"{key}\" holds a value that is not a finite number"))?;
+        let n = x.len();
+        x.try_into().map_err(|_| format!("step {t}: \"{key}\" has {n} numbers, not {N}"))
+    }
+    let steps = v.as_array().ok_or("a trace is a JSON list of steps")?;
+    if steps.is_empty() {
+        return Err("the trace has no steps".into());
+    }
+    steps.iter().enumerate().map(|(t, s)| Ok((floats(s, t, "action")?, floats(s, t, "obs")?))).collect()
 }
 
 /// Tolerances for "agreeing" with Box2D in the replay: joint angles within 0.1 rad, hull angle
@@ -144,8 +158,20 @@ const REPLAY_TOL: (f32, f32, f32) = (0.1, 0.02, f32::INFINITY);
 
 pub fn replay(a: ReplayArgs) -> Result<(), String> {
     let config = a.env.config()?;
-    for index in 0..2 {
-        let (id, draws, trace) = fixture(index);
+    let given = match &a.trace {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| format!("--trace {path}: {e}"))?;
+            let v: serde_json::Value =
+                serde_json::from_str(&text).map_err(|e| format!("--trace {path}: not JSON: {e}"))?;
+            Some(parse_trace(&v).map_err(|e| format!("--trace {path}: {e}"))?)
+        }
+        None => None,
+    };
+    for index in 0..if given.is_some() { 1 } else { 2 } {
+        let (mut id, draws, mut trace) = fixture(index);
+        if let (Some(t), Some(path)) = (&given, &a.trace) {
+            (id, trace) = (path.clone(), t.clone());
+        }
         let mut config = config.clone();
         config.hardcore = index == 1;
         let steps = episodes::replay_fixture(&config, &draws, &trace);

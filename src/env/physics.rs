@@ -188,6 +188,8 @@ impl WalkerWorld {
     /// Builds terrain and robot. The robot is placed by forward kinematics from `state`, so the
     /// joints start consistent (no joint error for rapier to fix with velocity bias).
     pub fn new(settings: &PhysicsSettings, terrain: &Terrain, state: &RobotState, p: Perturbation) -> Self {
+        let lift = spawn_lift(state, p.leg_length);
+        let state = &RobotState { hull: BodyPose { y: state.hull.y + lift, ..state.hull }, ..*state };
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, GRAVITY);
         world.integration_parameters = settings.integration_parameters();
@@ -262,14 +264,15 @@ impl WalkerWorld {
         let mut leg_colliders = Vec::with_capacity(4);
         let mut joints = Vec::with_capacity(4);
         let hip = add(hull_pos, rot(state.hull.angle, [0.0, LEG_DOWN]));
+        let (leg_h, [thigh_w, shin_w]) = leg_geometry(&p);
         let v_hip = carry(state.hull_linvel, state.hull_angvel, sub(hip, hull_com));
         for side in 0..2 {
             let (jh, jk) = (2 * side, 2 * side + 1);
             let thigh_angle = state.hull.angle + JOINT_REF[jh] + state.joint_angles[jh];
-            let thigh_c = add(hip, rot(thigh_angle, [0.0, -LEG_H / 2.0]));
-            let knee = add(hip, rot(thigh_angle, [0.0, -LEG_H]));
+            let thigh_c = add(hip, rot(thigh_angle, [0.0, -leg_h / 2.0]));
+            let knee = add(hip, rot(thigh_angle, [0.0, -leg_h]));
             let shin_angle = thigh_angle + JOINT_REF[jk] + state.joint_angles[jk];
-            let shin_c = add(knee, rot(shin_angle, [0.0, -LEG_H / 2.0]));
+            let shin_c = add(knee, rot(shin_angle, [0.0, -leg_h / 2.0]));
             let w_thigh = state.hull_angvel + state.joint_speeds[jh];
             let w_shin = w_thigh + state.joint_speeds[jk];
             let v_thigh = carry(v_hip, w_thigh, sub(thigh_c, hip));
@@ -277,20 +280,21 @@ impl WalkerWorld {
             let v_shin = carry(v_knee, w_shin, sub(shin_c, knee));
 
             let parts = [
-                (thigh_c, thigh_angle, v_thigh, w_thigh, LEG_W / 2.0),
-                (shin_c, shin_angle, v_shin, w_shin, SHIN_W / 2.0),
+                (thigh_c, thigh_angle, v_thigh, w_thigh, thigh_w / 2.0),
+                (shin_c, shin_angle, v_shin, w_shin, shin_w / 2.0),
             ];
             for (c, angle, v, w, half_w) in parts {
                 let h = world
                     .bodies
                     .insert(body(BodyPose { x: c[0], y: c[1], angle }).linvel(Vector::new(v[0], v[1])).angvel(w));
-                let col = robot_collider(ColliderBuilder::cuboid(half_w, LEG_H / 2.0), LEG_DENSITY, LEG_FRICTION);
+                let col = robot_collider(ColliderBuilder::cuboid(half_w, leg_h / 2.0), LEG_DENSITY, LEG_FRICTION);
                 leg_colliders.push(world.colliders.insert_with_parent(col, h, &mut world.bodies));
                 legs.push(h);
             }
             let (thigh, shin) = (legs[jh], legs[jk]);
-            joints.push(world.impulse_joints.insert(hull, thigh, revolute(settings, jh, [0.0, LEG_DOWN]), true));
-            joints.push(world.impulse_joints.insert(thigh, shin, revolute(settings, jk, [0.0, -LEG_H / 2.0]), true));
+            joints.push(world.impulse_joints.insert(hull, thigh, revolute(settings, jh, [0.0, LEG_DOWN], leg_h), true));
+            let knee_anchor = [0.0, -leg_h / 2.0];
+            joints.push(world.impulse_joints.insert(thigh, shin, revolute(settings, jk, knee_anchor, leg_h), true));
         }
 
         let robot = Robot {
@@ -324,6 +328,12 @@ impl WalkerWorld {
 
     pub fn perturbation(&self) -> Perturbation {
         self.perturbation
+    }
+
+    /// Leg `k`'s (thigh, shin, thigh, shin) half width and half length, as built.
+    pub fn leg_half_extents(&self, k: usize) -> [f32; 2] {
+        let (leg_h, widths) = leg_geometry(&self.perturbation);
+        [widths[k % 2] / 2.0, leg_h / 2.0]
     }
 
     pub fn step(&mut self) {
@@ -378,14 +388,30 @@ impl WalkerWorld {
     }
 }
 
-fn revolute(settings: &PhysicsSettings, j: usize, anchor1: [f32; 2]) -> RevoluteJoint {
+/// The legs' length and the thigh's and shin's widths, with the perturbation's factors.
+fn leg_geometry(p: &Perturbation) -> (f32, [f32; 2]) {
+    (LEG_H * p.leg_length, [LEG_W * p.leg_width, SHIN_W * p.leg_width])
+}
+
+/// How much higher the hull starts with legs `leg_length` times the nominal, so that the lower
+/// foot starts at the nominal height: the drop from hip to foot is linear in the legs' length.
+fn spawn_lift(state: &RobotState, leg_length: f32) -> f32 {
+    let drop = |side: usize| {
+        let thigh = state.hull.angle + JOINT_REF[2 * side] + state.joint_angles[2 * side];
+        let shin = thigh + JOINT_REF[2 * side + 1] + state.joint_angles[2 * side + 1];
+        LEG_H * (thigh.cos() + shin.cos())
+    };
+    (leg_length - 1.0) * drop(0).max(drop(1))
+}
+
+fn revolute(settings: &PhysicsSettings, j: usize, anchor1: [f32; 2], leg_h: f32) -> RevoluteJoint {
     // Identity joint frames: rapier's angle is θ_child − θ_parent, so the limits are shifted by
     // the Box2D reference angle, and widened by Box2D's slop.
     let [lo, hi] = if j % 2 == 0 { HIP_LIMITS } else { KNEE_LIMITS };
     let (r, slop) = (JOINT_REF[j], settings.limit_slop);
     RevoluteJointBuilder::new()
         .local_anchor1(Vector::new(anchor1[0], anchor1[1]))
-        .local_anchor2(Vector::new(0.0, LEG_H / 2.0))
+        .local_anchor2(Vector::new(0.0, leg_h / 2.0))
         .limits([lo + r - slop, hi + r + slop])
         .motor_model(MotorModel::AccelerationBased)
         .motor_velocity(0.0, settings.motor_factor)

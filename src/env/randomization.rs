@@ -1,5 +1,5 @@
 //! Domain randomisation: the ranges of factors on the nominal physics (ground friction, motor
-//! torque cap, body densities) and the solvers (substeps × PGS iterations) that
+//! torque cap, body densities), on the legs' geometry, and the solvers (substeps × PGS iterations) that
 //! `PhysicsSettings::randomize` gives, and one episode's draw of them, which `physics.rs`
 //! applies when it builds the world.
 
@@ -23,6 +23,12 @@ pub struct Randomization {
     /// Every body's density, so its mass and inertia.
     #[serde(default = "nominal")]
     pub density: [f32; 2],
+    /// The thighs' and shins' length (the hull is raised so the feet start at the same height).
+    #[serde(default = "nominal")]
+    pub leg_length: [f32; 2],
+    /// The thighs' and shins' width.
+    #[serde(default = "nominal")]
+    pub leg_width: [f32; 2],
     /// Solvers to train across, [substeps, PGS iterations] each: every episode steps with one
     /// of them, drawn uniformly (empty: the settings' own). Box2D solves one coarse step, rapier
     /// converges best with substeps; a gait that walks under both is less tied to either.
@@ -36,8 +42,18 @@ impl Randomization {
     /// setting under which tuned PPO's gait carried over to Gymnasium's Box2D env in the
     /// transfer screen (`docs/PHYSICS.md`, *Transfer*).
     pub fn across_solvers() -> Self {
-        Self { friction: nominal(), torque: nominal(), density: nominal(), solvers: vec![[4, 12], [1, 32]] }
+        Self { solvers: vec![[4, 12], [1, 32]], ..Self::NOMINAL }
     }
+
+    /// Every range [1, 1] and no solver list: draws [`Perturbation::NOMINAL`].
+    pub const NOMINAL: Self = Self {
+        friction: [1.0, 1.0],
+        torque: [1.0, 1.0],
+        density: [1.0, 1.0],
+        leg_length: [1.0, 1.0],
+        leg_width: [1.0, 1.0],
+        solvers: Vec::new(),
+    };
 }
 
 fn nominal() -> [f32; 2] {
@@ -49,6 +65,8 @@ pub const RANDOMIZATION_KNOBS: &[Knob] = &[
     Knob::real("friction", 0.5, 2.0, true, true, "factor range on the ground's friction").list(2, 2),
     Knob::real("torque", 0.5, 2.0, true, true, "factor range on the motors' torque cap").list(2, 2),
     Knob::real("density", 0.5, 2.0, true, true, "factor range on every body's density").list(2, 2),
+    Knob::real("leg_length", 0.5, 2.0, true, true, "factor range on the legs' length").list(2, 2),
+    Knob::real("leg_width", 0.5, 2.0, true, true, "factor range on the legs' width").list(2, 2),
 ];
 
 impl Randomization {
@@ -61,7 +79,13 @@ impl Randomization {
             let solver = serde_json::json!({ "substeps": substeps, "pgs_iterations": pgs_iterations });
             check_knobs(&format!("physics.randomize.solvers[{i}]"), &solver_knobs, &solver)?;
         }
-        for (name, [lo, hi]) in [("friction", self.friction), ("torque", self.torque), ("density", self.density)] {
+        for (name, [lo, hi]) in [
+            ("friction", self.friction),
+            ("torque", self.torque),
+            ("density", self.density),
+            ("leg_length", self.leg_length),
+            ("leg_width", self.leg_width),
+        ] {
             if lo > hi {
                 return Err(format!("physics.randomize.{name}: the range's low end {lo} is above its high end {hi}"));
             }
@@ -69,14 +93,16 @@ impl Randomization {
         Ok(())
     }
 
-    /// One episode's factors, each uniform in its range, then its solver.
+    /// One episode's factors, each uniform in its range, then its solver, then the geometry
+    /// (drawn last, so the draws of configs written before it are unchanged).
     pub fn draw(&self, rng: &mut Rng) -> Perturbation {
-        let mut u = |[lo, hi]: [f32; 2]| lo + (hi - lo) * rng.uniform01() as f32;
-        let (friction, torque, density) = (u(self.friction), u(self.torque), u(self.density));
+        let u = |rng: &mut Rng, [lo, hi]: [f32; 2]| lo + (hi - lo) * rng.uniform01() as f32;
+        let (friction, torque, density) = (u(rng, self.friction), u(rng, self.torque), u(rng, self.density));
         let solver = (!self.solvers.is_empty()).then(|| {
             self.solvers[((rng.uniform01() * self.solvers.len() as f64) as usize).min(self.solvers.len() - 1)]
         });
-        Perturbation { friction, torque, density, solver }
+        let (leg_length, leg_width) = (u(rng, self.leg_length), u(rng, self.leg_width));
+        Perturbation { friction, torque, density, solver, leg_length, leg_width }
     }
 }
 
@@ -88,8 +114,12 @@ pub struct Perturbation {
     pub density: f32,
     /// [substeps, PGS iterations] in place of the settings' own.
     pub solver: Option<[usize; 2]>,
+    /// Factors on the legs' length and width.
+    pub leg_length: f32,
+    pub leg_width: f32,
 }
 
 impl Perturbation {
-    pub const NOMINAL: Self = Self { friction: 1.0, torque: 1.0, density: 1.0, solver: None };
+    pub const NOMINAL: Self =
+        Self { friction: 1.0, torque: 1.0, density: 1.0, solver: None, leg_length: 1.0, leg_width: 1.0 };
 }

@@ -8,7 +8,7 @@
 
 use crate::env::bipedal_walker::{BipedalWalker, VIEWPORT_H, VIEWPORT_W};
 use crate::env::lidar::{ray_directions, LIDAR_RANGE};
-use crate::env::physics::{BodyPose, HULL_POLY, LEG_H, LEG_W, SHIN_W};
+use crate::env::physics::{BodyPose, HULL_POLY};
 use crate::env::terrain::{SCALE, TERRAIN_HEIGHT, TERRAIN_STEP};
 
 pub type Rgba = [f32; 4];
@@ -152,15 +152,15 @@ impl Scene {
         // Legs (thigh, shin; the −1 side first, behind), contact markers, then the hull.
         for (k, &h) in world.robot.legs.iter().enumerate() {
             let pose = world.body_pose(h);
-            let half_w = if k % 2 == 0 { LEG_W / 2.0 } else { SHIN_W / 2.0 };
+            let [half_w, half_h] = world.leg_half_extents(k);
             let (fill, edge) = LEG_COLOURS[k / 2];
-            items.push(poly(rect(&pose, half_w, LEG_H / 2.0), fill, Some(edge)));
+            items.push(poly(rect(&pose, half_w, half_h), fill, Some(edge)));
         }
         if options.contacts {
             for (side, &touching) in env.leg_contact().iter().enumerate() {
                 if touching {
                     let shin = world.body_pose(world.robot.legs[2 * side + 1]);
-                    let [x, y] = transform(&shin, [0.0, -LEG_H / 2.0]);
+                    let [x, y] = transform(&shin, [0.0, -world.leg_half_extents(1)[1]]);
                     let r = 0.15;
                     items.push(poly(vec![[x, y - r], [x + r, y], [x, y + r], [x - r, y]], CONTACT, Some(BLACK)));
                 }
