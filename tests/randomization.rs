@@ -19,6 +19,10 @@ fn ranges_of_one_leave_every_bit_as_the_nominal_physics_and_off_leaves_the_json_
     assert_eq!(trajectory_checksum(&ones, 3, 600), trajectory_checksum(&EnvConfig::default(), 3, 600));
     let json = serde_json::to_string(&PhysicsSettings::default()).unwrap();
     assert!(!json.contains("randomize") && !json.contains("box2d_contact_flags"), "{json}");
+    // Training across solvers reads as it did before the geometry ranges existed (the report
+    // finds its stored runs by this text).
+    let solvers = serde_json::to_string(&Randomization::across_solvers()).unwrap();
+    assert_eq!(solvers, r#"{"friction":[1.0,1.0],"torque":[1.0,1.0],"density":[1.0,1.0],"solvers":[[4,12],[1,32]]}"#);
 }
 
 #[test]

@@ -24,10 +24,11 @@ pub struct Randomization {
     #[serde(default = "nominal")]
     pub density: [f32; 2],
     /// The thighs' and shins' length (the hull is raised so the feet start at the same height).
-    #[serde(default = "nominal")]
+    /// Left out of the JSON while nominal, so configs written before it read the same.
+    #[serde(default = "nominal", skip_serializing_if = "is_nominal")]
     pub leg_length: [f32; 2],
-    /// The thighs' and shins' width.
-    #[serde(default = "nominal")]
+    /// The thighs' and shins' width (left out of the JSON while nominal).
+    #[serde(default = "nominal", skip_serializing_if = "is_nominal")]
     pub leg_width: [f32; 2],
     /// Solvers to train across, [substeps, PGS iterations] each: every episode steps with one
     /// of them, drawn uniformly (empty: the settings' own). Box2D solves one coarse step, rapier
@@ -60,6 +61,10 @@ fn nominal() -> [f32; 2] {
     [1.0, 1.0]
 }
 
+fn is_nominal(range: &[f32; 2]) -> bool {
+    *range == nominal()
+}
+
 /// Each range's ends are factors within 0.5–2 (a list knob of two values, low then high).
 pub const RANDOMIZATION_KNOBS: &[Knob] = &[
     Knob::real("friction", 0.5, 2.0, true, true, "factor range on the ground's friction").list(2, 2),
@@ -71,7 +76,12 @@ pub const RANDOMIZATION_KNOBS: &[Knob] = &[
 
 impl Randomization {
     pub fn validate(&self) -> Result<(), String> {
-        check_knobs("physics.randomize", RANDOMIZATION_KNOBS, self)?;
+        // Every range, the ones left out of the JSON while nominal included.
+        let ranges = serde_json::json!({
+            "friction": self.friction, "torque": self.torque, "density": self.density,
+            "leg_length": self.leg_length, "leg_width": self.leg_width,
+        });
+        check_knobs("physics.randomize", RANDOMIZATION_KNOBS, &ranges)?;
         // The same ranges as the settings' own solver fields.
         let solver_knobs: Vec<Knob> =
             PHYSICS_KNOBS.iter().filter(|k| matches!(k.name, "substeps" | "pgs_iterations")).copied().collect();

@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use walker_lab::algo::{Algo, Preset};
 
 use super::{Experiment, GymScores, ReportArgs, STUDY_300, STUDY_SECONDS};
-use crate::cli::batch::{mean_sd, symbol, SweepRun};
+use crate::cli::batch::{ci95_half_width, mean_sd, symbol, SweepRun};
 use crate::cli::gymnasium::GymScore;
 
 /// Every experiment's name as `experiments()` lists them, to name the ones not run yet.
@@ -206,11 +206,12 @@ fn reaching_300(w: &mut String, doc: &Report) {
         "The study's rule: the first iteration whose *best* training episode scored ≥ 300 (and, in \
          its code, after the networks of every earlier λ). Gymnasium's rule (solved): the mean of \
          100 deterministic episodes ≥ 300, here checked every few iterations on selection seeds. \
-         Per seed, in order; the final policy's evaluation on held-out seeds last.\n"
+         Per seed, in order; the final policy's evaluation on held-out seeds last: the mean over \
+         seeds ± the half-width of a 95% t-interval, then each seed's.\n"
     );
     let _ = writeln!(
         w,
-        "| algorithm | value | the study | ours, study's rule | ours, Gymnasium's rule | final evaluation, mean ± sd over seeds |"
+        "| algorithm | value | the study | ours, study's rule | ours, Gymnasium's rule | final evaluation: mean ± 95% over seeds (each seed) |"
     );
     let _ = writeln!(w, "|---|---|---|---|---|---|");
     for name in PAPER {
@@ -219,14 +220,17 @@ fn reaching_300(w: &mut String, doc: &Report) {
         for &v in &e.values {
             let group: Vec<&SweepRun> = runs.iter().filter(|r| r.value == v).collect();
             let study = STUDY_300.iter().find(|s| s.0 == e.algo && s.1 == v).map(|s| s.2);
-            let (em, esd) = mean_sd(&group.iter().map(|r| eval_mean(r)).collect::<Vec<_>>());
+            let evals: Vec<f64> = group.iter().map(|r| eval_mean(r)).collect();
+            let each: Vec<String> = evals.iter().map(|x| format!("{x:.1}")).collect();
+            let (em, ci) = (mean_sd(&evals).0, ci95_half_width(&evals));
             let _ = writeln!(
                 w,
-                "| {} | {symbol} = {v} | {} | {} | {} | {em:.1} ± {esd:.1} |",
+                "| {} | {symbol} = {v} | {} | {} | {} | {em:.1} ± {ci:.1} ({}) |",
                 e.algo.name(),
                 study.map_or("never".into(), |i| format!("iteration {i}")),
                 firsts(&group, |r| r.summary.first_iteration_max_300),
-                firsts(&group, |r| r.summary.first_iteration_eval_300)
+                firsts(&group, |r| r.summary.first_iteration_eval_300),
+                each.join(", ")
             );
         }
     }
@@ -362,14 +366,8 @@ fn findings(w: &mut String, doc: &Report) {
 
 /// A2C's or PPO's finding: where 300 was reached by each rule, and the best and worst λ.
 fn lambda_finding(w: &mut String, e: &Experiment, runs: &[SweepRun]) {
-    let by_lambda: Vec<(f64, f64)> = e
-        .values
-        .iter()
-        .map(|&v| {
-            let g: Vec<f64> = runs.iter().filter(|r| r.value == v).map(eval_mean).collect();
-            (v, mean_sd(&g).0)
-        })
-        .collect();
+    let evals = |v: f64| -> Vec<f64> { runs.iter().filter(|r| r.value == v).map(eval_mean).collect() };
+    let by_lambda: Vec<(f64, f64)> = e.values.iter().map(|&v| (v, mean_sd(&evals(v)).0)).collect();
     let best = by_lambda.iter().cloned().fold((f64::NAN, f64::NEG_INFINITY), |b, x| if x.1 > b.1 { x } else { b });
     let worst = by_lambda.iter().cloned().fold((f64::NAN, f64::INFINITY), |b, x| if x.1 < b.1 { x } else { b });
     let study_claims: Vec<String> =
@@ -412,6 +410,40 @@ fn lambda_finding(w: &mut String, e: &Experiment, runs: &[SweepRun]) {
         best.1,
         worst.0,
         worst.1
+    );
+    // What the seeds can tell apart: the λ values whose 95% interval lies wholly below the
+    // best λ's, and the ones whose interval overlaps it.
+    let interval = |v: f64| {
+        let xs = evals(v);
+        let (m, h) = (mean_sd(&xs).0, ci95_half_width(&xs));
+        (m - h, m + h)
+    };
+    let (best_lo, _) = interval(best.0);
+    let (below, overlap): (Vec<f64>, Vec<f64>) =
+        e.values.iter().copied().filter(|&v| v != best.0).partition(|&v| interval(v).1 < best_lo);
+    let list = |vs: &[f64]| vs.iter().map(|v| format!("λ {v}")).collect::<Vec<_>>().join(", ");
+    let seeds = runs.iter().filter(|r| r.value == best.0).count();
+    let (lo, hi) = interval(best.0);
+    let verdict = if below.is_empty() {
+        format!("overlaps every other λ's: {seeds} seeds cannot order the λ values")
+    } else if overlap.is_empty() {
+        format!("lies wholly above every other λ's: λ {} is better than each of them", best.0)
+    } else {
+        format!(
+            "lies wholly above those of {} and overlaps those of {}: the sweep supports \"λ {} beats {}\", \
+             not an order among λ {} and {}",
+            list(&below),
+            list(&overlap),
+            best.0,
+            list(&below),
+            best.0,
+            list(&overlap)
+        )
+    };
+    let _ = writeln!(
+        w,
+        "  With {seeds} seeds per λ, the 95% interval of λ {}'s mean final evaluation ({lo:.1} to {hi:.1}) {verdict}.",
+        best.0
     );
 }
 
