@@ -240,3 +240,20 @@ fn replay_takes_a_recorded_gymnasium_trace_and_refuses_a_bad_one_by_step_and_fie
     }
     refused(&["replay", "--trace", "/nonexistent/trace.json"], "--trace /nonexistent/trace.json");
 }
+
+#[test]
+fn a_non_finite_flag_and_a_minibatch_larger_than_the_rollout_are_refused_by_name() {
+    for (flag, v, knob) in [("--lr", "nan", "actor_lr"), ("--gamma", "inf", "gamma"), ("--lambda", "-inf", "lambda")] {
+        let arg = format!("{flag}={v}");
+        refused(&["train", "--algo", "ppo", &arg, "--steps", "10", "--out", "/nonexistent/x"], &format!("{flag} "));
+        refused(
+            &["train", "--algo", "ppo", &arg, "--steps", "10", "--out", "/nonexistent/x"],
+            &format!("not a finite number (it sets {knob})"),
+        );
+    }
+    refused(&["train", "--algo", "q-learning", "--lr", "NaN", "--out", "/nonexistent/x"], "(it sets alpha)");
+    refused(
+        &["train", "--algo", "ppo", "--set", r#"{"minibatch_size":5000}"#, "--steps", "10", "--out", "/nonexistent/x"],
+        "minibatch_size: 5000 is larger than a rollout of 4096 steps (num_envs 16 × rollout_steps 256)",
+    );
+}

@@ -41,6 +41,11 @@ config! {
 }
 
 impl A2cConfig {
+    /// A2C has no rules between its knobs beyond the shared ones.
+    fn check_rules(&self) -> Result<(), String> {
+        Ok(())
+    }
+
     /// The study's settings (seed notes §3), with truncation bootstrapped: the 200-Affine-ReLU-
     /// 128-Affine-ReLU trunk with N(0, 0.1) init for both networks, one step of each per
     /// rollout, advantages standardised per batch, a tanh on the mean.

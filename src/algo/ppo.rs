@@ -57,6 +57,24 @@ config! {
 }
 
 impl PpoConfig {
+    /// A minibatch no larger than the smallest rollout (a larger one would silently be the
+    /// whole rollout).
+    fn check_rules(&self) -> Result<(), String> {
+        let rollout = if self.whole_episodes { self.rollout_steps } else { self.num_envs * self.rollout_steps };
+        if self.minibatch_size > rollout {
+            return Err(format!(
+                "minibatch_size: {} is larger than a rollout of {rollout} steps ({}); at most {rollout}",
+                self.minibatch_size,
+                if self.whole_episodes {
+                    format!("rollout_steps {}, whole episodes: the least one", self.rollout_steps)
+                } else {
+                    format!("num_envs {} × rollout_steps {}", self.num_envs, self.rollout_steps)
+                }
+            ));
+        }
+        Ok(())
+    }
+
     /// The study's settings (seed notes §4), with truncation bootstrapped: 128-128 tanh
     /// networks with PyTorch's default init and heads scaled by 0.1, 10 epochs of minibatch 64,
     /// clip 0.2, batch-wide advantage standardisation, no tanh on the mean.

@@ -164,11 +164,12 @@ macro_rules! config {
                 }
             }
 
-            /// Checks every knob (the shared ones and the algorithm's `$knobs`) and the rules
-            /// between them.
+            /// Checks every knob (the shared ones and the algorithm's `$knobs`), the rules
+            /// between them, and the algorithm's own rules (its `check_rules`).
             pub fn validate(&self) -> Result<(), String> {
                 self.settings().validate(self)?;
-                $crate::knobs::check_knobs("", $knobs, self)
+                $crate::knobs::check_knobs("", $knobs, self)?;
+                self.check_rules()
             }
 
             /// The shared settings.

@@ -75,6 +75,18 @@ impl RunArgs {
         let algo = self.algo();
         let mut o = serde_json::Map::new();
         let gaussian = algo != Algo::QLearning;
+        // JSON has no NaN or infinity: name the flag, its value and the knob it sets before
+        // they become null.
+        for (flag, knob, v) in [
+            ("--lambda", algo.lambda_knob().unwrap_or("lambda"), self.lambda),
+            ("--lr", algo.learning_rate_knob(), self.lr),
+            ("--critic-lr", "critic_lr", self.critic_lr),
+            ("--gamma", "gamma", self.gamma),
+        ] {
+            if let Some(v) = v.filter(|v| !v.is_finite()) {
+                return Err(format!("{flag} {v}: not a finite number (it sets {knob})"));
+            }
+        }
         if let Some(l) = self.lambda {
             let Some(knob) = algo.lambda_knob() else {
                 return Err("--lambda is GAE's λ (A2C, PPO); Q-learning's learning rate is --lr (α)".into());

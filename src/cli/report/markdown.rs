@@ -12,7 +12,7 @@ use crate::cli::batch::{ci95_half_width, mean_sd, symbol, SweepRun};
 use crate::cli::gymnasium::GymScore;
 
 /// Every experiment's name as `experiments()` lists them, to name the ones not run yet.
-const EXPERIMENTS: [&str; 9] = [
+const EXPERIMENTS: [&str; 11] = [
     "q-learning-paper",
     "a2c-paper",
     "ppo-paper",
@@ -22,6 +22,8 @@ const EXPERIMENTS: [&str; 9] = [
     "ppo-tuned-fresh-solvers",
     "ppo-tuned-fresh",
     "a2c-tuned-fresh",
+    "a2c-tuned-fresh2-solvers",
+    "a2c-tuned-fresh2",
 ];
 /// The three that re-run the study with its settings: Figure 3, Table 1 and reaching 300.
 const PAPER: [&str; 3] = ["q-learning-paper", "a2c-paper", "ppo-paper"];

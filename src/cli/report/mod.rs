@@ -43,9 +43,10 @@ pub struct ReportArgs {
     #[arg(long, default_value_t = 2)]
     pub threads: usize,
     /// Only these parts (the report then covers what has been run so far): q-learning, a2c,
-    /// ppo, tuned (PPO), a2c-tuned, hardcore, fresh (both tuned presets on the fresh seeds,
-    /// scored on the test block).
-    #[arg(long, value_delimiter = ',', value_parser = ["q-learning", "a2c", "ppo", "tuned", "a2c-tuned", "hardcore", "fresh"])]
+    /// ppo, tuned (PPO), a2c-tuned, hardcore, fresh (both tuned presets on the fresh seeds
+    /// 101-105, scored on the test block), fresh2 (tuned A2C as it is and across solvers on
+    /// seeds 106-110, scored on the second test block).
+    #[arg(long, value_delimiter = ',', value_parser = ["q-learning", "a2c", "ppo", "tuned", "a2c-tuned", "hardcore", "fresh", "fresh2"])]
     pub only: Option<Vec<String>>,
 }
 
@@ -101,6 +102,9 @@ const STUDY_300: [(Algo, f64, u64); 5] =
 /// The fresh training seeds (first, count) and the test block's first seed. Seeds 1-3 trained
 /// the tuned presets and 21-24 screened physics settings; 101-105 were kept for this.
 const FRESH: (u64, u64, u64) = (101, 5, TEST_SEEDS);
+/// The second fresh block, after the first (the A2C transfer screen, `docs/PHYSICS.md`): seeds
+/// 106-110, scored on a second test block that nothing has looked at.
+const FRESH2: (u64, u64, u64) = (106, 5, TEST_SEEDS + 100);
 
 fn experiments(a: &ReportArgs) -> Vec<Experiment> {
     let q = a.quick;
@@ -111,6 +115,7 @@ fn experiments(a: &ReportArgs) -> Vec<Experiment> {
     };
     // One fresh seed in a quick report.
     let fresh = if q { (FRESH.0, 1, FRESH.2) } else { FRESH };
+    let fresh2 = if q { (FRESH2.0, 1, FRESH2.2) } else { FRESH2 };
     let paper = |name, part, algo, param, values: &[f64], iterations, eval_every| Experiment {
         name,
         part,
@@ -158,6 +163,14 @@ fn experiments(a: &ReportArgs) -> Vec<Experiment> {
         },
         tuned("ppo-tuned-fresh", "fresh", Algo::Ppo, 5_000_000, 25, false, fresh),
         tuned("a2c-tuned-fresh", "fresh", Algo::A2c, 5_000_000, 800, false, fresh),
+        // The second block: A2C, whose gaits transferred best in the first, trained across
+        // solvers, which carried both A2C screening seeds to ~300 in Gymnasium; beside it the
+        // plain preset on the same seeds as the control.
+        Experiment {
+            randomize: Some(Randomization::across_solvers()),
+            ..tuned("a2c-tuned-fresh2-solvers", "fresh2", Algo::A2c, 5_000_000, 800, false, fresh2)
+        },
+        tuned("a2c-tuned-fresh2", "fresh2", Algo::A2c, 5_000_000, 800, false, fresh2),
     ]
 }
 

@@ -13,26 +13,53 @@ pub(super) fn section(w: &mut String, doc: &Report) {
     if fresh.is_empty() {
         return;
     }
-    // Every fresh experiment trains on the same seeds and is scored on the same test block.
-    let e0 = &fresh[0].0;
-    let (n, first) = (doc.eval_episodes, e0.test_first_seed);
     let _ = writeln!(w, "\n## The honest re-run: fresh seeds, an untouched test block\n");
     let _ = writeln!(
         w,
         "The tuned presets were chosen on seed 1 by scores on seeds 0–99, so the table above \
-         mixes tuning and testing. Here each preset is trained again on seeds never used before \
-         ({}) — as they are, and tuned PPO also *across solvers* (`randomize.solvers` = `{}`: \
-         rapier's 4 × 12 and a Box2D-like single coarse step, one drawn per episode; \
-         `docs/PHYSICS.md`, *Transfer*) — its best policy is chosen on the selection seeds \
-         (1,000,000 onwards) of the nominal port as before, and that policy is scored once on the test block {first}–{} that nothing looked at while the \
-         presets and the physics were tuned, in our port and in Gymnasium's own Box2D env{}. \
-         *Taken at* is where the chosen policy was saved: env steps, training seconds (collection \
-         and updates, one core) and, apart, the periodic evaluations' seconds up to then.\n",
-        (e0.first_seed..e0.first_seed + e0.seeds).map(|s| s.to_string()).collect::<Vec<_>>().join(", "),
+         mixes tuning and testing. Here they are trained again on blocks of seeds never used \
+         before, some *across solvers* (`randomize.solvers` = `{}`: rapier's 4 × 12 and a \
+         Box2D-like single coarse step, one drawn per episode; `docs/PHYSICS.md`, *Transfer*). \
+         Each run's best policy is chosen on the selection seeds (1,000,000 onwards) of the \
+         nominal port as before, and that policy is scored once on a test block that nothing \
+         looked at while the presets and the physics were tuned, in our port and in Gymnasium's \
+         own Box2D env{}. *Taken at* is where the chosen policy was saved: env steps, training \
+         seconds (collection and updates, one core) and, apart, the periodic evaluations' \
+         seconds up to then.",
         serde_json::to_string(&walker_lab::env::Randomization::across_solvers().solvers).expect("json"),
-        first + n - 1,
         doc.gym_missing.map_or(String::new(), |why| format!(" (Gymnasium: not here, {why})"))
     );
+    // One block per (training seeds, test block), in the order they were run.
+    let mut blocks: Vec<(u64, u64)> = fresh.iter().map(|(e, _)| (e.first_seed, e.test_first_seed)).collect();
+    blocks.sort();
+    blocks.dedup();
+    for (i, &(first_seed, test_first)) in blocks.iter().enumerate() {
+        let in_block: Vec<_> =
+            fresh.iter().copied().filter(|(e, _)| (e.first_seed, e.test_first_seed) == (first_seed, test_first)).collect();
+        block(w, doc, i, &in_block);
+    }
+}
+
+/// Why each block was run, by its place in the order.
+const BLOCK_NOTES: [&str; 2] = [
+    "The first block: both tuned presets as they are, and tuned PPO across solvers, the setting \
+     under which PPO's gait transferred in the screen.",
+    "The second block, run after the first: there A2C's gaits carried over to Box2D (2 of 5) and \
+     PPO's did not (0 of 5), and in the A2C screen (seeds 23 and 24, development block; \
+     `docs/PHYSICS.md`) training across solvers lifted both seeds' Gymnasium scores to about 300 \
+     (303.0 and 296.9, against 292.8 and 99.1 as it is). So tuned A2C across solvers, with the \
+     plain preset on the same seeds as the control, on seeds never used and a second test block \
+     that nothing, the first block's results included, has looked at.",
+];
+
+fn block(w: &mut String, doc: &Report, index: usize, fresh: &[&(Experiment, Vec<crate::cli::batch::SweepRun>)]) {
+    let e0 = &fresh[0].0;
+    let (n, first) = (doc.eval_episodes, e0.test_first_seed);
+    let seeds = (e0.first_seed..e0.first_seed + e0.seeds).map(|s| s.to_string()).collect::<Vec<_>>().join(", ");
+    let _ = writeln!(w, "\n### Seeds {seeds}; test block {first}–{}\n", first + n - 1);
+    if let Some(note) = BLOCK_NOTES.get(index) {
+        let _ = writeln!(w, "{note}\n");
+    }
     let _ = writeln!(
         w,
         "| run | seed | taken at: steps, training s, evaluation s | our port: mean ± sd, ≥ 300, fell, mean length | Gymnasium: mean ± sd, ≥ 300, fell, mean length | solved: port / Gymnasium |"
@@ -44,7 +71,7 @@ pub(super) fn section(w: &mut String, doc: &Report) {
     };
     let yes = |b: bool| if b { "**yes**" } else { "no" };
     let mut summary = Vec::new();
-    for (e, runs) in &fresh {
+    for &(e, runs) in fresh {
         let (mut port, mut gym, mut both_times) = (Vec::new(), Vec::new(), Vec::new());
         let (mut port_solved, mut gym_solved, mut both) = (0, 0, 0);
         for r in runs {
@@ -116,5 +143,11 @@ pub(super) fn section(w: &mut String, doc: &Report) {
 
 /// A fresh-seed experiment's name in its tables: the algorithm, and how it trained.
 pub(super) fn label(e: &Experiment) -> String {
-    format!("{}{}", e.algo.name(), if e.randomize.is_some() { ", across solvers" } else { "" })
+    let how = match &e.randomize {
+        None => "",
+        Some(r) if r.solvers.is_empty() => ", randomised",
+        Some(r) if *r == walker_lab::env::Randomization::across_solvers() => ", across solvers",
+        Some(_) => ", randomised and across solvers",
+    };
+    format!("{}{how}", e.algo.name())
 }
