@@ -230,8 +230,15 @@ fn replay_takes_a_recorded_gymnasium_trace_and_refuses_a_bad_one_by_step_and_fie
     let bad = dir.join("bad.json");
     let obs = vec![0.0; 24];
     for (text, needle) in [
-        (serde_json::json!([{ "action": [0, 0, 0, 0], "obs": [0, 0, 0] }]).to_string(), "step 0: \"obs\" has 3 numbers, not 24"),
-        (serde_json::json!([{ "action": [0, 0, 0, 0], "obs": obs }, { "action": [0, "x", 0, 0], "obs": obs }]).to_string(), "step 1: \"action\""),
+        (
+            serde_json::json!([{ "action": [0, 0, 0, 0], "obs": [0, 0, 0] }]).to_string(),
+            "step 0: \"obs\" has 3 numbers, not 24",
+        ),
+        (
+            serde_json::json!([{ "action": [0, 0, 0, 0], "obs": obs }, { "action": [0, "x", 0, 0], "obs": obs }])
+                .to_string(),
+            "step 1: \"action\"",
+        ),
         ("[]".to_string(), "no steps"),
         ("{".to_string(), "not JSON"),
     ] {
@@ -256,4 +263,44 @@ fn a_non_finite_flag_and_a_minibatch_larger_than_the_rollout_are_refused_by_name
         &["train", "--algo", "ppo", "--set", r#"{"minibatch_size":5000}"#, "--steps", "10", "--out", "/nonexistent/x"],
         "minibatch_size: 5000 is larger than a rollout of 4096 steps (num_envs 16 × rollout_steps 256)",
     );
+}
+
+#[test]
+fn a_run_forced_to_diverge_stops_naming_the_iteration_and_keeps_its_best_policy() {
+    let out = tmp("diverge");
+    let o = out.to_str().unwrap();
+    // An absurd learning rate: PPO's log-std runs away within a few iterations.
+    let args = [
+        "train",
+        "--algo",
+        "ppo",
+        "--preset",
+        "tuned",
+        "--lr",
+        "1",
+        "--critic-lr",
+        "1",
+        "--iterations",
+        "40",
+        "--eval-every",
+        "2",
+        "--eval-episodes",
+        "2",
+        "--out",
+        o,
+    ];
+    let r = wl(&args);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(!r.status.success(), "a diverged run exits non-zero");
+    assert!(err.contains("diverged at iteration "), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let why = summary["diverged"].as_str().expect("summary.json says why");
+    assert!(why.starts_with("diverged at iteration ") && why.ends_with("is not finite"), "{why}");
+    let at: u64 = why["diverged at iteration ".len()..].split(':').next().unwrap().parse().unwrap();
+    // Iterations count from 0; the one that diverged is the last counted.
+    assert!(at < 40 && summary["iterations"].as_u64() == Some(at + 1), "{summary}");
+    // The last finite policy is the best one; the diverged final networks are not written.
+    assert!(out.join("best-policy.json").exists() && !out.join("policy.json").exists());
+    let _ = std::fs::remove_dir_all(&out);
 }

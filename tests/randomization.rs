@@ -15,7 +15,8 @@ fn with(randomize: Randomization) -> EnvConfig {
 
 #[test]
 fn ranges_of_one_leave_every_bit_as_the_nominal_physics_and_off_leaves_the_json_alone() {
-    let ones = with(Randomization { friction: [1.0, 1.0], torque: [1.0, 1.0], density: [1.0, 1.0], ..Randomization::NOMINAL });
+    let ones =
+        with(Randomization { friction: [1.0, 1.0], torque: [1.0, 1.0], density: [1.0, 1.0], ..Randomization::NOMINAL });
     assert_eq!(trajectory_checksum(&ones, 3, 600), trajectory_checksum(&EnvConfig::default(), 3, 600));
     let json = serde_json::to_string(&PhysicsSettings::default()).unwrap();
     assert!(!json.contains("randomize") && !json.contains("box2d_contact_flags"), "{json}");
@@ -52,7 +53,8 @@ fn each_seed_draws_its_own_physics_within_the_ranges_and_the_same_seed_the_same(
 #[test]
 fn a_weaker_motor_turns_the_hip_slower_and_bad_ranges_are_refused_by_name() {
     let (hip, _) = motor_check(&EnvConfig::default());
-    let weak = with(Randomization { friction: [1.0, 1.0], torque: [0.5, 0.5], density: [1.0, 1.0], ..Randomization::NOMINAL });
+    let weak =
+        with(Randomization { friction: [1.0, 1.0], torque: [0.5, 0.5], density: [1.0, 1.0], ..Randomization::NOMINAL });
     let (weak_hip, _) = motor_check(&weak);
     assert!(weak_hip < hip - 0.2, "hip speed {weak_hip} with half the torque, {hip} with all of it");
     for (r, needle) in [
@@ -82,7 +84,8 @@ fn a_solver_list_draws_one_solver_per_episode_and_a_single_step_changes_the_traj
         .collect();
     assert!(solvers.contains(&[4, 12]) && solvers.contains(&[1, 32]), "{solvers:?}");
     // The factors' draws come first, so adding solvers leaves them as they were.
-    let factors = Randomization { friction: [0.7, 1.3], torque: [0.8, 1.2], density: [0.9, 1.1], ..Randomization::NOMINAL };
+    let factors =
+        Randomization { friction: [0.7, 1.3], torque: [0.8, 1.2], density: [0.9, 1.1], ..Randomization::NOMINAL };
     let mut a = BipedalWalker::new(with(factors.clone()));
     let mut b = BipedalWalker::new(with(Randomization { solvers: vec![[1, 32]], ..factors }));
     a.reset(3);

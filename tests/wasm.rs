@@ -122,3 +122,23 @@ fn js_config_surface_validates_and_describes_the_knobs() {
     assert!(JsTrainer::new("ppo", "tuned", r#"{"minibatch_size": 0}"#, false, 1.0).is_err());
     assert!(JsTrainer::new("q-learning", "paper", "", false, -1.0).is_err(), "negative seed");
 }
+
+/// An absurd learning rate makes PPO diverge within a few iterations: `train` refuses with the
+/// iteration and the quantity, `diverged` says the same, and training stays stopped.
+#[wasm_bindgen_test]
+fn a_run_that_diverges_says_so_and_stops() {
+    use walker_lab::wasm::JsTrainer;
+    let overrides = r#"{"actor_lr": 1, "critic_lr": 1, "num_envs": 4, "rollout_steps": 1024}"#;
+    let mut t = JsTrainer::new("ppo", "tuned", overrides, false, 1.0).ok().expect("a valid config");
+    let mut error = None;
+    for _ in 0..40 {
+        if let Err(e) = t.train(4096) {
+            error = Some(e);
+            break;
+        }
+    }
+    assert!(error.is_some(), "lr 1 diverges within 40 iterations");
+    let why = t.diverged().expect("the trainer says why");
+    assert!(why.starts_with("diverged at iteration ") && why.contains("is not finite"), "{why}");
+    assert!(t.train(1).is_err(), "a diverged run trains no more");
+}

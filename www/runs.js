@@ -189,6 +189,11 @@ export class Runs {
       run.series.label = label(run.cfg);
       this.#report.info(`applied to ${run.series.label}: λ ${short(c[lambda])}, learning rate ${short(c[lr])}, γ ${short(c[gamma])}`);
       this.#plot.dirty = true;
+    } else if (m.type === 'diverged') {
+      // The row says so from now on; the chart keeps the episodes from before.
+      run.diverged = m.message.split(':')[0];
+      this.#report.error(`${run.series.label}: ${m.message}`);
+      this.#statsDirty = true;
     } else if (m.type === 'error') this.#report.error(`${run.series.label}: ${m.where}: ${m.message}`);
   }
 
@@ -215,7 +220,7 @@ export class Runs {
     this.#statsDirty = false;
     const it = (v) => (v === undefined || v === null ? '–' : String(v));
     const rows = this.#runs.map((r, i) => `<tr class="${r === this.#selected ? 'sel' : ''}" data-i="${i}">
-      <td><span class="swatch" style="background:${r.series.colour}"></span>${r.series.label}</td>
+      <td><span class="swatch" style="background:${r.series.colour}"></span>${r.series.label}${r.diverged ? ` <strong class="diverged">${r.diverged}</strong>` : ''}</td>
       <td>${r.steps.toLocaleString()}</td><td>${r.iteration}</td><td>${r.episodes}</td>
       <td>${Math.round(r.sps).toLocaleString()}</td><td>${r.seconds.toFixed(1)}</td>
       <td>${it(r.firstMax300)}</td><td>${it(r.firstMean300)}</td>

@@ -3,6 +3,7 @@
 //   { type: 'pause' } / { type: 'resume' }
 //   { type: 'set', overrides }                                  → replies 'set' or 'error'
 //   { type: 'policy' }                                          → replies 'policy' (a download)
+// A run that diverges replies { type: 'diverged', message, iteration } once and stops.
 // and receives, as training runs, { type: 'progress', ... } with the episodes that ended in the
 // slice (typed arrays for the chart, CSV rows in the CLI's schema for the download), the
 // iterations at which 300 was first reached (by an iteration's best episode and by the mean of
@@ -30,7 +31,10 @@ async function loop() {
       ended = trainer.train(SLICE);
     } catch (e) {
       running = false;
-      post({ type: 'error', where: 'train', message: String(e.message ?? e) });
+      // A diverged run (a non-finite loss, gradient, parameter or action) stops for good.
+      const diverged = trainer.diverged;
+      if (diverged) post({ type: 'diverged', message: diverged, iteration: trainer.iteration });
+      else post({ type: 'error', where: 'train', message: String(e.message ?? e) });
       return;
     }
     const seconds = (performance.now() - t0) / 1000;

@@ -8,7 +8,7 @@ use super::envs::EnvPool;
 use super::metrics::{episode_stats, Clock, EpisodeRecord, IterationMetrics, RunClock, TrainReport};
 use super::nets::Networks;
 use super::normalizer::{ObsNormalizer, RewardScaler};
-use super::policy::{check_finite_actions, Policy};
+use super::policy::{first_nonfinite, Policy};
 use super::rollout::{compute_gae, explained_variance, RolloutBuffer};
 pub(crate) use super::shared_config::config;
 pub use super::shared_config::{Settings, SharedSettings, KNOBS};
@@ -61,6 +61,11 @@ impl<C: ActorCriticConfig> Learner<C> {
         Ok(())
     }
 
+    /// Why the run stopped, if it diverged.
+    pub fn diverged(&self) -> Option<&str> {
+        self.core.diverged.as_deref()
+    }
+
     /// The deterministic (mean-action) policy, for evaluation, the viewer and policy files.
     pub fn policy(&self) -> Policy {
         let core = &self.core;
@@ -78,11 +83,20 @@ impl<C: ActorCriticConfig> Learner<C> {
         let mut report = TrainReport::default();
         let start = core.pool.global_step;
         let target = start + env_steps;
+        if let Some(why) = &core.diverged {
+            return Err(why.clone());
+        }
         while core.pool.global_step < target && core.iteration < iterations {
             // --- collect rollout ---
             core.collect_step()?;
             if core.rollout_full() {
                 let metrics = config.update(core);
+                // --- stop on divergence ---: nothing non-finite is plotted or trained on.
+                if let Some(what) = core.nonfinite(&metrics) {
+                    let why = format!("diverged at iteration {}: {what} is not finite", metrics.iteration);
+                    core.diverged = Some(why.clone());
+                    return Err(why);
+                }
                 report.episodes.append(&mut core.pending);
                 report.iterations.push(metrics);
             }
@@ -116,6 +130,8 @@ pub struct ActorCritic {
     pub rng: Rng,
     pub iteration: u64,
     pub clock: RunClock,
+    /// Why the run stopped, if it diverged (then it trains no more).
+    pub diverged: Option<String>,
 }
 
 impl ActorCritic {
@@ -134,6 +150,7 @@ impl ActorCritic {
                 critic_opt: Adam::new(critic.params.len(), s.critic_lr),
                 actor,
                 critic,
+                nonfinite: None,
             },
             reward_scaler: RewardScaler::new(s.num_envs, s.gamma as f64, 10.0),
             buffer: RolloutBuffer::new(s.num_envs, OBS_DIM, ACT_DIM),
@@ -144,6 +161,7 @@ impl ActorCritic {
             rng: Rng::new(seed ^ 0x5eed_0002),
             iteration: 0,
             clock: RunClock::default(),
+            diverged: None,
             settings,
         };
         for e in 0..core.settings.num_envs {
@@ -170,6 +188,22 @@ impl ActorCritic {
         self.reward_scaler.gamma = settings.gamma as f64;
         self.settings = settings;
         Ok(())
+    }
+
+    /// The first quantity of the last update that is not finite: a loss or gradient as the
+    /// networks saw it, the iteration's losses, or a parameter after the update.
+    fn nonfinite(&self, m: &IterationMetrics) -> Option<&'static str> {
+        let finite = |xs: &[f32]| xs.iter().all(|x| x.is_finite());
+        let nets = &self.nets;
+        nets.nonfinite
+            .or_else(|| m.policy_loss.is_some_and(|l| !l.is_finite()).then_some("the policy loss"))
+            .or_else(|| m.value_loss.is_some_and(|l| !l.is_finite()).then_some("the value loss"))
+            .or_else(|| (!finite(&nets.actor.net.params)).then_some("an actor parameter"))
+            .or_else(|| (!finite(&nets.actor.log_std)).then_some("the policy's log-std"))
+            .or_else(|| {
+                nets.actor.log_std.iter().any(|l| !l.exp().is_finite()).then_some("the policy's standard deviation")
+            })
+            .or_else(|| (!finite(&nets.critic.params)).then_some("a critic parameter"))
     }
 
     /// Normalises env `e`'s raw observation into `obs` (updating the statistics).
@@ -205,7 +239,14 @@ impl ActorCritic {
             self.nets.actor.sample(m, &mut self.rng, a);
         }
         // Refuse before stepping anything, so a diverged policy leaves every env consistent.
-        check_finite_actions(&actions, self.pool.global_step)?;
+        if let Some(a) = first_nonfinite(&actions) {
+            let why = format!(
+                "diverged at iteration {}: an action is not finite ({a}) at env step {}; lower the learning rate or restart",
+                self.iteration, self.pool.global_step
+            );
+            self.diverged = Some(why.clone());
+            return Err(why);
+        }
         let t1 = self.clock.now();
         self.clock.timings.policy += t1 - t0;
         for e in 0..n {

@@ -142,6 +142,13 @@ pub struct Networks {
     pub actor_opt: Adam,
     pub log_std_opt: Adam,
     pub critic_opt: Adam,
+    /// The first quantity of a step that was not finite (a loss or a gradient), if any: the
+    /// core stops the run at the end of the iteration with it.
+    pub nonfinite: Option<&'static str>,
+}
+
+fn all_finite(xs: &[f32]) -> bool {
+    xs.iter().all(|x| x.is_finite())
 }
 
 impl Networks {
@@ -150,6 +157,13 @@ impl Networks {
     pub fn critic_step(&mut self, obs: &[f32], returns: &[f32], l2: f32, max_grad_norm: Option<f32>) -> f64 {
         self.critic.zero_grad();
         let mse = value_loss(&mut self.critic, obs, returns, l2);
+        if self.nonfinite.is_none() {
+            if !mse.is_finite() {
+                self.nonfinite = Some("the value loss");
+            } else if !all_finite(&self.critic.grads) {
+                self.nonfinite = Some("a critic gradient");
+            }
+        }
         if let Some(max) = max_grad_norm {
             clip_grad_norm(&mut [&mut self.critic.grads], max);
         }
@@ -162,6 +176,9 @@ impl Networks {
     pub fn actor_step<T>(&mut self, max_grad_norm: f32, loss: impl FnOnce(&mut GaussianPolicy) -> T) -> T {
         self.actor.zero_grad();
         let out = loss(&mut self.actor);
+        if self.nonfinite.is_none() && !(all_finite(&self.actor.net.grads) && all_finite(&self.actor.log_std_grad)) {
+            self.nonfinite = Some("an actor gradient");
+        }
         clip_grad_norm(&mut [&mut self.actor.net.grads, &mut self.actor.log_std_grad], max_grad_norm);
         self.actor_opt.step(&mut self.actor.net.params, &self.actor.net.grads);
         self.log_std_opt.step(&mut self.actor.log_std, &self.actor.log_std_grad);

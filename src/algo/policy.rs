@@ -50,14 +50,8 @@ pub fn evaluate(
         .collect()
 }
 
-/// A diverged policy (NaN weights) produces NaN actions: refuse them with a clear message.
-pub(crate) fn check_finite_actions(actions: &[f32], step: u64) -> Result<(), String> {
-    if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
-        return Err(format!(
-            "training diverged: the policy produced a non-finite action ({}) at env step {step}; \
-             lower the learning rate or restart",
-            actions[i]
-        ));
-    }
-    Ok(())
+/// The first value that is not finite: a diverged policy (NaN weights, an overflowing
+/// standard deviation) produces such actions, which training refuses before stepping.
+pub(crate) fn first_nonfinite(xs: &[f32]) -> Option<f32> {
+    xs.iter().copied().find(|a| !a.is_finite())
 }

@@ -91,6 +91,16 @@ impl Trainer {
         &self.milestones
     }
 
+    /// Why the run stopped, if it diverged (a non-finite loss, gradient or parameter in A2C or
+    /// PPO; Q-learning's updates of a bounded reward stay finite). It then trains no more.
+    pub fn diverged(&self) -> Option<&str> {
+        match &self.agent {
+            Agent::QLearning(_) => None,
+            Agent::A2c(a) => a.diverged(),
+            Agent::Ppo(a) => a.diverged(),
+        }
+    }
+
     /// Q-learning's table size; `None` for A2C / PPO.
     pub fn table_stats(&self) -> Option<QTableStats> {
         match &self.agent {

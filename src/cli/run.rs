@@ -84,6 +84,10 @@ pub struct RunSummary {
     /// The deterministic evaluation at the end.
     pub eval: Option<Summary>,
     pub solved: bool,
+    /// Why training stopped early, if it diverged ("diverged at iteration N: … is not finite");
+    /// the best policy so far is kept and evaluated, the final one is not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diverged: Option<String>,
 }
 
 /// One periodic evaluation.
@@ -172,7 +176,16 @@ pub fn run(
             Budget::Iterations(n) => (2048, n),
         };
         let t = Instant::now();
-        let report = trainer.train_until(slice, limit)?;
+        let report = match trainer.train_until(slice, limit) {
+            Ok(report) => report,
+            Err(why) if trainer.diverged().is_some() => {
+                train_seconds += t.elapsed().as_secs_f64();
+                bar.suspend(|| eprintln!("{why}"));
+                summary.diverged = Some(why);
+                break;
+            }
+            Err(e) => return Err(e),
+        };
         train_seconds += t.elapsed().as_secs_f64();
         for e in &report.episodes {
             on_episode(e)?;
@@ -286,7 +299,9 @@ pub fn finish(
 ) -> Result<(), String> {
     out.summary.preset = opts.preset.name().to_string();
     out.summary.test_first_seed = opts.test_first_seed;
-    if let Some(save) = save.as_mut() {
+    // A diverged run's final networks are not finite: only its best policy is kept.
+    let diverged = out.summary.diverged.is_some();
+    if let Some(save) = save.as_mut().filter(|_| !diverged) {
         let file = PolicyFile::from_trainer(&out.trainer, Some(opts.preset), &opts.env, opts.seed)?;
         save("policy.json", &file)?;
     }
@@ -301,7 +316,7 @@ pub fn finish(
             b.eval = Some(s);
         }
     }
-    if opts.eval_episodes > 0 {
+    if opts.eval_episodes > 0 && !diverged {
         let s = held_out(&out.trainer.policy(), opts)?;
         out.summary.solved = solved(&s);
         out.summary.eval = Some(s);

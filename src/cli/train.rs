@@ -104,7 +104,11 @@ pub fn train(a: TrainArgs) -> Result<(), String> {
         print_run_summary(&summary);
         println!("wrote {}", a.out.display());
     }
-    Ok(())
+    // A diverged run has written what it has (summary.json says why), and exits non-zero.
+    match summary.diverged {
+        Some(why) => Err(format!("{why} (the run's files, its best policy if any, are in {})", a.out.display())),
+        None => Ok(()),
+    }
 }
 
 fn plot_run(

@@ -144,4 +144,11 @@ impl JsTrainer {
     pub fn iteration(&self) -> f64 {
         self.inner.iteration() as f64
     }
+
+    /// Why training stopped, if the run diverged ("diverged at iteration N: … is not finite");
+    /// `train` then refuses with the same message.
+    #[wasm_bindgen(getter)]
+    pub fn diverged(&self) -> Option<String> {
+        self.inner.diverged().map(str::to_string)
+    }
 }

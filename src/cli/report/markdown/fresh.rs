@@ -34,8 +34,11 @@ pub(super) fn section(w: &mut String, doc: &Report) {
     blocks.sort();
     blocks.dedup();
     for (i, &(first_seed, test_first)) in blocks.iter().enumerate() {
-        let in_block: Vec<_> =
-            fresh.iter().copied().filter(|(e, _)| (e.first_seed, e.test_first_seed) == (first_seed, test_first)).collect();
+        let in_block: Vec<_> = fresh
+            .iter()
+            .copied()
+            .filter(|(e, _)| (e.first_seed, e.test_first_seed) == (first_seed, test_first))
+            .collect();
         block(w, doc, i, &in_block);
     }
 }
