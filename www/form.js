@@ -19,6 +19,22 @@ export const knobFields = (algo) => JSON.parse(formFields(algo));
 /** What a field is called on the page, without its notes: "λ" for "λ (GAE)". */
 const fieldLabel = (id) => document.querySelector(`[data-knob="${id}"] label`).textContent.replace(/\(.*\)/, '').trim();
 
+/** The URL's keys that are not form fields, and the values each may take. */
+const URL_FLAGS = { run: ['0', '1'], renderer: ['auto', 'webgl2', 'canvas2d'] };
+
+/** "a, b or c" */
+const orList = (xs) => (xs.length < 2 ? xs.join('') : `${xs.slice(0, -1).join(', ')} or ${xs[xs.length - 1]}`);
+
+/** Why the URL's value `v` cannot go into the form field `el` (null: it can). Numbers are checked by Rust at Start. */
+function urlProblem(el, v) {
+  if (el.tagName === 'SELECT') {
+    const values = [...el.options].map((o) => o.value);
+    return values.includes(v) ? null : `"${v}" is not ${orList(values)}`;
+  }
+  if (el.type === 'checkbox') return v === '0' || v === '1' ? null : `"${v}" is not 0 or 1`;
+  return v.length > 64 ? `a value of ${v.length} characters is too long for a number` : null;
+}
+
 export class RunForm {
   /** The form's elements, by id: every input and select in #controls (they are also the URL's keys). */
   #inputs = [...document.querySelectorAll('#controls input[id], #controls select[id]')];
@@ -27,12 +43,28 @@ export class RunForm {
   /** Field id → knob name for the current algorithm. */
   #fields = {};
 
+  /** What was wrong with the URL's fields (each named with its value); the form kept its defaults there. */
+  urlErrors = [];
+
   constructor() {
-    // A link fills the form.
+    // A link fills the form. A value a field cannot take is named and dropped, so a bad link
+    // still gives a working page.
     for (const el of this.#inputs) {
       if (!this.#params.has(el.id)) continue;
-      if (el.type === 'checkbox') el.checked = this.#params.get(el.id) === '1';
-      else el.value = this.#params.get(el.id);
+      const v = this.#params.get(el.id);
+      const problem = urlProblem(el, v);
+      if (problem) {
+        this.urlErrors.push(`${el.id}: ${problem}`);
+        this.#params.delete(el.id);
+      } else if (el.type === 'checkbox') el.checked = v === '1';
+      else el.value = v;
+    }
+    for (const [key, allowed] of Object.entries(URL_FLAGS)) {
+      const v = this.#params.get(key);
+      if (v !== null && !allowed.includes(v)) {
+        this.urlErrors.push(`${key}: "${v}" is not ${orList(allowed)}`);
+        this.#params.delete(key);
+      }
     }
     for (const id of ['algo', 'preset']) {
       $(id).addEventListener('change', () => {

@@ -143,5 +143,7 @@ window.walkerLab = {
   /** Frames drawn and the longest gap between two (ms) since the last call. */
   takeFrameStats() { const r = { ...frames }; frames.count = 0; frames.worstGap = 0; return r; },
 };
+// A bad link is named under the form; the page runs with the defaults in its place.
+if (form.urlErrors.length > 0) form.showError(null, `The link's ${form.urlErrors.join('; ')} (the default is used instead)`);
 // `?run=1` starts training at once, so a link reproduces a run, not just a form.
 if (form.autorun) $('start').click();

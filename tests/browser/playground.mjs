@@ -1,7 +1,8 @@
 // The playground end to end in headless Chromium (Debian's, driven by playwright-core):
 // the page shows the walker (pixel check), a PPO run starts and reward points appear, λ changes
 // mid-run and the run continues, an invalid λ is refused with a message next to its field, and
-// the study's λ sweep starts six runs whose curves appear side by side.
+// the study's λ sweep starts six runs whose curves appear side by side, and a bad link is named
+// field by field while the page still starts.
 // It runs once per GPU path: `webgl2` (Chromium's default headless flags, where WebGPU gives no
 // adapter and wgpu falls back to WebGL2 on SwiftShader) and `webgpu` (WebGPU on SwiftShader's
 // Vulkan); the page must report the path it drew with.
@@ -106,6 +107,17 @@ try {
   await page.dispatchEvent('#lambda', 'input');
   assert.match(page.url(), /lambda=0.7/);
   step('a link reproduces the form, and edits update the link');
+
+  // A bad link names each bad field with its value, and the page still initialises with the
+  // defaults there (it used to stop at `unknown algorithm ""`).
+  await page.goto(`${url}?algo=zzz&preset=yyy&hardcore=2&renderer=vga&lambda=0.9`);
+  await page.waitForFunction(() => document.getElementById('view-status').textContent.startsWith('watching'), null, { timeout: 30000 });
+  const note = await page.locator('#form-error').textContent();
+  for (const part of ['algo: "zzz" is not ppo, a2c or q-learning', 'preset: "yyy" is not tuned or paper', 'hardcore: "2" is not 0 or 1', 'renderer: "vga" is not auto, webgl2 or canvas2d']) {
+    assert.ok(note.includes(part), `the page names ${part}: ${note}`);
+  }
+  assert.deepEqual(await page.evaluate(() => ['algo', 'preset', 'lambda'].map((id) => document.getElementById(id).value)), ['ppo', 'tuned', '0.9']);
+  step(`a bad link is named and the page runs: ${note}`);
 
   assert.deepEqual(errors, [], 'no page errors');
   console.log('browser tests ok');
