@@ -100,6 +100,7 @@ def render_tables(d):
     native = {(x["algo"], x["preset"]): x for x in pick(r, "train")}
     wasm = {(x["algo"], x["preset"]): x for x in pick(r, "wasm_train")}
     browser = {(x["algo"], x["preset"]): x for x in pick(r, "browser_train")}
+    sb3 = {x["algo"]: x for x in pick(r, "sb3_train")}
     for a, p in LOOPS:
         n = native.get((a, p))
         if not n:
@@ -111,6 +112,10 @@ def render_tables(d):
         if (a, p) in browser:
             b = browser[(a, p)]["sps"]
             cells.append(f"Chromium, one worker {fmt(b)} ({100 * b / n['env_steps_per_second']:.0f}%)")
+        if p == "paper" and a in sb3:
+            x = sb3[a]
+            cells.append(f"SB3 {x['sb3']} {a.upper()} with its defaults (torch, 1 thread, Gymnasium's env): "
+                         f"{fmt(x['steps_per_cpu_second'])} per CPU-second, ours {n['env_steps_per_second'] / x['steps_per_cpu_second']:.0f}×")
         out.append(f"| training loop, {a} `{p}` | {cells[0]} | {'; '.join(cells[1:])} |")
     mlp = pick(r, "mlp")
     if mlp:

@@ -5,8 +5,9 @@
 # slows every figure down. About 8 minutes on 2 cores.
 #   bash scripts/figures.sh            # everything
 #   bash scripts/figures.sh --no-browser
-# Gymnasium's own env is timed when its venv is there (bash scripts/gymnasium.sh makes it).
-# SB3 is not timed here (it needs torch, a multi-GB install): its figures are issue 16's.
+# Gymnasium's own env is timed when its venv is there (bash scripts/gymnasium.sh makes it), and
+# Stable-Baselines3's PPO and A2C when theirs is (bash scripts/sb3.sh -c '' makes it: torch,
+# about 4 GB).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 browser=1
@@ -39,6 +40,12 @@ if [[ -x target/gymnasium-venv/bin/python ]]; then
   bash scripts/gymnasium.sh scripts/gymnasium_speed.py 50000 --json >> "$raw"
 else
   note "no Gymnasium venv: its speed is not measured (bash scripts/gymnasium.sh -c '' makes it)"
+fi
+if [[ -x target/sb3-venv/bin/python ]]; then
+  note "Stable-Baselines3's PPO and A2C (torch, one thread) on Gymnasium's env"
+  bash scripts/sb3.sh scripts/sb3_speed.py 16384 --json >> "$raw"
+else
+  note "no SB3 venv: SB3 is not timed (bash scripts/sb3.sh -c '' makes it, about 4 GB)"
 fi
 if ((browser)); then
   port=${FIGURES_PORT:-8797}

@@ -52,7 +52,9 @@ const BLOCK_NOTES: [&str; 2] = [
      `docs/PHYSICS.md`) training across solvers lifted both seeds' Gymnasium scores to about 300 \
      (303.0 and 296.9, against 292.8 and 99.1 as it is). So tuned A2C across solvers, with the \
      plain preset on the same seeds as the control, on seeds never used and a second test block \
-     that nothing, the first block's results included, has looked at.",
+     that nothing, the first block's results included, has looked at. Its runs shared the two \
+     cores with builds and tests while they trained, so their training seconds are up to twice \
+     what the machine gives alone: for the time to solve, read the env steps.",
 ];
 
 fn block(w: &mut String, doc: &Report, index: usize, fresh: &[&(Experiment, Vec<crate::cli::batch::SweepRun>)]) {
