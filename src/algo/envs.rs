@@ -1,8 +1,11 @@
 //! A pool of environments stepped in lock-step by one thread, with automatic reset, episode
 //! bookkeeping and the seeds of training episodes.
 
+use serde::{Deserialize, Serialize};
+
 use super::metrics::EpisodeRecord;
 use crate::env::{Action, BipedalWalker, EnvConfig, EnvError, Observation, Step};
+use crate::hash::Fnv1a;
 use crate::random::splitmix64;
 
 /// Seed of training episode `k` of a run seeded `run_seed`: always ≥ 2⁶³, so training never
@@ -26,11 +29,46 @@ pub struct EnvPool {
     obs: Vec<Observation>,
     returns: Vec<f64>,
     lengths: Vec<u32>,
+    /// Per env, the index of its current episode (its seed is that index's) and the actions
+    /// taken since its reset: what rebuilds it bit for bit ([`EnvPool::snapshot`]).
+    episodes: Vec<u64>,
+    actions: Vec<Vec<Action>>,
     run_seed: u64,
     /// Episodes started so far (the next reset uses this index's seed).
     started: u64,
     finished: u64,
     pub global_step: u64,
+}
+
+/// Everything an [`EnvPool`] is, mid-episode included, for a checkpoint. An env is not stored
+/// as physics state: it is rebuilt by resetting it with its episode's seed and replaying the
+/// episode's actions, which the env's determinism makes exact; the observation's hash checks it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PoolState {
+    pub run_seed: u64,
+    pub started: u64,
+    pub finished: u64,
+    pub global_step: u64,
+    pub envs: Vec<EnvSlot>,
+}
+
+/// One env of a [`PoolState`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EnvSlot {
+    /// The current episode's index (seed: `training_episode_seed(run_seed, episode)`).
+    pub episode: u64,
+    /// The actions since its reset, in order.
+    pub actions: Vec<Action>,
+    /// The episode's return and length so far.
+    pub episodic_return: f64,
+    pub length: u32,
+    /// FNV-1a of the current observation's bits, to check the replay.
+    pub obs_hash: String,
+}
+
+fn obs_hash(obs: &Observation) -> String {
+    let bytes: Vec<u8> = obs.iter().flat_map(|x| x.to_bits().to_le_bytes()).collect();
+    Fnv1a::hex_of(&bytes)
 }
 
 impl EnvPool {
@@ -43,6 +81,8 @@ impl EnvPool {
             obs: Vec::with_capacity(count),
             returns: vec![0.0; count],
             lengths: vec![0; count],
+            episodes: Vec::with_capacity(count),
+            actions: vec![Vec::new(); count],
             run_seed,
             started: 0,
             finished: 0,
@@ -51,6 +91,7 @@ impl EnvPool {
         for _ in 0..count {
             let mut env = BipedalWalker::try_new(config.clone())?;
             let obs = env.reset(training_episode_seed(run_seed, pool.started));
+            pool.episodes.push(pool.started);
             pool.started += 1;
             pool.envs.push(env);
             pool.obs.push(obs);
@@ -78,6 +119,7 @@ impl EnvPool {
     /// Steps env `e`; on the episode's end, records it and resets the env with the next seed.
     pub fn step(&mut self, e: usize, action: &Action, iteration: u64) -> Result<PoolStep, EnvError> {
         let step = self.envs[e].step(action)?;
+        self.actions[e].push(*action);
         self.global_step += 1;
         self.returns[e] += step.reward;
         self.lengths[e] += 1;
@@ -95,6 +137,8 @@ impl EnvPool {
             self.returns[e] = 0.0;
             self.lengths[e] = 0;
             let obs = self.envs[e].reset(training_episode_seed(self.run_seed, self.started));
+            self.actions[e].clear();
+            self.episodes[e] = self.started;
             self.started += 1;
             obs
         } else {
@@ -102,5 +146,81 @@ impl EnvPool {
         };
         self.obs[e] = next_obs;
         Ok(PoolStep { step, next_obs, finished })
+    }
+}
+
+impl EnvPool {
+    /// The pool as it stands, for a checkpoint.
+    pub fn snapshot(&self) -> PoolState {
+        PoolState {
+            run_seed: self.run_seed,
+            started: self.started,
+            finished: self.finished,
+            global_step: self.global_step,
+            envs: (0..self.len())
+                .map(|e| EnvSlot {
+                    episode: self.episodes[e],
+                    actions: self.actions[e].clone(),
+                    episodic_return: self.returns[e],
+                    length: self.lengths[e],
+                    obs_hash: obs_hash(&self.obs[e]),
+                })
+                .collect(),
+        }
+    }
+
+    /// Rebuilds a pool from a snapshot: each env reset with its episode's seed and its actions
+    /// replayed. Refused if the state is inconsistent or a replay does not arrive at the
+    /// observation the snapshot recorded (the env's code or `config` differ from the run's).
+    pub fn restore(config: &EnvConfig, state: &PoolState) -> Result<Self, String> {
+        if state.envs.is_empty() {
+            return Err("the checkpoint's env pool has no environments".into());
+        }
+        let mut pool = Self {
+            envs: Vec::with_capacity(state.envs.len()),
+            obs: Vec::with_capacity(state.envs.len()),
+            returns: Vec::with_capacity(state.envs.len()),
+            lengths: Vec::with_capacity(state.envs.len()),
+            episodes: Vec::with_capacity(state.envs.len()),
+            actions: Vec::with_capacity(state.envs.len()),
+            run_seed: state.run_seed,
+            started: state.started,
+            finished: state.finished,
+            global_step: state.global_step,
+        };
+        for (e, slot) in state.envs.iter().enumerate() {
+            if slot.episode >= state.started || slot.actions.len() != slot.length as usize {
+                return Err(format!(
+                    "env {e}: episode {} of {} started, {} actions for a length of {}: not a consistent env pool",
+                    slot.episode,
+                    state.started,
+                    slot.actions.len(),
+                    slot.length
+                ));
+            }
+            let mut env = BipedalWalker::try_new(config.clone())?;
+            let mut obs = env.reset(training_episode_seed(state.run_seed, slot.episode));
+            for (t, a) in slot.actions.iter().enumerate() {
+                let step = env.step(a).map_err(|err| format!("env {e}, replayed step {t}: {err}"))?;
+                if step.terminated || step.truncated {
+                    return Err(format!("env {e}: its episode ended at replayed step {t}, before the checkpoint"));
+                }
+                obs = step.obs;
+            }
+            if obs_hash(&obs) != slot.obs_hash {
+                return Err(format!(
+                    "env {e}: replaying its {} actions does not give the checkpoint's observation (the env or its \
+                     config differ from the run's)",
+                    slot.actions.len()
+                ));
+            }
+            pool.envs.push(env);
+            pool.obs.push(obs);
+            pool.returns.push(slot.episodic_return);
+            pool.lengths.push(slot.length);
+            pool.episodes.push(slot.episode);
+            pool.actions.push(slot.actions.clone());
+        }
+        Ok(pool)
     }
 }

@@ -1,0 +1,74 @@
+//! Checkpoints' foundations (issue 14): an env pool saved mid-episode comes back bit for bit,
+//! and a snapshot that does not replay to its own observation is refused.
+#![cfg(not(target_arch = "wasm32"))]
+
+use walker_lab::algo::envs::{EnvPool, PoolState};
+use walker_lab::env::EnvConfig;
+use walker_lab::random::Rng;
+
+/// Steps every env `steps` times with actions from `rng`; returns the bits of every
+/// observation and reward, and the episodes that ended.
+fn drive(pool: &mut EnvPool, rng: &mut Rng, steps: usize) -> (Vec<u32>, Vec<(u64, u64, u32)>) {
+    let (mut bits, mut ended) = (Vec::new(), Vec::new());
+    for _ in 0..steps {
+        for e in 0..pool.len() {
+            let a = [0; 4].map(|_| (rng.uniform01() * 2.0 - 1.0) as f32);
+            let s = pool.step(e, &a, 0).expect("finite actions");
+            bits.extend(s.next_obs.iter().map(|x| x.to_bits()));
+            bits.push((s.step.reward as f32).to_bits());
+            if let Some(r) = s.finished {
+                ended.push((r.episode, r.global_step, r.episodic_length));
+            }
+        }
+    }
+    (bits, ended)
+}
+
+#[test]
+fn a_pool_saved_mid_episode_continues_bit_for_bit_after_a_json_round_trip() {
+    for config in [EnvConfig::default(), EnvConfig::hardcore()] {
+        let mut pool = EnvPool::new(&config, 3, 42).unwrap();
+        let mut rng = Rng::new(7);
+        let (_, ended) = drive(&mut pool, &mut rng, 400);
+        assert!(!ended.is_empty(), "random actions end episodes, so the snapshot crosses resets");
+        let text = serde_json::to_string(&pool.snapshot()).unwrap();
+        let state: PoolState = serde_json::from_str(&text).unwrap();
+        assert!(state.envs.iter().any(|s| !s.actions.is_empty()), "mid-episode");
+        let mut restored = EnvPool::restore(&config, &state).unwrap();
+        assert_eq!(restored.snapshot(), pool.snapshot());
+        let mut rng2 = rng.clone();
+        let (a, ea) = drive(&mut pool, &mut rng, 300);
+        let (b, eb) = drive(&mut restored, &mut rng2, 300);
+        assert_eq!(a, b, "the same observations and rewards, bit for bit");
+        assert_eq!(ea, eb, "the same episodes end at the same steps");
+        assert_eq!(restored.global_step, pool.global_step);
+    }
+}
+
+#[test]
+fn a_snapshot_that_does_not_replay_to_its_observation_is_refused() {
+    let config = EnvConfig::default();
+    let mut pool = EnvPool::new(&config, 2, 1).unwrap();
+    let mut rng = Rng::new(3);
+    drive(&mut pool, &mut rng, 30);
+    let good = pool.snapshot();
+    let e = good.envs.iter().position(|s| s.actions.len() > 2).expect("an env mid-episode");
+
+    let mut tampered = good.clone();
+    tampered.envs[e].actions[1][0] += 0.25;
+    let err = EnvPool::restore(&config, &tampered).err().expect("refused");
+    assert!(err.contains(&format!("env {e}")) && err.contains("does not give the checkpoint's observation"), "{err}");
+
+    // Another env config (the run's physics changed): the same refusal.
+    let other = EnvConfig { physics: serde_json::from_str(r#"{"substeps": 2}"#).unwrap(), ..EnvConfig::default() };
+    assert!(EnvPool::restore(&other, &good).is_err());
+
+    let mut short = good.clone();
+    short.envs[e].actions.pop();
+    let err = EnvPool::restore(&config, &short).err().expect("refused");
+    assert!(err.contains("not a consistent env pool"), "{err}");
+
+    let mut none = good;
+    none.envs.clear();
+    assert!(EnvPool::restore(&config, &none).err().unwrap().contains("no environments"));
+}
