@@ -19,8 +19,9 @@ pub fn splitmix64(x: u64) -> u64 {
 /// 2⁻⁵³: a 53-bit integer times this is a double in [0, 1).
 const TWO_POW_MINUS_53: f64 = 1.0 / (1u64 << 53) as f64;
 
-/// xoshiro256** (Blackman and Vigna), its state filled from the seed by SplitMix64.
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// xoshiro256** (Blackman and Vigna), its state filled from the seed by SplitMix64. Its state
+/// serialises (checkpoints), as four integers.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Rng {
     s: [u64; 4],
 }

@@ -72,3 +72,79 @@ fn a_snapshot_that_does_not_replay_to_its_observation_is_refused() {
     none.envs.clear();
     assert!(EnvPool::restore(&config, &none).err().unwrap().contains("no environments"));
 }
+
+/// Trains `first` env steps, takes the state through JSON, restores it into a new learner and
+/// trains on to `total`; the same run straight through must give the same bits.
+fn resume_matches<C: walker_lab::algo::actor_critic::ActorCriticConfig>(config: C, first: u64, total: u64) {
+    use walker_lab::algo::actor_critic::{CoreState, Learner};
+    let env = EnvConfig::default();
+    let returns = |r: &walker_lab::algo::TrainReport| -> Vec<u64> {
+        r.episodes.iter().map(|e| e.episodic_return.to_bits()).collect()
+    };
+    let mut straight = Learner::new(config.clone(), &env, 5).unwrap();
+    let all = straight.train_until(total, u64::MAX).unwrap();
+
+    let mut before = Learner::new(config.clone(), &env, 5).unwrap();
+    let part1 = before.train_until(first, u64::MAX).unwrap();
+    let text = serde_json::to_string(&before.state()).unwrap();
+    drop(before);
+    let state: CoreState = serde_json::from_str(&text).unwrap();
+    assert!(!state.buffer.obs.is_empty() || state.pool.envs.iter().any(|s| !s.actions.is_empty()), "mid-rollout");
+    let mut after = Learner::restore(config, &env, &state).unwrap();
+    let part2 = after.train_until(all.env_steps - part1.env_steps, u64::MAX).unwrap();
+
+    assert_eq!(after.global_step(), straight.global_step());
+    assert_eq!(after.iteration(), straight.iteration());
+    assert!(straight.iteration() >= 3, "the resumed stretch spans updates");
+    let (mut a, b) = (returns(&part1), returns(&all));
+    a.extend(returns(&part2));
+    assert_eq!(a, b, "the same episodes, bit for bit");
+    // As JSON: the rollout's value placeholders are NaN, which never equal themselves.
+    let (x, y) = (serde_json::to_string(&after.state()).unwrap(), serde_json::to_string(&straight.state()).unwrap());
+    assert!(x == y, "the same networks, optimisers, normalisers, envs, rollout and streams");
+}
+
+#[test]
+fn a2c_and_ppo_resume_mid_rollout_bit_for_bit() {
+    use serde_json::json;
+    use walker_lab::algo::{Algo, AlgoConfig, Preset};
+    let with = |algo, preset, overrides| AlgoConfig::from_preset(algo, preset, &overrides).unwrap();
+    match with(Algo::Ppo, Preset::Tuned, json!({ "rollout_steps": 16 })) {
+        AlgoConfig::Ppo(c) => resume_matches(c, 700, 1500),
+        _ => unreachable!(),
+    }
+    match with(Algo::A2c, Preset::Paper, json!({ "rollout_steps": 300 })) {
+        AlgoConfig::A2c(c) => resume_matches(c, 650, 1500),
+        _ => unreachable!(),
+    }
+    match with(Algo::A2c, Preset::Tuned, json!({})) {
+        AlgoConfig::A2c(c) => resume_matches(c, 1000, 3000),
+        _ => unreachable!(),
+    }
+}
+
+#[test]
+fn a_state_that_does_not_fit_the_config_is_refused() {
+    use serde_json::json;
+    use walker_lab::algo::actor_critic::Learner;
+    use walker_lab::algo::{Algo, AlgoConfig, Preset};
+    let env = EnvConfig::default();
+    let AlgoConfig::Ppo(c) = AlgoConfig::from_preset(Algo::Ppo, Preset::Tuned, &json!({})).unwrap() else {
+        unreachable!()
+    };
+    let mut l = Learner::new(c.clone(), &env, 1).unwrap();
+    l.train_until(64, u64::MAX).unwrap();
+    let state = l.state();
+    let AlgoConfig::Ppo(wide) =
+        AlgoConfig::from_preset(Algo::Ppo, Preset::Tuned, &json!({ "actor": { "hidden": [64, 64] } })).unwrap()
+    else {
+        unreachable!()
+    };
+    let err = Learner::restore(wide, &env, &state).err().expect("refused");
+    assert!(err.contains("actor has"), "{err}");
+    let AlgoConfig::Ppo(fewer) = AlgoConfig::from_preset(Algo::Ppo, Preset::Tuned, &json!({ "num_envs": 8 })).unwrap()
+    else {
+        unreachable!()
+    };
+    assert!(Learner::restore(fewer, &env, &state).err().unwrap().contains("num_envs"));
+}

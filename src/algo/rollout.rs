@@ -7,7 +7,7 @@
 //! the 1600-step limit as a fall.
 
 /// One rollout's transitions.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RolloutBuffer {
     pub envs: usize,
     pub obs_dim: usize,
@@ -21,6 +21,8 @@ pub struct RolloutBuffer {
     /// Rewards as the learner sees them (scaled, if reward scaling is on).
     pub rewards: Vec<f32>,
     /// V(s_t) under the critic that acted (PPO fills in a whole rollout in one batched pass).
+    /// Not in a checkpoint: until the update fills them in they are placeholders (NaN).
+    #[serde(skip)]
     pub values: Vec<f32>,
     pub terminated: Vec<bool>,
     pub truncated: Vec<bool>,

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Adam over one flat parameter vector.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Adam {
     pub lr: f32,
     pub beta1: f32,
