@@ -148,3 +148,67 @@ fn a_state_that_does_not_fit_the_config_is_refused() {
     };
     assert!(Learner::restore(fewer, &env, &state).err().unwrap().contains("num_envs"));
 }
+
+/// A whole run, each algorithm: train, write a checkpoint file, read it back into a new
+/// trainer, train on; the same bits as straight through (the training checksum's ingredients:
+/// the policy file and the episodes' returns).
+#[test]
+fn every_algorithm_resumes_from_a_checkpoint_file_bit_for_bit() {
+    use walker_lab::algo::checkpoint::Checkpoint;
+    use walker_lab::algo::policy_file::PolicyFile;
+    use walker_lab::algo::trainer::Trainer;
+    let env = EnvConfig::default();
+    for (name, config, steps) in walker_lab::algo::checksum_runs() {
+        let returns = |r: &walker_lab::algo::TrainReport| -> Vec<u64> {
+            r.episodes.iter().map(|e| e.episodic_return.to_bits()).collect()
+        };
+        let mut straight = Trainer::new(&config, &env, 9).unwrap();
+        let all = straight.train(2 * steps).unwrap();
+        let mut first = Trainer::new(&config, &env, 9).unwrap();
+        let part1 = first.train(steps).unwrap();
+        let text = first.checkpoint(&env, 9).unwrap().to_json();
+        let mut resumed = Trainer::from_checkpoint(&Checkpoint::from_json(&text).unwrap()).unwrap();
+        let part2 = resumed.train(2 * steps - part1.env_steps).unwrap();
+        let mut a = returns(&part1);
+        a.extend(returns(&part2));
+        assert_eq!(a, returns(&all), "{name}: the same episodes");
+        let policy = |t: &Trainer| PolicyFile::from_trainer(t, None, &env, 9).unwrap().to_json();
+        assert!(policy(&resumed) == policy(&straight), "{name}: the same policy, bit for bit");
+        assert_eq!(resumed.milestones(), straight.milestones(), "{name}");
+    }
+}
+
+#[test]
+fn a_corrupt_truncated_foreign_or_mismatched_checkpoint_is_refused_saying_which() {
+    use serde_json::{json, Value};
+    use walker_lab::algo::checkpoint::Checkpoint;
+    use walker_lab::algo::trainer::Trainer;
+    let env = EnvConfig::default();
+    let (_, config, steps) = walker_lab::algo::checksum_runs().remove(0);
+    let mut t = Trainer::new(&config, &env, 2).unwrap();
+    t.train(steps).unwrap();
+    let text = t.checkpoint(&env, 2).unwrap().to_json();
+    assert!(Checkpoint::from_json(&text).is_ok());
+
+    let refused = |text: &str, needle: &str| {
+        let e = Checkpoint::from_json(text).and_then(|c| Trainer::from_checkpoint(&c).map(|_| ())).err();
+        let e = e.unwrap_or_else(|| panic!("accepted; expected {needle:?}"));
+        assert!(e.contains(needle), "{e} (expected {needle:?})");
+    };
+    refused(&text[..text.len() / 2], "truncated");
+    refused("{}", "not a checkpoint");
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    v["version"] = json!(99);
+    refused(&v.to_string(), "version 99 is not supported");
+    // One parameter changed by a bit: the checksum catches it.
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    let p = &mut v["state"]["actor_params"][0];
+    *p = json!(p.as_f64().unwrap() + 1e-3);
+    refused(&v.to_string(), "checkpoint is corrupt");
+    // A consistent file whose config does not fit its state (resealed, as a writer that got
+    // it wrong would have): refused by the restore, not by the checksum.
+    let mut c = Checkpoint::from_json(&text).unwrap();
+    c.config["actor"]["hidden"] = json!([64, 64]);
+    let resealed = walker_lab::algo::checkpoint::Checkpoint::reseal(c);
+    refused(&resealed.to_json(), "the checkpoint's actor has");
+}

@@ -17,6 +17,7 @@
 
 pub mod a2c;
 pub mod actor_critic;
+pub mod checkpoint;
 pub mod config;
 pub mod envs;
 pub mod fingerprint;

@@ -136,7 +136,7 @@ impl PolicyFile {
 }
 
 impl PolicyData {
-    fn from_policy(policy: &Policy) -> Result<Self, String> {
+    pub(crate) fn from_policy(policy: &Policy) -> Result<Self, String> {
         match policy {
             Policy::Gaussian { obs_norm, actor, log_std } => {
                 if actor.params.iter().chain(log_std).any(|v| !v.is_finite()) {
@@ -181,7 +181,7 @@ impl PolicyData {
         }
     }
 
-    fn to_policy(&self) -> Result<Policy, String> {
+    pub(crate) fn to_policy(&self) -> Result<Policy, String> {
         let decode =
             |s: &str, what: &str| B64.decode(s).map_err(|e| format!("policy file: {what} is not valid base64 ({e})"));
         match self {

@@ -20,9 +20,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::envs::EnvPool;
+use super::envs::{EnvPool, PoolState};
 use super::metrics::{Clock, IterationMetrics, RunClock, Timings, TrainReport};
 use super::policy::Policy;
+use super::policy_file::PolicyData;
 pub use super::q_table::{Discretizer, QTable, QTableStats, TabularPolicy};
 use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
 use crate::env::EnvConfig;
@@ -184,6 +185,15 @@ impl QLearningConfig {
     }
 }
 
+/// Everything a Q-learning run is, for a checkpoint.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct QState {
+    pub table: PolicyData,
+    pub pool: PoolState,
+    pub rng: Rng,
+    pub iteration: u64,
+}
+
 /// A Q-learning run in progress.
 pub struct QLearning {
     pub config: QLearningConfig,
@@ -240,6 +250,36 @@ impl QLearning {
 
     pub fn table(&self) -> &QTable {
         &self.policy.table
+    }
+
+    /// The run's whole state, for a checkpoint: the table (in the policy file's encoding), the
+    /// env mid-episode, the random stream and the episode count.
+    pub fn state(&self) -> Result<QState, String> {
+        Ok(QState {
+            table: PolicyData::from_policy(&self.policy())?,
+            pool: self.pool.snapshot(),
+            rng: self.rng.clone(),
+            iteration: self.iteration,
+        })
+    }
+
+    /// The run of `config` on `env` as `state` left it.
+    pub fn restore(config: QLearningConfig, env: &EnvConfig, state: &QState) -> Result<Self, String> {
+        let mut run = Self::new(config, env, state.pool.run_seed)?;
+        let Policy::Tabular(policy) = state.table.to_policy()? else {
+            return Err("a Q-learning checkpoint holds a table, not a network".into());
+        };
+        if policy.discretizer != run.policy.discretizer || policy.table.actions != run.policy.table.actions {
+            return Err("the checkpoint's table was made with other features or levels than the config's".into());
+        }
+        if state.pool.envs.len() != 1 {
+            return Err(format!("a Q-learning checkpoint has one env, not {}", state.pool.envs.len()));
+        }
+        run.policy = policy;
+        run.pool = EnvPool::restore(env, &state.pool)?;
+        run.rng = state.rng.clone();
+        run.iteration = state.iteration;
+        Ok(run)
     }
 
     /// As `train`, but also stops once `iterations` iterations (episodes) have been completed.

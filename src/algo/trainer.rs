@@ -3,6 +3,7 @@
 //! first reached 300 ([`Milestones`]).
 
 use super::a2c::A2c;
+use super::checkpoint::{Checkpoint, LearnerState};
 use super::config::AlgoConfig;
 use super::metrics::{Clock, TrainReport};
 use super::policy::Policy;
@@ -99,6 +100,58 @@ impl Trainer {
             Agent::A2c(a) => a.diverged(),
             Agent::Ppo(a) => a.diverged(),
         }
+    }
+
+    /// The run's whole state as a checkpoint (`env` and `seed` are the run's own).
+    pub fn checkpoint(&self, env: &EnvConfig, seed: u64) -> Result<Checkpoint, String> {
+        let config = self.config();
+        let state = match &self.agent {
+            Agent::QLearning(q) => LearnerState::QLearning(Box::new(q.state()?)),
+            Agent::A2c(a) => LearnerState::ActorCritic(Box::new(a.state())),
+            Agent::Ppo(a) => LearnerState::ActorCritic(Box::new(a.state())),
+        };
+        Ok(Checkpoint::new(
+            config.algo(),
+            config.to_json(),
+            env.clone(),
+            seed,
+            self.global_step(),
+            self.iteration(),
+            self.milestones.clone(),
+            state,
+        ))
+    }
+
+    /// The run a checkpoint holds, ready to train on as if it had never stopped. Its config
+    /// and env are validated as a new run's would be.
+    pub fn from_checkpoint(c: &Checkpoint) -> Result<Self, String> {
+        c.env.validate()?;
+        // The stored config is whole, tagged by its algorithm as policy files store it.
+        let wrapped = serde_json::json!({ "algo": c.algo, "config": c.config });
+        let config: AlgoConfig = serde_json::from_value(wrapped).map_err(|e| format!("checkpoint: config: {e}"))?;
+        config.validate().map_err(|e| format!("checkpoint: {e}"))?;
+        let seed = c.seed;
+        let agent = match (config, &c.state) {
+            (AlgoConfig::QLearning(q), LearnerState::QLearning(s)) => {
+                Agent::QLearning(QLearning::restore(q, &c.env, s)?)
+            }
+            (AlgoConfig::A2c(a), LearnerState::ActorCritic(s)) => Agent::A2c(A2c::restore(a, &c.env, s)?),
+            (AlgoConfig::Ppo(p), LearnerState::ActorCritic(s)) => Agent::Ppo(Ppo::restore(p, &c.env, s)?),
+            (config, _) => {
+                return Err(format!("checkpoint: a {} config with another algorithm's state", config.algo().name()))
+            }
+        };
+        let t = Self { agent, milestones: c.milestones.clone() };
+        if (t.global_step(), t.iteration()) != (c.global_step, c.iteration) {
+            return Err(format!(
+                "checkpoint: its counters (step {}, iteration {}) do not match its state's (step {}, iteration {}) for seed {seed}",
+                c.global_step,
+                c.iteration,
+                t.global_step(),
+                t.iteration()
+            ));
+        }
+        Ok(t)
     }
 
     /// Q-learning's table size; `None` for A2C / PPO.

@@ -1,0 +1,116 @@
+//! Checkpoint files: a run's whole training state, so that it resumes bit for bit (issue 14).
+//! One format for the CLI and the browser: JSON, versioned and checksummed like policy files,
+//! holding the config, the env, the seed, the milestones and the learner's state (the actor-
+//! critic core's or Q-learning's). The envs are kept as their episodes' seeds and actions and
+//! rebuilt by replay (`EnvPool::snapshot`).
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use super::actor_critic::CoreState;
+use super::config::Algo;
+use super::q_learning::QState;
+use super::solved::Milestones;
+use crate::env::EnvConfig;
+use crate::hash::Fnv1a;
+
+pub const FORMAT: &str = "walker-lab-checkpoint";
+pub const VERSION: u32 = 1;
+
+/// The learner's part of a checkpoint.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum LearnerState {
+    ActorCritic(Box<CoreState>),
+    QLearning(Box<QState>),
+}
+
+/// A run's whole state.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Checkpoint {
+    pub format: String,
+    pub version: u32,
+    pub algo: Algo,
+    /// The full config (`AlgoConfig::to_json`).
+    pub config: Value,
+    pub env: EnvConfig,
+    pub seed: u64,
+    pub global_step: u64,
+    pub iteration: u64,
+    pub milestones: Milestones,
+    pub state: LearnerState,
+    /// FNV-1a 64 (hex) of everything above but the format and version, as this build writes it.
+    pub checksum: String,
+}
+
+/// The checksum of a checkpoint's content.
+fn checksum(c: &Checkpoint) -> String {
+    let content = (&c.algo, &c.config, &c.env, c.seed, c.global_step, c.iteration, &c.milestones, &c.state);
+    Fnv1a::hex_of(serde_json::to_string(&content).expect("checkpoints serialise").as_bytes())
+}
+
+impl Checkpoint {
+    /// A checkpoint of this content, with its format, version and checksum filled in.
+    #[allow(clippy::too_many_arguments)] // the file's fields, spelled out
+    pub(crate) fn new(
+        algo: Algo,
+        config: Value,
+        env: EnvConfig,
+        seed: u64,
+        global_step: u64,
+        iteration: u64,
+        milestones: Milestones,
+        state: LearnerState,
+    ) -> Self {
+        let mut c = Self {
+            format: FORMAT.into(),
+            version: VERSION,
+            algo,
+            config,
+            env,
+            seed,
+            global_step,
+            iteration,
+            milestones,
+            state,
+            checksum: String::new(),
+        };
+        c.checksum = checksum(&c);
+        c
+    }
+
+    /// The same content with its checksum recomputed (for tests that need a consistent file
+    /// whose content is wrong in another way).
+    pub fn reseal(mut self) -> Self {
+        self.checksum = checksum(&self);
+        self
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("checkpoints serialise")
+    }
+
+    /// Parses and checks a checkpoint: format, version, shape and checksum. A corrupt,
+    /// truncated or foreign file is refused saying which.
+    pub fn from_json(text: &str) -> Result<Self, String> {
+        let probe: Value =
+            serde_json::from_str(text).map_err(|e| format!("not a checkpoint (invalid JSON, truncated?: {e})"))?;
+        if probe.get("format").and_then(Value::as_str) != Some(FORMAT) {
+            return Err(format!("not a checkpoint: \"format\" is not {FORMAT:?}"));
+        }
+        match probe.get("version").and_then(Value::as_u64) {
+            Some(v) if v == VERSION as u64 => {}
+            Some(v) => {
+                return Err(format!("checkpoint version {v} is not supported (this build reads version {VERSION})"))
+            }
+            None => return Err("checkpoint has no version".into()),
+        }
+        let c: Checkpoint = serde_json::from_value(probe).map_err(|e| format!("checkpoint: {e}"))?;
+        let want = checksum(&c);
+        if c.checksum != want {
+            return Err(format!("checkpoint is corrupt: its checksum is {}, its content's {want}", c.checksum));
+        }
+        Ok(c)
+    }
+}
