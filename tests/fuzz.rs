@@ -1,5 +1,5 @@
 //! Property tests over every input Walker Lab reads (issue 14 §4): config overrides as JSON,
-//! physics settings, policy files and actions. For arbitrary input: no panic, and an error that
+//! physics settings, policy files, checkpoint files and actions. For arbitrary input: no panic, and an error that
 //! names what was wrong. The case counts are the README's (*Reliability*).
 #![cfg(not(target_arch = "wasm32"))]
 
@@ -174,6 +174,54 @@ proptest! {
                 let mut fresh = BipedalWalker::new(EnvConfig::default());
                 prop_assert_eq!(fresh.reset(seed), obs);
             }
+        }
+    }
+}
+
+/// A small run's checkpoint file, the format's reference (PPO's golden run, mid-episode).
+fn a_checkpoint() -> String {
+    use walker_lab::algo::trainer::Trainer;
+    let (_, config, steps) = walker_lab::algo::checksum_runs().remove(0);
+    let env = EnvConfig::default();
+    let mut t = Trainer::new(&config, &env, 3).unwrap();
+    t.train(steps / 3).unwrap();
+    t.checkpoint(&env, 3).unwrap().to_json()
+}
+
+const CHECKPOINT_CASES: u32 = 200;
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: CHECKPOINT_CASES, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// A checkpoint cut short or with bytes overwritten: refused with a message (the checksum
+    /// catches what still parses), never a panic; an untouched one restores.
+    #[test]
+    fn a_damaged_checkpoint_is_refused_with_a_message(
+        cut in 0.0f64..1.0,
+        edits in prop::collection::vec((0.0f64..1.0, any::<u8>()), 0..3),
+        truncate in any::<bool>(),
+    ) {
+        use walker_lab::algo::checkpoint::Checkpoint;
+        use walker_lab::algo::trainer::Trainer;
+        thread_local!(static TEXT: String = a_checkpoint());
+        let original = TEXT.with(|t| t.clone());
+        let mut bytes = original.clone().into_bytes();
+        for (at, b) in edits {
+            let i = ((bytes.len() - 1) as f64 * at) as usize;
+            bytes[i] = b;
+        }
+        if truncate {
+            bytes.truncate((bytes.len() as f64 * cut) as usize);
+        }
+        let text = String::from_utf8_lossy(&bytes);
+        match Checkpoint::from_json(&text).and_then(|c| Trainer::from_checkpoint(&c).map(|t| (c, t))) {
+            // Accepted only if it means the same run: an edit that JSON reads the same (a digit
+            // past f32's precision, `e` for `E`) writes back as the original.
+            Ok((c, t)) => {
+                let again = t.checkpoint(&c.env, c.seed).map_err(TestCaseError::fail)?.to_json();
+                prop_assert!(again == original, "a damaged checkpoint was accepted as another run");
+            }
+            Err(e) => prop_assert!(!e.trim().is_empty()),
         }
     }
 }
