@@ -108,6 +108,20 @@ proptest! {
     }
 }
 
+/// `text` with bytes overwritten (each edit: where, as a fraction of the length, and the new
+/// byte), then cut to a fraction of its length if `cut` is given.
+fn damage(text: &str, edits: &[(f64, u8)], cut: Option<f64>) -> String {
+    let mut bytes = text.as_bytes().to_vec();
+    for &(at, b) in edits {
+        let i = ((bytes.len() - 1) as f64 * at) as usize;
+        bytes[i] = b;
+    }
+    if let Some(cut) = cut {
+        bytes.truncate((bytes.len() as f64 * cut) as usize);
+    }
+    String::from_utf8_lossy(&bytes).into_owned()
+}
+
 /// The shipped walker's file, the policy format's reference.
 fn shipped() -> String {
     std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/www/pretrained/walker.json")).expect("shipped walker")
@@ -124,15 +138,7 @@ proptest! {
         edits in prop::collection::vec((0.0f64..1.0, any::<u8>()), 0..4),
         truncate in any::<bool>(),
     ) {
-        let mut bytes = shipped().into_bytes();
-        for (at, b) in edits {
-            let i = ((bytes.len() - 1) as f64 * at) as usize;
-            bytes[i] = b;
-        }
-        if truncate {
-            bytes.truncate((bytes.len() as f64 * cut) as usize);
-        }
-        let text = String::from_utf8_lossy(&bytes);
+        let text = damage(&shipped(), &edits, truncate.then_some(cut));
         match walker_lab::algo::policy_file::PolicyFile::from_json(&text) {
             Err(e) => prop_assert!(!e.trim().is_empty()),
             Ok(file) => {
@@ -205,15 +211,7 @@ proptest! {
         use walker_lab::algo::trainer::Trainer;
         thread_local!(static TEXT: String = a_checkpoint());
         let original = TEXT.with(|t| t.clone());
-        let mut bytes = original.clone().into_bytes();
-        for (at, b) in edits {
-            let i = ((bytes.len() - 1) as f64 * at) as usize;
-            bytes[i] = b;
-        }
-        if truncate {
-            bytes.truncate((bytes.len() as f64 * cut) as usize);
-        }
-        let text = String::from_utf8_lossy(&bytes);
+        let text = damage(&original, &edits, truncate.then_some(cut));
         match Checkpoint::from_json(&text).and_then(|c| Trainer::from_checkpoint(&c).map(|t| (c, t))) {
             // Accepted only if it means the same run: an edit that JSON reads the same (a digit
             // past f32's precision, `e` for `E`) writes back as the original.

@@ -9,6 +9,7 @@ use serde_json::Value;
 
 use super::actor_critic::CoreState;
 use super::config::Algo;
+use super::policy_file::probe_versioned;
 use super::q_learning::QState;
 use super::solved::Milestones;
 use crate::env::EnvConfig;
@@ -94,18 +95,7 @@ impl Checkpoint {
     /// Parses and checks a checkpoint: format, version, shape and checksum. A corrupt,
     /// truncated or foreign file is refused saying which.
     pub fn from_json(text: &str) -> Result<Self, String> {
-        let probe: Value =
-            serde_json::from_str(text).map_err(|e| format!("not a checkpoint (invalid JSON, truncated?: {e})"))?;
-        if probe.get("format").and_then(Value::as_str) != Some(FORMAT) {
-            return Err(format!("not a checkpoint: \"format\" is not {FORMAT:?}"));
-        }
-        match probe.get("version").and_then(Value::as_u64) {
-            Some(v) if v == VERSION as u64 => {}
-            Some(v) => {
-                return Err(format!("checkpoint version {v} is not supported (this build reads version {VERSION})"))
-            }
-            None => return Err("checkpoint has no version".into()),
-        }
+        let probe = probe_versioned(text, "checkpoint", FORMAT, VERSION)?;
         let c: Checkpoint = serde_json::from_value(probe).map_err(|e| format!("checkpoint: {e}"))?;
         let want = checksum(&c);
         if c.checksum != want {

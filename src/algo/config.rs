@@ -170,6 +170,14 @@ impl AlgoConfig {
         Ok(config)
     }
 
+    /// A whole config as files store it (`to_json`, beside its algorithm), validated.
+    pub fn from_stored(algo: Algo, config: &Value) -> Result<Self, String> {
+        let wrapped = serde_json::json!({ "algo": algo, "config": config });
+        let c: AlgoConfig = serde_json::from_value(wrapped).map_err(|e| format!("config: {e}"))?;
+        c.validate()?;
+        Ok(c)
+    }
+
     pub fn algo(&self) -> Algo {
         match self {
             AlgoConfig::QLearning(_) => Algo::QLearning,

@@ -19,6 +19,7 @@ pub mod a2c;
 pub mod actor_critic;
 pub mod checkpoint;
 pub mod config;
+pub mod core_state;
 pub mod envs;
 pub mod fingerprint;
 pub mod metrics;

@@ -62,6 +62,21 @@ pub enum PolicyData {
     },
 }
 
+/// A versioned file's JSON (`what`: "policy file", "checkpoint"), once its format and version
+/// are this build's; refused naming which is wrong, or that it is not JSON (truncated?).
+pub(crate) fn probe_versioned(text: &str, what: &str, format: &str, version: u32) -> Result<Value, String> {
+    let probe: Value =
+        serde_json::from_str(text).map_err(|e| format!("not a {what} (invalid JSON, truncated?: {e})"))?;
+    if probe.get("format").and_then(Value::as_str) != Some(format) {
+        return Err(format!("not a {what}: \"format\" is not {format:?}"));
+    }
+    match probe.get("version").and_then(Value::as_u64) {
+        Some(v) if v == version as u64 => Ok(probe),
+        Some(v) => Err(format!("{what} version {v} is not supported (this build reads version {version})")),
+        None => Err(format!("{what} has no version")),
+    }
+}
+
 fn f32_bytes(v: &[f32]) -> Vec<u8> {
     v.iter().flat_map(|x| x.to_le_bytes()).collect()
 }
@@ -97,17 +112,7 @@ impl PolicyFile {
 
     /// Parses and checks a file: format, version, config, shapes and checksum.
     pub fn from_json(text: &str) -> Result<Self, String> {
-        let probe: Value = serde_json::from_str(text).map_err(|e| format!("not a policy file (invalid JSON: {e})"))?;
-        if probe.get("format").and_then(Value::as_str) != Some(FORMAT) {
-            return Err(format!("not a policy file: \"format\" is not {FORMAT:?}"));
-        }
-        match probe.get("version").and_then(Value::as_u64) {
-            Some(v) if v == VERSION as u64 => {}
-            Some(v) => {
-                return Err(format!("policy file version {v} is not supported (this build reads version {VERSION})"))
-            }
-            None => return Err("policy file has no version".into()),
-        }
+        let probe = probe_versioned(text, "policy file", FORMAT, VERSION)?;
         let file: PolicyFile = serde_json::from_value(probe).map_err(|e| format!("policy file: {e}"))?;
         let config = file.algo_config()?;
         let kind_matches = matches!(
@@ -123,10 +128,7 @@ impl PolicyFile {
     }
 
     pub fn algo_config(&self) -> Result<AlgoConfig, String> {
-        let wrapped = serde_json::json!({ "algo": self.algo, "config": self.config });
-        let c: AlgoConfig = serde_json::from_value(wrapped).map_err(|e| format!("policy file: config: {e}"))?;
-        c.validate().map_err(|e| format!("policy file: {e}"))?;
-        Ok(c)
+        AlgoConfig::from_stored(self.algo, &self.config).map_err(|e| format!("policy file: {e}"))
     }
 
     /// Decodes the policy, checking shapes, finiteness and the checksum.

@@ -126,10 +126,7 @@ impl Trainer {
     /// and env are validated as a new run's would be.
     pub fn from_checkpoint(c: &Checkpoint) -> Result<Self, String> {
         c.env.validate()?;
-        // The stored config is whole, tagged by its algorithm as policy files store it.
-        let wrapped = serde_json::json!({ "algo": c.algo, "config": c.config });
-        let config: AlgoConfig = serde_json::from_value(wrapped).map_err(|e| format!("checkpoint: config: {e}"))?;
-        config.validate().map_err(|e| format!("checkpoint: {e}"))?;
+        let config = AlgoConfig::from_stored(c.algo, &c.config).map_err(|e| format!("checkpoint: {e}"))?;
         let seed = c.seed;
         let agent = match (config, &c.state) {
             (AlgoConfig::QLearning(q), LearnerState::QLearning(s)) => {
