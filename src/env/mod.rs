@@ -7,6 +7,7 @@ pub mod episodes;
 pub mod heuristic;
 pub mod lidar;
 pub mod physics;
+mod physics_settings;
 pub mod randomization;
 pub mod rng;
 pub mod terrain;
