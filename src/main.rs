@@ -75,6 +75,7 @@ fn main() {
     };
     if let Err(e) = result {
         eprintln!("error: {e}");
-        std::process::exit(2);
+        // Stopped by Ctrl-C or SIGTERM (after checkpointing): the shell's code for SIGINT.
+        std::process::exit(if cli::checkpointing::interrupted() { 130 } else { 2 });
     }
 }

@@ -41,6 +41,11 @@ pub struct Checkpoint {
     pub iteration: u64,
     pub milestones: Milestones,
     pub state: LearnerState,
+    /// What the program driving the run keeps with it, opaque to the core: the CLI's summary so
+    /// far, best policy and file lengths (`cli/checkpointing.rs`). A checkpoint from the CLI
+    /// resumes in the page, which ignores this. Left out of the JSON when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run: Option<Value>,
     /// FNV-1a 64 (hex) of everything above but the format and version, as this build writes it.
     pub checksum: String,
 }
@@ -48,7 +53,12 @@ pub struct Checkpoint {
 /// The checksum of a checkpoint's content.
 fn checksum(c: &Checkpoint) -> String {
     let content = (&c.algo, &c.config, &c.env, c.seed, c.global_step, c.iteration, &c.milestones, &c.state);
-    Fnv1a::hex_of(serde_json::to_string(&content).expect("checkpoints serialise").as_bytes())
+    let mut text = serde_json::to_string(&content).expect("checkpoints serialise");
+    // The driver's part, when there is one, is covered too (a file without it sums as before).
+    if let Some(run) = &c.run {
+        text.push_str(&run.to_string());
+    }
+    Fnv1a::hex_of(text.as_bytes())
 }
 
 impl Checkpoint {
@@ -75,10 +85,17 @@ impl Checkpoint {
             iteration,
             milestones,
             state,
+            run: None,
             checksum: String::new(),
         };
         c.checksum = checksum(&c);
         c
+    }
+
+    /// The same checkpoint with the driver's part (`run`) set, sealed again.
+    pub fn with_run(mut self, run: Value) -> Self {
+        self.run = Some(run);
+        self.reseal()
     }
 
     /// The same content with its checksum recomputed (for tests that need a consistent file

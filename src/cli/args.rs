@@ -36,9 +36,10 @@ pub fn parse_physics(text: &str) -> Result<PhysicsSettings, String> {
 /// The knobs shared by `train`, `sweep` and `config`: algorithm, preset and overrides.
 #[derive(Args, Clone)]
 pub struct RunArgs {
-    /// q-learning, a2c or ppo.
+    /// q-learning, a2c or ppo (required; each command's `algorithm` group says so, since
+    /// `train --resume` reads it from the checkpoint instead).
     #[arg(long, value_parser = ["q-learning", "a2c", "ppo"])]
-    pub algo: String,
+    pub algo: Option<String>,
     /// paper (the study's settings, bugs fixed) or tuned (ours).
     #[arg(long, default_value = "tuned", value_parser = ["paper", "tuned"])]
     pub preset: String,
@@ -63,7 +64,7 @@ pub struct RunArgs {
 
 impl RunArgs {
     pub fn algo(&self) -> Algo {
-        Algo::parse(&self.algo).expect("clap checked")
+        Algo::parse(self.algo.as_deref().expect("clap requires --algo")).expect("clap checked")
     }
 
     pub fn preset(&self) -> Preset {

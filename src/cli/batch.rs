@@ -1,18 +1,19 @@
 //! A batch of runs over one parameter's values × seeds, shared by `sweep` and `report`: the jobs,
-//! running them resumably in parallel, and the batch's outputs (the Figure 3-like plots, the
+//! running them resumably in parallel (a finished run is not run again, a half-finished one
+//! continues from its checkpoint), and the batch's outputs (the Figure 3-like plots, the
 //! Table 1-like table, sweep.json).
 
 use std::fmt::Write as _;
 use std::fs;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use walker_lab::algo::policy_file::PolicyFile;
-use walker_lab::algo::{Algo, AlgoConfig, IterationMetrics, Preset};
+use walker_lab::algo::{Algo, AlgoConfig, Preset};
 use walker_lab::env::EnvConfig;
 
+use super::checkpointing::{self, Checkpointing, RunFiles};
 use super::parallel::run_queue;
 use super::plot::{line_chart, Series};
 use super::run::{finish, run, Budget, RunOptions, RunSummary};
@@ -58,7 +59,14 @@ pub struct Batch<'a> {
     /// Also write metrics.jsonl and the policy files (the report keeps only what it commits).
     pub metrics: bool,
     pub policies: bool,
+    /// Each run's checkpoint: every this many iterations (0: not by iterations) and seconds.
+    pub checkpoint_every: u64,
+    pub checkpoint_seconds: f64,
 }
+
+/// A batch's runs checkpoint this often (seconds) unless told otherwise, so an interrupted
+/// sweep or report loses at most this much of each running run.
+pub const CHECKPOINT_SECONDS: f64 = 60.0;
 
 /// Curves longer than this are thinned (every k-th iteration, and the last) before they are
 /// stored: a plot cannot show more, and A2C's 39,000 iterations would make megabytes.
@@ -158,13 +166,8 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
         return Ok((stored.run, true));
     }
     fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let mut metrics: Box<dyn Write> = if batch.metrics {
-        Box::new(fs::File::create(dir.join("metrics.jsonl")).map(std::io::BufWriter::new).map_err(|e| e.to_string())?)
-    } else {
-        Box::new(std::io::sink())
-    };
-    let mut curve = Vec::new();
     // Evaluation during the run uses this run's thread only, so runs stay independent.
+    let checkpoint = dir.join(checkpointing::FILE);
     let opts = RunOptions {
         config: job.config.clone(),
         env: batch.env.clone(),
@@ -176,22 +179,37 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
         test_first_seed: batch.test_first_seed,
         threads: 1,
         progress: false,
+        checkpoint: Some(Checkpointing {
+            path: checkpoint.clone(),
+            every_iterations: batch.checkpoint_every,
+            every_seconds: batch.checkpoint_seconds,
+        }),
     };
-    let mut out = run(
-        &opts,
-        |m: &IterationMetrics| {
-            curve.push((m.iteration, m.episodic_return_max, m.episodic_return_mean));
-            writeln!(metrics, "{}", serde_json::to_string(m).expect("json")).map_err(|e| e.to_string())
-        },
-        |_| Ok(()),
-    )?;
-    metrics.flush().map_err(|e| e.to_string())?;
+    // A half-finished run of the same settings continues from its checkpoint; any other is
+    // started again (saying why).
+    let resume = checkpoint.exists().then(|| checkpointing::load(&checkpoint)).and_then(|loaded| {
+        match loaded.and_then(|(core, p)| opts.matches(&core, &p).map(|()| (core, p))) {
+            Ok(state) => Some(state),
+            Err(why) => {
+                eprintln!("  {}: not resuming ({why}); starting again", dir.display());
+                None
+            }
+        }
+    });
+    let mut files = match &resume {
+        Some((core, p)) => {
+            eprintln!("  {}: resuming from its checkpoint at iteration {}", dir.display(), core.iteration);
+            RunFiles::resume(dir, &p.files)?
+        }
+        None => RunFiles::create(dir, batch.metrics, false)?,
+    };
+    let mut out = run(&opts, resume, &mut files)?;
     let save = |name: &str, file: &PolicyFile| fs::write(dir.join(name), file.to_json()).map_err(|e| e.to_string());
     finish(&opts, &mut out, batch.policies.then_some(save))?;
     let summary = out.summary;
     fs::write(dir.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json"))
         .map_err(|e| e.to_string())?;
-    let run = SweepRun { value: job.value, summary, curve: thin(curve) };
+    let run = SweepRun { value: job.value, summary, curve: thin(out.curve) };
     let stored = Stored {
         config: config_text.clone(),
         budget: format!("{:?}", batch.budget),
@@ -202,6 +220,8 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
         run,
     };
     fs::write(&result_file, serde_json::to_string(&stored).expect("json")).map_err(|e| e.to_string())?;
+    // The result is the run's record now; its checkpoint (megabytes) is not kept beside it.
+    let _ = fs::remove_file(&checkpoint);
     Ok((stored.run, false))
 }
 

@@ -87,6 +87,7 @@ pub fn eval(a: EvalArgs) -> Result<(), String> {
 
 /// Prints a preset's full config as JSON (the fields `--set` accepts).
 #[derive(Args)]
+#[command(group(clap::ArgGroup::new("algorithm").required(true).args(["algo"])))]
 pub struct ConfigArgs {
     #[command(flatten)]
     pub run: RunArgs,

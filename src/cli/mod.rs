@@ -6,6 +6,7 @@
 pub mod args;
 pub mod batch;
 pub mod bench;
+pub mod checkpointing;
 pub mod env_cmds;
 pub mod eval;
 pub mod gymnasium;

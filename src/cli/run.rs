@@ -6,11 +6,13 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
+use walker_lab::algo::checkpoint::Checkpoint;
 use walker_lab::algo::policy_file::PolicyFile;
-use walker_lab::algo::{self, AlgoConfig, EpisodeRecord, IterationMetrics, Policy, Preset, QTableStats, Trainer};
+use walker_lab::algo::{self, AlgoConfig, EpisodeRecord, Policy, Preset, QTableStats, Trainer};
 use walker_lab::env::episodes::Summary;
 use walker_lab::env::EnvConfig;
 
+use super::checkpointing::{self, Checkpointing, CurvePoint, Progress, RunFiles, StoredOptions};
 use super::parallel::evaluate_parallel;
 
 /// Whether an evaluation solves BipedalWalker-v3 (the core's rule, `algo::solved`).
@@ -29,7 +31,8 @@ pub const SELECTION_SEEDS: u64 = 1_000_000;
 pub const TEST_SEEDS: u64 = 2_000_000;
 
 /// How a run ends.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Budget {
     Iterations(u64),
     Steps(u64),
@@ -133,42 +136,108 @@ pub struct RunOptions {
     pub threads: usize,
     /// Show a progress bar and the periodic evaluations on stderr.
     pub progress: bool,
+    /// Where and how often to write checkpoints (none: never).
+    pub checkpoint: Option<Checkpointing>,
 }
 
-/// What `run` hands back: the trainer at the end, what it measured, and the policy file of the
-/// best periodic evaluation (none without `eval_every`; [`finish`] sets its preset).
+impl RunOptions {
+    /// The settings a checkpoint keeps besides the core's (config, env, seed).
+    pub fn stored(&self) -> StoredOptions {
+        StoredOptions {
+            preset: self.preset.name().to_string(),
+            budget: self.budget,
+            eval_every: self.eval_every,
+            eval_episodes: self.eval_episodes,
+            test_first_seed: self.test_first_seed,
+        }
+    }
+
+    /// Whether a checkpoint was taken from a run with these options; why not if not.
+    pub fn matches(&self, core: &Checkpoint, progress: &Progress) -> Result<(), String> {
+        // Configs compare as JSON text, as a batch's stored results do.
+        let (stored, given) = (core.config.to_string(), self.config.to_json().to_string());
+        let what = if stored != given {
+            "config"
+        } else if core.env != self.env {
+            "env"
+        } else if core.seed != self.seed {
+            "seed"
+        } else if progress.options != self.stored() {
+            "budget, evaluation or preset"
+        } else {
+            return Ok(());
+        };
+        Err(format!("the checkpoint is of a run with another {what}"))
+    }
+}
+
+/// What `run` hands back: the trainer at the end, what it measured (every episode, the curve
+/// of every iteration), and the policy file of the best periodic evaluation (none without
+/// `eval_every`; [`finish`] sets its preset).
 pub struct RunOutput {
     pub trainer: Trainer,
     pub summary: RunSummary,
     pub episodes: Vec<EpisodeRecord>,
-    pub iterations: Vec<IterationMetrics>,
+    pub curve: Vec<CurvePoint>,
     pub best: Option<PolicyFile>,
 }
 
-/// Trains to the end of the budget, calling back for each iteration's metrics and each
-/// finished training episode.
+/// Trains to the end of the budget, from the start or from a checkpoint of the same run
+/// (`resume`), writing each iteration's metrics and each finished training episode to `files`,
+/// and checkpoints as `opts.checkpoint` says (also at the end and when interrupted).
 pub fn run(
     opts: &RunOptions,
-    mut on_iteration: impl FnMut(&IterationMetrics) -> Result<(), String>,
-    mut on_episode: impl FnMut(&EpisodeRecord) -> Result<(), String>,
+    resume: Option<(Checkpoint, Progress)>,
+    files: &mut RunFiles,
 ) -> Result<RunOutput, String> {
     let budget = opts.budget;
-    let mut trainer = Trainer::new(&opts.config, &opts.env, opts.seed)?;
+    let (mut trainer, mut p) = match resume {
+        Some((core, progress)) => {
+            opts.matches(&core, &progress)?;
+            (Trainer::from_checkpoint(&core)?, progress)
+        }
+        None => (Trainer::new(&opts.config, &opts.env, opts.seed)?, Progress::new(opts.stored())),
+    };
+    let mut best = p.best.as_deref().map(PolicyFile::from_json).transpose().map_err(|e| format!("checkpoint: {e}"))?;
     let t0 = Instant::now();
-    trainer.set_clock(Box::new(move || t0.elapsed().as_secs_f64()));
+    let clock_start = p.clock_seconds;
+    let clock = move || clock_start + t0.elapsed().as_secs_f64();
+    trainer.set_clock(Box::new(clock));
     let bar = progress_bar(budget, opts.progress);
-    let mut episodes = Vec::new();
-    let mut iterations: Vec<IterationMetrics> = Vec::new();
-    let mut summary = RunSummary { algo: opts.config.algo().name().to_string(), seed: opts.seed, ..Default::default() };
-    let mut train_seconds = 0.0;
-    let mut best: Option<PolicyFile> = None;
+    bar.set_position(position(budget, &trainer));
+    let mut summary = std::mem::take(&mut p.summary);
+    summary.algo = opts.config.algo().name().to_string();
+    summary.seed = opts.seed;
+    let mut last_checkpoint = (trainer.iteration(), Instant::now());
     loop {
         let done = match budget {
             Budget::Iterations(n) => trainer.iteration() >= n,
             Budget::Steps(n) => trainer.global_step() >= n,
         };
+        let stop = checkpointing::interrupted();
+        if let Some(cp) = &opts.checkpoint {
+            let due = cp.due(trainer.iteration() - last_checkpoint.0, last_checkpoint.1.elapsed().as_secs_f64());
+            if done || stop || due {
+                p.summary = summary.clone();
+                p.clock_seconds = clock();
+                p.best = best.as_ref().map(PolicyFile::to_json);
+                p.files = files.marks()?;
+                checkpointing::save(&cp.path, trainer.checkpoint(&opts.env, opts.seed)?, &p)?;
+                last_checkpoint = (trainer.iteration(), Instant::now());
+            }
+        }
         if done {
             break;
+        }
+        if stop {
+            bar.finish_and_clear();
+            let saved =
+                opts.checkpoint.as_ref().map_or(String::new(), |cp| format!("; checkpoint in {}", cp.path.display()));
+            return Err(format!(
+                "interrupted at iteration {} ({} env steps){saved}",
+                trainer.iteration(),
+                trainer.global_step()
+            ));
         }
         // Train a slice.
         let (slice, limit) = match budget {
@@ -179,48 +248,53 @@ pub fn run(
         let report = match trainer.train_until(slice, limit) {
             Ok(report) => report,
             Err(why) if trainer.diverged().is_some() => {
-                train_seconds += t.elapsed().as_secs_f64();
+                p.train_seconds += t.elapsed().as_secs_f64();
                 bar.suspend(|| eprintln!("{why}"));
                 summary.diverged = Some(why);
                 break;
             }
             Err(e) => return Err(e),
         };
-        train_seconds += t.elapsed().as_secs_f64();
+        p.train_seconds += t.elapsed().as_secs_f64();
         for e in &report.episodes {
-            on_episode(e)?;
+            files.episode(e)?;
         }
-        episodes.extend(report.episodes);
+        p.episodes.extend(report.episodes);
         // Its iterations, and the periodic evaluations.
         for m in report.iterations {
-            on_iteration(&m)?;
+            files.iteration(&m)?;
             let it = m.iteration + 1;
             if let Some(r) = m.episodic_return_mean {
                 bar.set_message(format!("return {r:.1}"));
             }
-            iterations.push(m);
+            p.curve.push((m.iteration, m.episodic_return_max, m.episodic_return_mean));
             // A slice ends at most a few iterations past an evaluation point; evaluating the
             // policy as it is at the slice's end is then a conservative (later) estimate.
             if opts.eval_every > 0 && it % opts.eval_every == 0 {
-                periodic_evaluation(opts, &trainer, train_seconds, &bar, &mut summary, &mut best)?;
+                periodic_evaluation(opts, &trainer, p.train_seconds, &bar, &mut summary, &mut best)?;
             }
         }
-        bar.set_position(match budget {
-            Budget::Iterations(_) => trainer.iteration(),
-            Budget::Steps(_) => trainer.global_step(),
-        });
+        bar.set_position(position(budget, &trainer));
     }
     bar.finish_and_clear();
+    files.flush()?;
     summary.iterations = trainer.iteration();
     summary.env_steps = trainer.global_step();
-    summary.episodes = episodes.len() as u64;
-    summary.train_seconds = train_seconds;
-    summary.env_steps_per_second = trainer.global_step() as f64 / train_seconds.max(1e-9);
+    summary.episodes = p.episodes.len() as u64;
+    summary.train_seconds = p.train_seconds;
+    summary.env_steps_per_second = trainer.global_step() as f64 / p.train_seconds.max(1e-9);
     summary.q_table = trainer.table_stats();
     let milestones = trainer.milestones();
     summary.first_iteration_max_300 = milestones.first_iteration_max_300;
     summary.first_iteration_mean100_300 = milestones.first_iteration_mean100_300;
-    Ok(RunOutput { trainer, summary, episodes, iterations, best })
+    Ok(RunOutput { trainer, summary, episodes: p.episodes, curve: p.curve, best })
+}
+
+fn position(budget: Budget, trainer: &Trainer) -> u64 {
+    match budget {
+        Budget::Iterations(_) => trainer.iteration(),
+        Budget::Steps(_) => trainer.global_step(),
+    }
 }
 
 fn progress_bar(budget: Budget, show: bool) -> ProgressBar {

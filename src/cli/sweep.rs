@@ -13,10 +13,11 @@ use clap::Args;
 use walker_lab::algo::Algo;
 
 use super::args::RunArgs;
-use super::batch::{run_jobs, write_outputs, Batch, Job};
+use super::batch::{run_jobs, write_outputs, Batch, Job, CHECKPOINT_SECONDS};
 use super::run::{default_budget, Budget};
 
 #[derive(Args)]
+#[command(group(clap::ArgGroup::new("algorithm").required(true).args(["algo"])))]
 pub struct SweepArgs {
     #[command(flatten)]
     pub run: RunArgs,
@@ -39,6 +40,13 @@ pub struct SweepArgs {
     pub eval_every: u64,
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
     pub eval_episodes: u64,
+    /// Each run's checkpoint every n iterations (0: only by time); an interrupted sweep, run
+    /// again, continues its half-finished runs from their checkpoints.
+    #[arg(long, default_value_t = 0)]
+    pub checkpoint_every: u64,
+    /// Each run's checkpoint every this many seconds (0: not by time).
+    #[arg(long, default_value_t = CHECKPOINT_SECONDS, allow_negative_numbers = true)]
+    pub checkpoint_seconds: f64,
     /// Runs in parallel (each on one thread).
     #[arg(long, default_value_t = 2)]
     pub threads: usize,
@@ -52,6 +60,9 @@ pub struct SweepArgs {
 }
 
 pub fn sweep(a: SweepArgs) -> Result<(), String> {
+    // Ctrl-C checkpoints the running runs and stops; the same command continues them.
+    super::checkpointing::check_seconds(a.checkpoint_seconds)?;
+    super::checkpointing::catch_interrupts();
     let algo = a.run.algo();
     let (param, study) = algo.study_sweep();
     let values = a.values.clone().unwrap_or(study.to_vec());
@@ -94,6 +105,8 @@ pub fn sweep(a: SweepArgs) -> Result<(), String> {
         json: a.json,
         metrics: true,
         policies: true,
+        checkpoint_every: a.checkpoint_every,
+        checkpoint_seconds: a.checkpoint_seconds,
     };
     eprintln!("sweep: {} runs ({} values × {} seeds) on {} threads", jobs.len(), values.len(), a.seeds, a.threads);
     let runs = run_jobs(&jobs, &batch, a.threads)?;

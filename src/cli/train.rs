@@ -1,20 +1,22 @@
 //! `train`: one run to the end, writing metrics, episodes, the policies, a reward plot and the
 //! summary into one directory.
 
-use std::fs::{self, File};
-use std::io::{BufWriter, Write};
+use std::fs;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
 use serde_json::json;
+use walker_lab::algo::checkpoint::Checkpoint;
 use walker_lab::algo::policy_file::PolicyFile;
-use walker_lab::algo::{AlgoConfig, EpisodeRecord, IterationMetrics};
+use walker_lab::algo::{AlgoConfig, EpisodeRecord, Preset};
 
 use super::args::RunArgs;
+use super::checkpointing::{self, Checkpointing, CurvePoint, Progress, RunFiles};
 use super::plot::{line_chart, moving_average, Series};
 use super::run::{default_budget, finish, run, Budget, RunOptions, RunOutput, RunSummary};
 
 #[derive(Args)]
+#[command(group(clap::ArgGroup::new("algorithm").required(true).args(["algo", "resume"])))]
 pub struct TrainArgs {
     #[command(flatten)]
     pub run: RunArgs,
@@ -28,9 +30,20 @@ pub struct TrainArgs {
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
     /// Output directory (created): metrics.jsonl, episodes.csv, policy.json, rewards.svg,
-    /// run.json, summary.json.
-    #[arg(long)]
-    pub out: PathBuf,
+    /// run.json, summary.json, checkpoint.json.
+    #[arg(long, required_unless_present = "resume")]
+    pub out: Option<PathBuf>,
+    /// Continue the run in DIR from its checkpoint.json, to the end of its budget, with the
+    /// same results as a run never stopped (its settings come from the checkpoint).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["algo", "out", "seed", "iterations", "steps", "set", "lambda", "lr", "critic_lr", "gamma", "envs", "hardcore", "physics", "eval_episodes", "test_first_seed", "eval_every"])]
+    pub resume: Option<PathBuf>,
+    /// Also write the checkpoint every n iterations (0: only by time, at the end and on Ctrl-C).
+    #[arg(long, default_value_t = 0)]
+    pub checkpoint_every: u64,
+    /// Write the checkpoint every this many seconds (0: not by time). Ctrl-C or SIGTERM writes
+    /// one and stops; a second Ctrl-C stops at once.
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
+    pub checkpoint_seconds: f64,
     /// Deterministic evaluation episodes at the end (seeds test-first-seed.., never used in
     /// training).
     #[arg(long, default_value_t = 100)]
@@ -53,6 +66,37 @@ pub struct TrainArgs {
 }
 
 pub fn train(a: TrainArgs) -> Result<(), String> {
+    checkpointing::check_seconds(a.checkpoint_seconds)?;
+    let (dir, opts, resume, mut files) = match &a.resume {
+        Some(dir) => resumed(&a, dir)?,
+        None => fresh(&a)?,
+    };
+    checkpointing::catch_interrupts();
+    files.echo = a.json;
+    let out = |name: &str| dir.join(name);
+    let mut result = run(&opts, resume, &mut files)?;
+    finish(&opts, &mut result, Some(|name: &str, file: &PolicyFile| write(&out(name), &file.to_json())))?;
+    let RunOutput { summary, episodes, curve, .. } = result;
+    plot_run(&out("rewards.svg"), &opts.config, &summary, &episodes, &curve)?;
+    write(&out("summary.json"), &serde_json::to_string_pretty(&summary).expect("json"))?;
+    if a.json {
+        println!("{}", json!({ "summary": "train", "run": summary, "out": dir }));
+    } else {
+        print_run_summary(&summary);
+        println!("wrote {}", dir.display());
+    }
+    // A diverged run has written what it has (summary.json says why), and exits non-zero.
+    match summary.diverged {
+        Some(why) => Err(format!("{why} (the run's files, its best policy if any, are in {})", dir.display())),
+        None => Ok(()),
+    }
+}
+
+type Start = (PathBuf, RunOptions, Option<(Checkpoint, Progress)>, RunFiles);
+
+/// A new run in `--out`, which must not hold an unfinished one.
+fn fresh(a: &TrainArgs) -> Result<Start, String> {
+    let dir = a.out.clone().expect("clap requires --out without --resume");
     let env = a.run.env.config()?;
     let config = a.run.config(a.steps)?;
     let budget = match (a.iterations, a.steps) {
@@ -60,14 +104,21 @@ pub fn train(a: TrainArgs) -> Result<(), String> {
         (None, Some(s)) => Budget::Steps(s),
         (None, None) => default_budget(&config),
     };
-    fs::create_dir_all(&a.out).map_err(|e| format!("{}: {e}", a.out.display()))?;
-    let out = |name: &str| a.out.join(name);
+    let checkpoint = dir.join(checkpointing::FILE);
+    if checkpoint.exists() && !dir.join("summary.json").exists() {
+        return Err(format!(
+            "{} holds an unfinished run ({}): continue it with `walker-lab train --resume {}`, or remove it first",
+            dir.display(),
+            checkpoint.display(),
+            dir.display()
+        ));
+    }
+    fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let run_json = json!({ "algo": config.algo(), "preset": a.run.preset(), "seed": a.seed, "env": env, "config": config.to_json() });
-    write(&out("run.json"), &serde_json::to_string_pretty(&run_json).expect("json"))?;
-
-    let mut metrics_file = create(&out("metrics.jsonl"))?;
-    let mut episodes_file = create(&out("episodes.csv"))?;
-    writeln!(episodes_file, "{}", EpisodeRecord::CSV_HEADER).map_err(io)?;
+    write(&dir.join("run.json"), &serde_json::to_string_pretty(&run_json).expect("json"))?;
+    // A finished run's outputs are replaced: its old checkpoint must not outlive them.
+    let _ = fs::remove_file(&checkpoint);
+    let files = RunFiles::create(&dir, true, true)?;
     let opts = RunOptions {
         config,
         env,
@@ -79,35 +130,46 @@ pub fn train(a: TrainArgs) -> Result<(), String> {
         test_first_seed: a.test_first_seed,
         threads: a.threads,
         progress: true,
+        checkpoint: Some(checkpoint_at(a, &dir)),
     };
-    let json_out = a.json;
-    let mut result = run(
-        &opts,
-        |m| {
-            writeln!(metrics_file, "{}", serde_json::to_string(m).expect("json")).map_err(io)?;
-            if json_out {
-                println!("{}", serde_json::to_string(m).expect("json"));
-            }
-            Ok(())
-        },
-        |e| writeln!(episodes_file, "{}", e.csv_row()).map_err(io),
-    )?;
-    metrics_file.flush().map_err(io)?;
-    episodes_file.flush().map_err(io)?;
-    finish(&opts, &mut result, Some(|name: &str, file: &PolicyFile| write(&out(name), &file.to_json())))?;
-    let RunOutput { summary, episodes, iterations, .. } = result;
-    plot_run(&out("rewards.svg"), &opts.config, &summary, &episodes, &iterations)?;
-    write(&out("summary.json"), &serde_json::to_string_pretty(&summary).expect("json"))?;
-    if a.json {
-        println!("{}", json!({ "summary": "train", "run": summary, "out": a.out }));
-    } else {
-        print_run_summary(&summary);
-        println!("wrote {}", a.out.display());
-    }
-    // A diverged run has written what it has (summary.json says why), and exits non-zero.
-    match summary.diverged {
-        Some(why) => Err(format!("{why} (the run's files, its best policy if any, are in {})", a.out.display())),
-        None => Ok(()),
+    Ok((dir, opts, None, files))
+}
+
+/// The run in `--resume DIR`, as its checkpoint left it.
+fn resumed(a: &TrainArgs, dir: &Path) -> Result<Start, String> {
+    let (core, progress) = checkpointing::load(&dir.join(checkpointing::FILE))?;
+    let config = AlgoConfig::from_stored(core.algo, &core.config).map_err(|e| format!("checkpoint: {e}"))?;
+    let o = &progress.options;
+    let opts = RunOptions {
+        config,
+        env: core.env.clone(),
+        seed: core.seed,
+        preset: Preset::parse(&o.preset).map_err(|e| format!("checkpoint: {e}"))?,
+        budget: o.budget,
+        eval_every: o.eval_every,
+        eval_episodes: o.eval_episodes,
+        test_first_seed: o.test_first_seed,
+        threads: a.threads,
+        progress: true,
+        checkpoint: Some(checkpoint_at(a, dir)),
+    };
+    let files = RunFiles::resume(dir, &progress.files)?;
+    eprintln!(
+        "resuming {} ({}), seed {} at iteration {} ({} env steps)",
+        core.algo.name(),
+        o.preset,
+        core.seed,
+        core.iteration,
+        core.global_step
+    );
+    Ok((dir.to_path_buf(), opts, Some((core, progress)), files))
+}
+
+fn checkpoint_at(a: &TrainArgs, dir: &Path) -> Checkpointing {
+    Checkpointing {
+        path: dir.join(checkpointing::FILE),
+        every_iterations: a.checkpoint_every,
+        every_seconds: a.checkpoint_seconds,
     }
 }
 
@@ -116,7 +178,7 @@ fn plot_run(
     config: &AlgoConfig,
     summary: &RunSummary,
     episodes: &[EpisodeRecord],
-    iterations: &[IterationMetrics],
+    curve: &[CurvePoint],
 ) -> Result<(), String> {
     let title = format!("{} ({}), seed {}", summary.algo, summary.preset, summary.seed);
     let mut series = Vec::new();
@@ -130,10 +192,8 @@ fn plot_run(
         });
         return line_chart(&path.to_string_lossy(), &title, "episode", "return", &series);
     }
-    let max: Vec<(f64, f64)> =
-        iterations.iter().filter_map(|m| Some((m.iteration as f64, m.episodic_return_max?))).collect();
-    let mean: Vec<(f64, f64)> =
-        iterations.iter().filter_map(|m| Some((m.iteration as f64, m.episodic_return_mean?))).collect();
+    let max: Vec<(f64, f64)> = curve.iter().filter_map(|&(i, max, _)| Some((i as f64, max?))).collect();
+    let mean: Vec<(f64, f64)> = curve.iter().filter_map(|&(i, _, mean)| Some((i as f64, mean?))).collect();
     series.push(Series { label: "best episode of the iteration (the study's curve)".into(), points: max, band: None });
     series.push(Series { label: "mean episode of the iteration".into(), points: mean, band: None });
     line_chart(&path.to_string_lossy(), &title, "iteration", "return", &series)
@@ -199,14 +259,6 @@ fn print_run_summary(s: &RunSummary) {
     }
 }
 
-fn create(path: &Path) -> Result<BufWriter<File>, String> {
-    File::create(path).map(BufWriter::new).map_err(|e| format!("{}: {e}", path.display()))
-}
-
 fn write(path: &Path, text: &str) -> Result<(), String> {
     fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
-}
-
-fn io(e: std::io::Error) -> String {
-    format!("writing output: {e}")
 }

@@ -3,8 +3,8 @@
 //! A2C's and PPO's six λ (1000 iterations) — then the `tuned` presets on their full budgets and
 //! tuned PPO on hardcore terrain; every run a fresh agent, several seeds, periodic deterministic
 //! evaluations on selection seeds, the final and best policies scored on held-out seeds.
-//! Runs are resumable (see `batch::run_jobs`); `--quick` runs the same pipeline on a tiny
-//! budget, which a test does so the report cannot rot.
+//! Runs are resumable, a half-finished one from its checkpoint (see `batch::run_jobs`);
+//! `--quick` runs the same pipeline on a tiny budget, which a test does so the report cannot rot.
 
 mod markdown;
 
@@ -16,7 +16,7 @@ use serde_json::json;
 use walker_lab::algo::{Algo, AlgoConfig, Preset, STUDY_ALPHAS, STUDY_LAMBDAS};
 use walker_lab::env::{EnvConfig, Randomization};
 
-use super::batch::{run_groups, write_outputs, Batch, Job, SweepRun};
+use super::batch::{run_groups, write_outputs, Batch, Job, SweepRun, CHECKPOINT_SECONDS};
 use super::gymnasium::{self, GymScore};
 use super::run::{Budget, TEST_SEEDS};
 
@@ -198,6 +198,8 @@ fn plan(a: &ReportArgs) -> Result<Vec<(Experiment, Vec<Job>)>, String> {
 }
 
 pub fn report(a: ReportArgs) -> Result<(), String> {
+    // Ctrl-C checkpoints the running runs and stops; the same command continues them.
+    crate::cli::checkpointing::catch_interrupts();
     let eval_episodes = if a.quick { 2 } else { 100 };
     let figures = a.out.parent().unwrap_or(Path::new(".")).join("report");
     let wanted = |e: &Experiment| a.only.as_ref().is_none_or(|o| o.iter().any(|p| p == e.part));
@@ -238,6 +240,8 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
                 // tuned runs, whose best policy may be shipped.
                 metrics: false,
                 policies: e.preset == Preset::Tuned,
+                checkpoint_every: 0,
+                checkpoint_seconds: CHECKPOINT_SECONDS,
             }
         })
         .collect();

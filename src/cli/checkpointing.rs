@@ -1,0 +1,301 @@
+//! A run's checkpoints as the CLI keeps them (issue 14): the core's checkpoint file
+//! (`algo::checkpoint`) with the run's own progress in its `run` part — the summary so far, the
+//! best policy, the curve and episodes, and how long each output file was — written atomically
+//! (a temporary file, then a rename), so a kill at any moment leaves the last whole checkpoint.
+//! Also the run's output files that a resume cuts back to the checkpoint, and Ctrl-C: the
+//! first SIGINT or SIGTERM asks every run to checkpoint and stop, a second one kills.
+
+use std::fs::{self, File, OpenOptions};
+use std::io::{BufWriter, Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use serde::{Deserialize, Serialize};
+use walker_lab::algo::checkpoint::Checkpoint;
+use walker_lab::algo::{EpisodeRecord, IterationMetrics};
+
+use super::run::{Budget, RunSummary};
+
+/// The file name of a run's checkpoint in its directory.
+pub const FILE: &str = "checkpoint.json";
+
+/// What marks a checkpoint's `run` part as the CLI's.
+const KIND: &str = "walker-lab-cli-run";
+
+/// When a run writes its checkpoint.
+#[derive(Clone, Debug)]
+pub struct Checkpointing {
+    pub path: PathBuf,
+    /// Every this many iterations (0: not by iterations).
+    pub every_iterations: u64,
+    /// Every this many seconds of the run (0: not by time).
+    pub every_seconds: f64,
+}
+
+impl Checkpointing {
+    /// Whether a checkpoint is due, `iterations` and `seconds` after the last one.
+    pub fn due(&self, iterations: u64, seconds: f64) -> bool {
+        (self.every_iterations > 0 && iterations >= self.every_iterations)
+            || (self.every_seconds > 0.0 && seconds >= self.every_seconds)
+    }
+}
+
+/// `--checkpoint-seconds`: 0 (off) or a positive number of seconds.
+pub fn check_seconds(seconds: f64) -> Result<(), String> {
+    if seconds.is_nan() || seconds < 0.0 {
+        return Err(format!("--checkpoint-seconds {seconds}: give 0 (not by time) or a number of seconds"));
+    }
+    Ok(())
+}
+
+/// The run's settings that are not in the core's checkpoint: a checkpoint resumes only the run
+/// it was taken from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StoredOptions {
+    pub preset: String,
+    pub budget: Budget,
+    pub eval_every: u64,
+    pub eval_episodes: u64,
+    pub test_first_seed: u64,
+}
+
+/// How far one output file had got at the checkpoint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FileMark {
+    /// Its name in the run's directory.
+    pub name: String,
+    pub bytes: u64,
+    pub lines: u64,
+}
+
+/// One iteration's point of the reward curve: (iteration, best episode, mean episode).
+pub type CurvePoint = (u64, Option<f64>, Option<f64>);
+
+/// The CLI's part of a checkpoint.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Progress {
+    pub kind: String,
+    pub options: StoredOptions,
+    /// The summary so far: the periodic evaluations, the first to solve, the best one's point.
+    pub summary: RunSummary,
+    /// Training seconds so far (collection and updates).
+    pub train_seconds: f64,
+    /// The run clock's seconds so far (evaluations included), so wall times continue.
+    pub clock_seconds: f64,
+    /// The best periodic evaluation's policy file, as its JSON text.
+    pub best: Option<String>,
+    pub curve: Vec<CurvePoint>,
+    pub episodes: Vec<EpisodeRecord>,
+    pub files: Vec<FileMark>,
+}
+
+/// Writes `text` to `path` so that the file is either the old one or the new one whole: a
+/// temporary file beside it, synced, then renamed over it.
+pub fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
+    let tmp = path.with_extension("json.tmp");
+    let io = |e: std::io::Error| format!("{}: {e}", tmp.display());
+    let mut f = File::create(&tmp).map_err(io)?;
+    f.write_all(text.as_bytes()).map_err(io)?;
+    f.sync_all().map_err(io)?;
+    drop(f);
+    fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))?;
+    // The rename itself reaches the disk with the directory.
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        File::open(dir).and_then(|d| d.sync_all()).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    Ok(())
+}
+
+/// Writes a checkpoint: the core's state with the run's progress.
+pub fn save(path: &Path, core: Checkpoint, progress: &Progress) -> Result<(), String> {
+    let run = serde_json::to_value(progress).expect("progress serialises");
+    write_atomic(path, &core.with_run(run).to_json())
+}
+
+/// Reads a run's checkpoint and its CLI part; a file that is not one is refused saying why.
+pub fn load(path: &Path) -> Result<(Checkpoint, Progress), String> {
+    let text = fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let core = Checkpoint::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let run = core.run.clone().ok_or_else(|| {
+        format!(
+            "{}: a checkpoint without the CLI's progress (saved by the page?), which `--resume` needs",
+            path.display()
+        )
+    })?;
+    let progress: Progress =
+        serde_json::from_value(run).map_err(|e| format!("{}: the run's progress: {e}", path.display()))?;
+    if progress.kind != KIND {
+        return Err(format!("{}: its progress is of kind {:?}, not {KIND:?}", path.display(), progress.kind));
+    }
+    Ok((core, progress))
+}
+
+impl Progress {
+    pub fn new(options: StoredOptions) -> Self {
+        Self {
+            kind: KIND.into(),
+            options,
+            summary: RunSummary::default(),
+            train_seconds: 0.0,
+            clock_seconds: 0.0,
+            best: None,
+            curve: Vec::new(),
+            episodes: Vec::new(),
+            files: Vec::new(),
+        }
+    }
+}
+
+/// A run's line-per-record output files — metrics.jsonl, episodes.csv, either may be off —
+/// which a checkpoint marks and a resume cuts back to the mark.
+pub struct RunFiles {
+    dir: PathBuf,
+    metrics: Option<Output>,
+    episodes: Option<Output>,
+    /// Also print each iteration's metrics on stdout (`--json`).
+    pub echo: bool,
+}
+
+struct Output {
+    name: &'static str,
+    file: BufWriter<File>,
+    bytes: u64,
+    lines: u64,
+}
+
+impl Output {
+    fn create(dir: &Path, name: &'static str, header: Option<&str>) -> Result<Self, String> {
+        let path = dir.join(name);
+        let file = File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut out = Self { name, file: BufWriter::new(file), bytes: 0, lines: 0 };
+        if let Some(h) = header {
+            out.line(h)?;
+        }
+        Ok(out)
+    }
+
+    /// Opens the file for appending after cutting it back to `mark`, checking that its first
+    /// `mark.bytes` bytes hold `mark.lines` lines.
+    fn resume(dir: &Path, name: &'static str, mark: &FileMark) -> Result<Self, String> {
+        let path = dir.join(name);
+        let io = |e: std::io::Error| format!("{}: {e}", path.display());
+        let mut file = OpenOptions::new().read(true).write(true).open(&path).map_err(io)?;
+        let len = file.metadata().map_err(io)?.len();
+        if len < mark.bytes {
+            return Err(format!(
+                "{}: {len} bytes, shorter than the {} its checkpoint says were written",
+                path.display(),
+                mark.bytes
+            ));
+        }
+        let mut head = Vec::new();
+        (&mut file).take(mark.bytes).read_to_end(&mut head).map_err(io)?;
+        let lines = head.iter().filter(|&&b| b == b'\n').count() as u64;
+        if lines != mark.lines || head.last().is_some_and(|&b| b != b'\n') {
+            return Err(format!(
+                "{}: its first {} bytes hold {lines} lines, not the {} its checkpoint says (changed since?)",
+                path.display(),
+                mark.bytes,
+                mark.lines
+            ));
+        }
+        file.set_len(mark.bytes).map_err(io)?;
+        file.seek(SeekFrom::End(0)).map_err(io)?;
+        Ok(Self { name, file: BufWriter::new(file), bytes: mark.bytes, lines: mark.lines })
+    }
+
+    fn line(&mut self, text: &str) -> Result<(), String> {
+        writeln!(self.file, "{text}").map_err(|e| format!("writing {}: {e}", self.name))?;
+        self.bytes += text.len() as u64 + 1;
+        self.lines += 1;
+        Ok(())
+    }
+
+    fn mark(&mut self) -> Result<FileMark, String> {
+        self.file.flush().map_err(|e| format!("writing {}: {e}", self.name))?;
+        // The lines reach the disk before the checkpoint that counts them.
+        self.file.get_ref().sync_data().map_err(|e| format!("writing {}: {e}", self.name))?;
+        Ok(FileMark { name: self.name.into(), bytes: self.bytes, lines: self.lines })
+    }
+}
+
+pub const METRICS: &str = "metrics.jsonl";
+pub const EPISODES: &str = "episodes.csv";
+
+impl RunFiles {
+    /// New files in `dir`: metrics.jsonl if `metrics`, episodes.csv (with its header) if
+    /// `episodes`.
+    pub fn create(dir: &Path, metrics: bool, episodes: bool) -> Result<Self, String> {
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            metrics: metrics.then(|| Output::create(dir, METRICS, None)).transpose()?,
+            episodes: episodes.then(|| Output::create(dir, EPISODES, Some(EpisodeRecord::CSV_HEADER))).transpose()?,
+            echo: false,
+        })
+    }
+
+    /// The files a checkpoint marked, cut back to their marks, to append to.
+    pub fn resume(dir: &Path, marks: &[FileMark]) -> Result<Self, String> {
+        let mut files = Self { dir: dir.to_path_buf(), metrics: None, episodes: None, echo: false };
+        for mark in marks {
+            match mark.name.as_str() {
+                METRICS => files.metrics = Some(Output::resume(dir, METRICS, mark)?),
+                EPISODES => files.episodes = Some(Output::resume(dir, EPISODES, mark)?),
+                other => return Err(format!("{}: the checkpoint marks an unknown file {other:?}", dir.display())),
+            }
+        }
+        Ok(files)
+    }
+
+    pub fn iteration(&mut self, m: &IterationMetrics) -> Result<(), String> {
+        let line = serde_json::to_string(m).expect("json");
+        if self.echo {
+            println!("{line}");
+        }
+        self.metrics.as_mut().map_or(Ok(()), |f| f.line(&line))
+    }
+
+    pub fn episode(&mut self, e: &EpisodeRecord) -> Result<(), String> {
+        self.episodes.as_mut().map_or(Ok(()), |f| f.line(&e.csv_row()))
+    }
+
+    /// Flushes every file to disk and says how far each has got.
+    pub fn marks(&mut self) -> Result<Vec<FileMark>, String> {
+        self.metrics.iter_mut().chain(self.episodes.iter_mut()).map(Output::mark).collect()
+    }
+
+    /// Flushes (at the end of a run).
+    pub fn flush(&mut self) -> Result<(), String> {
+        self.marks().map(|_| ()).map_err(|e| format!("{}: {e}", self.dir.display()))
+    }
+}
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Whether Ctrl-C (SIGINT) or SIGTERM has asked the runs to stop.
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::Relaxed)
+}
+
+extern "C" fn on_signal(sig: libc::c_int) {
+    // Only async-signal-safe calls here: an atomic swap, signal() and raise().
+    if INTERRUPTED.swap(true, Ordering::SeqCst) {
+        // SAFETY: restoring the default action and re-raising are async-signal-safe.
+        unsafe {
+            libc::signal(sig, libc::SIG_DFL);
+            libc::raise(sig);
+        }
+    }
+}
+
+/// The first SIGINT or SIGTERM sets [`interrupted`]; runs then checkpoint and stop after their
+/// current slice. A second one ends the process at once.
+pub fn catch_interrupts() {
+    let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+    // SAFETY: the handler only touches an atomic and async-signal-safe libc calls.
+    unsafe {
+        libc::signal(libc::SIGINT, handler);
+        libc::signal(libc::SIGTERM, handler);
+    }
+}
