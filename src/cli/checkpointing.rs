@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use walker_lab::algo::checkpoint::Checkpoint;
 use walker_lab::algo::{EpisodeRecord, IterationMetrics};
 
-use super::run::{Budget, RunSummary};
+use super::run::{Budget, RunOptions, RunSummary};
 
 /// The file name of a run's checkpoint in its directory.
 pub const FILE: &str = "checkpoint.json";
@@ -57,6 +57,37 @@ pub struct StoredOptions {
     pub eval_every: u64,
     pub eval_episodes: u64,
     pub test_first_seed: u64,
+}
+
+impl RunOptions {
+    /// The settings a checkpoint keeps besides the core's (config, env, seed).
+    pub fn stored(&self) -> StoredOptions {
+        StoredOptions {
+            preset: self.preset.name().to_string(),
+            budget: self.budget,
+            eval_every: self.eval_every,
+            eval_episodes: self.eval_episodes,
+            test_first_seed: self.test_first_seed,
+        }
+    }
+
+    /// Whether a checkpoint was taken from a run with these options; why not if not.
+    pub fn matches(&self, core: &Checkpoint, progress: &Progress) -> Result<(), String> {
+        // Configs compare as JSON text, as a batch's stored results do.
+        let (stored, given) = (core.config.to_string(), self.config.to_json().to_string());
+        let what = if stored != given {
+            "config"
+        } else if core.env != self.env {
+            "env"
+        } else if core.seed != self.seed {
+            "seed"
+        } else if progress.options != self.stored() {
+            "budget, evaluation or preset"
+        } else {
+            return Ok(());
+        };
+        Err(format!("the checkpoint is of a run with another {what}"))
+    }
 }
 
 /// How far one output file had got at the checkpoint.

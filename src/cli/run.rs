@@ -12,7 +12,7 @@ use walker_lab::algo::{self, AlgoConfig, EpisodeRecord, Policy, Preset, QTableSt
 use walker_lab::env::episodes::Summary;
 use walker_lab::env::EnvConfig;
 
-use super::checkpointing::{self, Checkpointing, CurvePoint, Progress, RunFiles, StoredOptions};
+use super::checkpointing::{self, Checkpointing, CurvePoint, Progress, RunFiles};
 use super::parallel::evaluate_parallel;
 
 /// Whether an evaluation solves BipedalWalker-v3 (the core's rule, `algo::solved`).
@@ -138,37 +138,6 @@ pub struct RunOptions {
     pub progress: bool,
     /// Where and how often to write checkpoints (none: never).
     pub checkpoint: Option<Checkpointing>,
-}
-
-impl RunOptions {
-    /// The settings a checkpoint keeps besides the core's (config, env, seed).
-    pub fn stored(&self) -> StoredOptions {
-        StoredOptions {
-            preset: self.preset.name().to_string(),
-            budget: self.budget,
-            eval_every: self.eval_every,
-            eval_episodes: self.eval_episodes,
-            test_first_seed: self.test_first_seed,
-        }
-    }
-
-    /// Whether a checkpoint was taken from a run with these options; why not if not.
-    pub fn matches(&self, core: &Checkpoint, progress: &Progress) -> Result<(), String> {
-        // Configs compare as JSON text, as a batch's stored results do.
-        let (stored, given) = (core.config.to_string(), self.config.to_json().to_string());
-        let what = if stored != given {
-            "config"
-        } else if core.env != self.env {
-            "env"
-        } else if core.seed != self.seed {
-            "seed"
-        } else if progress.options != self.stored() {
-            "budget, evaluation or preset"
-        } else {
-            return Ok(());
-        };
-        Err(format!("the checkpoint is of a run with another {what}"))
-    }
 }
 
 /// What `run` hands back: the trainer at the end, what it measured (every episode, the curve
