@@ -142,3 +142,27 @@ fn a_run_that_diverges_says_so_and_stops() {
     assert!(why.starts_with("diverged at iteration ") && why.contains("is not finite"), "{why}");
     assert!(t.train(1).is_err(), "a diverged run trains no more");
 }
+
+/// A run checkpointed in wasm mid-rollout and resumed from the file ends in the same state, bit
+/// for bit, as the run never stopped; the page's record rides along; damaged files are refused.
+#[wasm_bindgen_test]
+fn a_js_trainer_resumes_from_its_checkpoint_to_the_same_bits() {
+    use walker_lab::wasm::JsTrainer;
+    let overrides = r#"{"rollout_steps": 16}"#;
+    let mut straight = JsTrainer::new("ppo", "tuned", overrides, false, 1.0).ok().expect("valid");
+    let mut first = JsTrainer::new("ppo", "tuned", overrides, false, 1.0).ok().expect("valid");
+    straight.train(700).ok().unwrap();
+    first.train(700).ok().unwrap();
+    // 704 steps: 2.75 rollouts of 16 envs × 16 steps, so the file holds a part-filled rollout.
+    assert_eq!(first.global_step(), 704.0);
+    let file = first.checkpoint(r#"{"preset": "tuned", "curve": [1, 2]}"#).ok().expect("checkpoints");
+    let mut resumed = JsTrainer::from_checkpoint(&file).ok().expect("resumes");
+    assert_eq!(resumed.checkpoint_run().as_deref(), Some(r#"{"curve":[1,2],"preset":"tuned"}"#));
+    straight.train(800).ok().unwrap();
+    resumed.train(800).ok().unwrap();
+    assert_eq!(resumed.checkpoint("").ok().unwrap(), straight.checkpoint("").ok().unwrap());
+    assert_eq!(resumed.export_policy().ok().unwrap(), straight.export_policy().ok().unwrap());
+    assert!(JsTrainer::from_checkpoint(&file[..file.len() / 2]).is_err(), "a truncated file is refused");
+    assert!(JsTrainer::from_checkpoint(&file.replacen("\"seed\":1", "\"seed\":3", 1)).is_err(), "a changed one too");
+    assert!(first.checkpoint("{not json").is_err(), "the page's record must be JSON");
+}

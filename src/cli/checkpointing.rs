@@ -309,6 +309,7 @@ pub fn interrupted() -> bool {
     INTERRUPTED.load(Ordering::Relaxed)
 }
 
+#[cfg(unix)]
 extern "C" fn on_signal(sig: libc::c_int) {
     // Only async-signal-safe calls here: an atomic swap, signal() and raise().
     if INTERRUPTED.swap(true, Ordering::SeqCst) {
@@ -323,9 +324,10 @@ extern "C" fn on_signal(sig: libc::c_int) {
 /// The first SIGINT or SIGTERM sets [`interrupted`]; runs then checkpoint and stop after their
 /// current slice. A second one ends the process at once.
 pub fn catch_interrupts() {
-    let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+    #[cfg(unix)]
     // SAFETY: the handler only touches an atomic and async-signal-safe libc calls.
     unsafe {
+        let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
         libc::signal(libc::SIGINT, handler);
         libc::signal(libc::SIGTERM, handler);
     }

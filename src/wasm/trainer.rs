@@ -4,6 +4,7 @@ use js_sys::{Float64Array, Uint32Array, Uint8Array};
 use wasm_bindgen::prelude::*;
 
 use super::{env_config, js_err, parse_json, seed};
+use crate::algo::checkpoint::Checkpoint;
 use crate::algo::policy_file::PolicyFile;
 use crate::algo::{Algo, AlgoConfig, Preset, TrainReport, Trainer};
 use crate::env::EnvConfig;
@@ -14,10 +15,13 @@ use crate::env::EnvConfig;
 #[wasm_bindgen(js_name = Trainer)]
 pub struct JsTrainer {
     inner: Trainer,
-    preset: Preset,
+    /// Written into exported policy files; a checkpoint that does not say is `None`.
+    preset: Option<Preset>,
     env: EnvConfig,
     seed: u64,
     last: TrainReport,
+    /// The driver's part of the checkpoint this run was resumed from (`checkpointRun`).
+    resumed_run: Option<serde_json::Value>,
 }
 
 #[wasm_bindgen(js_class = Trainer)]
@@ -38,7 +42,39 @@ impl JsTrainer {
         let seed = seed(seed_value)?;
         let mut inner = Trainer::new(&config, &env, seed).map_err(js_err)?;
         inner.set_clock(Box::new(|| js_sys::Date::now() / 1000.0));
-        Ok(JsTrainer { inner, preset, env, seed, last: TrainReport::default() })
+        Ok(JsTrainer { inner, preset: Some(preset), env, seed, last: TrainReport::default(), resumed_run: None })
+    }
+
+    /// The run a checkpoint file holds (written by `checkpoint()` or by the CLI's `wl train`),
+    /// ready to go on exactly as if it had never stopped. Throws saying why a truncated,
+    /// corrupt, foreign or inconsistent file is refused.
+    #[wasm_bindgen(js_name = fromCheckpoint)]
+    pub fn from_checkpoint(text: &str) -> Result<JsTrainer, JsError> {
+        let c = Checkpoint::from_json(text).map_err(js_err)?;
+        let mut inner = Trainer::from_checkpoint(&c).map_err(js_err)?;
+        inner.set_clock(Box::new(|| js_sys::Date::now() / 1000.0));
+        // The preset, where the driver kept it: the page's `preset`, the CLI's `options.preset`.
+        let preset = c.run.as_ref().and_then(|r| {
+            let name = r.get("preset").or_else(|| r.get("options")?.get("preset"))?;
+            Preset::parse(name.as_str()?).ok()
+        });
+        Ok(JsTrainer { inner, preset, env: c.env, seed: c.seed, last: TrainReport::default(), resumed_run: c.run })
+    }
+
+    /// The run's whole state as a checkpoint file (the CLI's format: `wl train --resume` and
+    /// `fromCheckpoint` both take it). `run` is the page's own record to keep inside it — any
+    /// JSON (its curve, its row), or empty for none. Throws if `run` is not JSON.
+    pub fn checkpoint(&self, run: &str) -> Result<String, JsError> {
+        let c = self.inner.checkpoint(&self.env, self.seed).map_err(js_err)?;
+        let c = if run.trim().is_empty() { c } else { c.with_run(parse_json(run, "checkpoint run")?) };
+        Ok(c.to_json())
+    }
+
+    /// The driver's record inside the checkpoint this run was resumed from, as JSON (none for a
+    /// new run, or a checkpoint without one).
+    #[wasm_bindgen(getter, js_name = checkpointRun)]
+    pub fn checkpoint_run(&self) -> Option<String> {
+        self.resumed_run.as_ref().map(|r| r.to_string())
     }
 
     /// Trains for at least `env_steps` more env steps; returns how many episodes ended.
@@ -132,7 +168,7 @@ impl JsTrainer {
     /// The current policy as a policy file (the CLI's format), for the viewer or a download.
     #[wasm_bindgen(js_name = exportPolicy)]
     pub fn export_policy(&self) -> Result<String, JsError> {
-        Ok(PolicyFile::from_trainer(&self.inner, Some(self.preset), &self.env, self.seed).map_err(js_err)?.to_json())
+        Ok(PolicyFile::from_trainer(&self.inner, self.preset, &self.env, self.seed).map_err(js_err)?.to_json())
     }
 
     #[wasm_bindgen(getter, js_name = globalStep)]
