@@ -5,6 +5,7 @@
 import { Viewer, studyLambdas, solvedThreshold, solvedEpisodes } from './wasm.js';
 import { RunForm } from './form.js';
 import { Runs } from './runs.js';
+import { RunStore } from './store.js';
 import { createRenderer } from './view.js';
 
 const $ = (id) => document.getElementById(id);
@@ -15,12 +16,17 @@ const PRETRAINED = 'www/pretrained/walker.json';
 const form = new RunForm();
 // The viewer's walker first: selecting a run (even before the renderer is ready) may load its policy.
 const viewer = new Viewer(form.hardcore, 0);
+// Runs are saved in IndexedDB as they train; without it the page works and says so.
+const { store, why: noStore } = await RunStore.open();
+if (noStore) $('saved-note').textContent = `runs are not saved: ${noStore}`;
 const runs = new Runs({
   plot: $('plot'),
   table: $('stats'),
   buttons: { apply: $('apply'), pause: $('pause'), csv: $('csv'), save: $('save') },
   report: { error: (message) => form.showError(null, message), info: (message) => form.showInfo(message) },
   onWatch: () => { if ($('watch').value === 'run') watchSelected(); },
+  store,
+  note: $('saved-note'),
 });
 
 // What the page says about the study, in Rust's numbers.
@@ -35,6 +41,7 @@ const withForm = (action) => () => {
 
 $('start').addEventListener('click', withForm((cfg) => { form.saveUrl(); runs.start(cfg); }));
 $('stop').addEventListener('click', () => runs.stopAll());
+$('forget').addEventListener('click', () => runs.forget());
 $('sweep').addEventListener('click', withForm((cfg) => runs.sweep(cfg)));
 $('compare').addEventListener('click', withForm((cfg) => runs.compare(cfg)));
 $('pause').addEventListener('click', () => runs.togglePause());
@@ -139,11 +146,19 @@ window.walkerLab = {
   get points() { return runs.selected?.series.y.length ?? 0; },
   get curves() { return runs.curves; },
   get firstFrameMs() { return firstFrameMs; },
+  /** Every run's id, steps, crash and whether a checkpoint of it is saved. */
+  get table() { return runs.list.map((r) => ({ id: r.id, steps: r.steps, crashed: r.crashed, saved: !!r.saved?.checkpoint, savedSteps: r.saved?.row.steps ?? 0 })); },
+  /** The selected run's episodes so far, as the CLI's CSV rows. */
+  get csv() { return runs.selected?.csv.join('') ?? ''; },
+  /** Kills the selected run's worker as the browser would (no message, no error): the watchdog must notice. */
+  killWorker() { runs.selected?.worker?.terminate(); },
   get renderer() { return renderer.name; },
   /** Frames drawn and the longest gap between two (ms) since the last call. */
   takeFrameStats() { const r = { ...frames }; frames.count = 0; frames.worstGap = 0; return r; },
 };
 // A bad link is named under the form; the page runs with the defaults in its place.
 if (form.urlErrors.length > 0) form.showError(null, `The link's ${form.urlErrors.join('; ')} (the default is used instead)`);
-// `?run=1` starts training at once, so a link reproduces a run, not just a form.
-if (form.autorun) $('start').click();
+// The runs saved before this load go on where they were; `?run=1` starts training at once, so a
+// link reproduces a run, not just a form (unless the runs it started came back).
+await runs.restore();
+if (form.autorun && runs.count === 0) $('start').click();

@@ -1,13 +1,23 @@
 // The runs: up to six trainings side by side, one Web Worker each (www/worker.js), their curves
 // on the reward chart, the runs table, the selected run, and the CSV and policy downloads.
 // Everything a run reports is computed in Rust and posted by its worker; this file only keeps it.
-import { studyLambdas, solvedThreshold, solvedEpisodes, episodesCsvHeader } from './wasm.js';
+// Each run is saved (www/store.js) with every checkpoint its worker posts, so after a reload the
+// runs come back and go on where they were; a run whose worker crashes or stops answering is
+// marked crashed and can restart from its last saved checkpoint.
+import { studyLambdas, episodesCsvHeader } from './wasm.js';
 import { COLOURS, RewardPlot, Series } from './plot.js';
 import { knobFields, short } from './form.js';
+import { checkRecord, episodesOf } from './store.js';
+import { tableHtml } from './table.js';
 
 const MAX_RUNS = COLOURS.length;
 /** The study's comparison: every algorithm on the same seed. */
 const STUDY_ALGOS = ['q-learning', 'a2c', 'ppo'];
+/** A running run's worker that posts nothing for this long is taken for crashed. */
+const WATCHDOG_MS = 15000;
+let lastId = 0;
+/** Run ids are creation times, so stored runs sort oldest first. */
+const newId = () => (lastId = Math.max(Date.now(), lastId + 1));
 
 function label(cfg) {
   const lambda = cfg.overrides[knobFields(cfg.algo).lambda];
@@ -32,6 +42,9 @@ export class Runs {
   #buttons;
   #report;
   #onWatch;
+  /** The saved runs (null: not saved) and the element that says what is saved. */
+  #store;
+  #note;
   /** Whether the runs table is out of date, and when it was last rebuilt (ms). */
   #statsDirty = true;
   #statsAt = 0;
@@ -41,15 +54,19 @@ export class Runs {
    * save }, enabled by the selection; `report`: { error(message), info(message) };
    * `onWatch()`: called when the selected run or its newest policy changes.
    */
-  constructor({ plot, table, buttons, report, onWatch }) {
+  constructor({ plot, table, buttons, report, onWatch, store, note }) {
     this.#plot = new RewardPlot(plot);
     this.#table = table;
     this.#buttons = buttons;
     this.#report = report;
     this.#onWatch = onWatch;
+    this.#store = store;
+    this.#note = note;
     table.addEventListener('click', (ev) => {
       const rm = ev.target.closest('[data-remove]');
+      const restart = ev.target.closest('[data-restart]');
       if (rm) this.remove(this.#runs[Number(rm.dataset.remove)]);
+      else if (restart) this.restart(this.#runs[Number(restart.dataset.restart)]);
       else {
         const row = ev.target.closest('tr[data-i]');
         if (row) this.select(this.#runs[Number(row.dataset.i)]);
@@ -59,6 +76,8 @@ export class Runs {
   }
 
   get selected() { return this.#selected; }
+  /** The runs, oldest first (read-only use). */
+  get list() { return [...this.#runs]; }
   get count() { return this.#runs.length; }
   /** How many runs have points on the chart. */
   get curves() { return this.#plot.series.filter((s) => s.y.length > 0).length; }
@@ -84,19 +103,143 @@ export class Runs {
       return null;
     }
     const colour = COLOURS.find((c) => !this.#runs.some((r) => r.series.colour === c)) ?? COLOURS[0];
-    const run = {
-      cfg, steps: 0, iteration: 0, episodes: 0, seconds: 0, sps: 0, paused: false, policy: null,
-      csv: [], firstMax300: undefined, firstMean300: undefined,
-      series: new Series(label(cfg), colour),
-      worker: new Worker(new URL('./worker.js', import.meta.url), { type: 'module' }),
-    };
-    run.worker.onmessage = (ev) => this.#onMessage(run, ev.data);
-    run.worker.onerror = (e) => this.#report.error(`worker: ${e.message}`);
-    run.worker.postMessage({ type: 'start', ...cfg });
-    this.#runs.push(run);
-    this.#plot.series.push(run.series);
+    const run = this.#add(cfg, colour, newId());
+    this.#startWorker(run, { ...cfg });
     this.select(run);
     return run;
+  }
+
+  /** A run on the chart and in the table, without a worker yet. */
+  #add(cfg, colour, id) {
+    const run = {
+      id, cfg, steps: 0, iteration: 0, episodes: 0, seconds: 0, sps: 0, paused: false, policy: null,
+      csv: [], firstMax300: undefined, firstMean300: undefined, series: new Series(label(cfg), colour),
+      worker: null, crashed: null, diverged: null, unsaved: null, saved: null, lastMessageAt: 0,
+    };
+    this.#runs.push(run);
+    this.#plot.series.push(run.series);
+    return run;
+  }
+
+  /** A new worker for `run`, started with `msg` (a config, or a checkpoint to resume). */
+  #startWorker(run, msg) {
+    run.worker?.terminate();
+    run.worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
+    run.worker.onmessage = (ev) => this.#onMessage(run, ev.data);
+    run.worker.onerror = (e) => { e.preventDefault?.(); this.#crash(run, `worker: ${e.message ?? 'failed'}`); };
+    run.lastMessageAt = performance.now();
+    run.crashed = null;
+    run.resuming = msg.checkpoint !== undefined;
+    run.worker.postMessage({ type: 'start', ...msg });
+  }
+
+  /** The runs saved before the page (re)loaded, back on the chart and training where they were. */
+  async restore() {
+    if (!this.#store) return;
+    let records;
+    try {
+      records = await this.#store.all();
+    } catch (e) {
+      this.#note.textContent = `saved runs could not be read: ${e?.message ?? e}`;
+      return;
+    }
+    const refused = [];
+    for (const rec of records) {
+      const why = checkRecord(rec);
+      if (why) { refused.push(`saved run ${JSON.stringify(rec?.id)}: ${why}`); continue; }
+      if (this.#runs.length >= MAX_RUNS || this.#runs.some((r) => r.id === rec.id)) continue;
+      const run = this.#add(rec.cfg, rec.colour ?? COLOURS[this.#runs.length % COLOURS.length], rec.id);
+      this.#rewind(run, rec);
+      run.paused = !!rec.paused;
+      if (rec.row.diverged) run.diverged = rec.row.diverged;
+      else if (rec.checkpoint) this.#startWorker(run, { checkpoint: rec.checkpoint, paused: run.paused });
+      else run.unsaved = 'its checkpoint was dropped when storage ran out: the curve is kept, the run cannot go on';
+    }
+    if (this.#runs.length > 0) this.select(this.#runs[this.#runs.length - 1]);
+    const n = this.#runs.length;
+    this.#note.textContent = `${n} saved run${n === 1 ? '' : 's'} restored${refused.length ? `; refused ${refused.join('; ')}` : ''}`;
+    if (refused.length) this.#report.error(`could not restore ${refused.join('; ')}`);
+  }
+
+  /** Puts `run`'s curve, episodes and row back to a saved record's. */
+  #rewind(run, rec) {
+    const at = this.#plot.series.indexOf(run.series);
+    run.series = new Series(label(run.cfg), run.series.colour);
+    this.#plot.series[at] = run.series;
+    const e = episodesOf(rec.csv);
+    run.series.add(e.returns, e.steps, e.iterations);
+    run.csv = [rec.csv];
+    run.episodes = e.returns.length;
+    Object.assign(run, { steps: rec.row.steps ?? 0, iteration: rec.row.iteration ?? 0, seconds: rec.row.seconds ?? 0 });
+    run.sps = run.steps / Math.max(run.seconds, 1e-9);
+    run.firstMax300 = rec.row.firstMax300 ?? undefined;
+    run.firstMean300 = rec.row.firstMean300 ?? undefined;
+    run.saved = rec;
+    this.#plot.dirty = true;
+    this.#statsDirty = true;
+  }
+
+  /** A crashed run, again from its last saved checkpoint (or from the start if it had none). */
+  restart(run) {
+    if (!run?.crashed) return;
+    const rec = run.saved;
+    if (rec?.checkpoint) {
+      this.#rewind(run, rec);
+      this.#startWorker(run, { checkpoint: rec.checkpoint, paused: run.paused });
+    } else {
+      this.#rewind(run, { csv: '', row: {} });
+      this.#startWorker(run, { ...run.cfg });
+    }
+    this.#report.info(`${run.series.label}: restarted from ${rec?.checkpoint ? `its checkpoint at ${run.steps.toLocaleString()} env steps` : 'the start'}`);
+  }
+
+  #crash(run, message) {
+    if (!this.#runs.includes(run) || run.crashed) return;
+    run.crashed = message;
+    run.worker?.terminate();
+    run.worker = null;
+    this.#report.error(`${run.series.label}: crashed: ${message}`);
+    this.#statsDirty = true;
+  }
+
+  /** Saves `run` with its worker's `checkpoint`: the record a reload or a restart goes back to. */
+  async #save(run, checkpoint) {
+    if (!this.#store || !this.#runs.includes(run)) return;
+    const rec = {
+      id: run.id, label: run.series.label, cfg: run.cfg, colour: run.series.colour, paused: run.paused,
+      checkpoint: run.unsaved ? null : checkpoint ?? run.saved?.checkpoint ?? null, csv: run.csv.join(''),
+      row: {
+        steps: run.steps, iteration: run.iteration, seconds: run.seconds, firstMax300: run.firstMax300 ?? null,
+        firstMean300: run.firstMean300 ?? null, diverged: run.diverged ?? null,
+      },
+      savedAt: Date.now(),
+    };
+    run.saved = rec;
+    try {
+      const dropped = await this.#store.put(rec);
+      for (const d of dropped) {
+        const other = this.#runs.find((r) => r.id === d.id);
+        if (other) { other.unsaved = 'its checkpoint was dropped: storage is full'; if (other.saved) other.saved.checkpoint = null; }
+        this.#report.error(`storage is full: dropped the saved checkpoint of ${d.label} (its curve is kept; it will not go on after a reload)`);
+      }
+    } catch (e) {
+      if (e?.name === 'QuotaExceededError') {
+        run.unsaved = 'not saved: storage is full';
+        this.#report.error(`storage is full: ${run.series.label} is not saved`);
+      } else this.#report.error(`${run.series.label}: not saved: ${e?.message ?? e}`);
+    }
+    this.#statsDirty = true;
+  }
+
+  /** Stops every run and deletes every saved run and checkpoint: the page as on a first visit. */
+  async forget() {
+    this.stopAll();
+    try {
+      await this.#store?.clear();
+      this.#note.textContent = 'saved runs forgotten';
+    } catch (e) {
+      this.#note.textContent = `saved runs could not be cleared: ${e?.message ?? e}`;
+    }
   }
 
   /** The study's λ sweep: fresh agents of `cfg`'s algorithm, one per λ of the study (from Rust). */
@@ -120,14 +263,18 @@ export class Runs {
   }
 
   stopAll() {
-    for (const r of this.#runs) r.worker.terminate();
+    for (const r of this.#runs) {
+      r.worker?.terminate();
+      this.#store?.delete(r.id).catch(() => {});
+    }
     this.#runs.length = 0;
     this.#plot.series = [];
     this.select(null);
   }
 
   remove(run) {
-    run.worker.terminate();
+    run.worker?.terminate();
+    this.#store?.delete(run.id).catch((e) => this.#report.error(`could not delete the saved run: ${e?.message ?? e}`));
     this.#runs.splice(this.#runs.indexOf(run), 1);
     this.#plot.series.splice(this.#plot.series.indexOf(run.series), 1);
     this.select(this.#runs[this.#runs.length - 1] ?? null);
@@ -135,7 +282,7 @@ export class Runs {
 
   togglePause() {
     const run = this.#selected;
-    if (!run) return;
+    if (!run?.worker) return;
     run.paused = !run.paused;
     run.worker.postMessage({ type: run.paused ? 'pause' : 'resume' });
     this.#buttons.pause.textContent = run.paused ? 'Resume' : 'Pause';
@@ -145,6 +292,10 @@ export class Runs {
   apply(cfg) {
     const run = this.#selected;
     if (!run) return;
+    if (!run.worker) {
+      this.#report.error(`${run.series.label} is not training: ${run.crashed ? 'restart it first' : 'start a new run'}`);
+      return;
+    }
     const r = run.cfg;
     if (cfg.algo !== r.algo || cfg.preset !== r.preset || cfg.hardcore !== r.hardcore) {
       this.#report.error('the algorithm, preset and terrain are fixed for a run: press Start for a new one');
@@ -170,6 +321,11 @@ export class Runs {
   /** Per animation frame: the chart if it changed, and the runs table at most twice a second, so a click on a row is not lost. */
   draw(now, xMode) {
     this.#plot.draw(xMode);
+    for (const r of this.#runs) {
+      if (r.worker && !r.paused && !r.diverged && performance.now() - r.lastMessageAt > WATCHDOG_MS) {
+        this.#crash(r, `its worker stopped answering for ${WATCHDOG_MS / 1000} s`);
+      }
+    }
     if (this.#statsDirty && now - this.#statsAt > 500) {
       this.#updateStats();
       this.#statsAt = now;
@@ -177,11 +333,20 @@ export class Runs {
   }
 
   #onMessage(run, m) {
-    if (!this.#runs.includes(run)) return;
+    if (!this.#runs.includes(run) || run.crashed) return;
+    run.lastMessageAt = performance.now();
     if (m.type === 'progress') this.#onProgress(run, m);
     else if (m.type === 'started') {
+      run.resuming = false;
       run.policy = m.policy;
+      run.steps = m.globalStep;
+      run.iteration = m.iteration;
+      this.#statsDirty = true;
       if (run === this.#selected) this.select(run);
+    } else if (m.type === 'paused') {
+      if (m.checkpoint) this.#save(run, m.checkpoint);
+    } else if (m.type === 'crashed') {
+      this.#crash(run, m.message);
     } else if (m.type === 'set') {
       const c = m.config;
       const { lambda, lr, gamma } = knobFields(run.cfg.algo);
@@ -193,7 +358,13 @@ export class Runs {
       // The row says so from now on; the chart keeps the episodes from before.
       run.diverged = m.message.split(':')[0];
       this.#report.error(`${run.series.label}: ${m.message}`);
+      this.#save(run, null);
       this.#statsDirty = true;
+    } else if (m.type === 'error' && m.where === 'start' && run.resuming) {
+      // A saved checkpoint the trainer refuses (corrupt, or from another build's format): the
+      // curve stays, and the run can only start again from the beginning.
+      if (run.saved) run.saved.checkpoint = null;
+      this.#crash(run, `its saved checkpoint was refused: ${m.message}`);
     } else if (m.type === 'error') this.#report.error(`${run.series.label}: ${m.where}: ${m.message}`);
   }
 
@@ -212,23 +383,13 @@ export class Runs {
       this.#buttons.save.disabled = !this.#selected?.policy;
       if (run === this.#selected) this.#onWatch();
     }
+    if (m.checkpoint) this.#save(run, m.checkpoint);
     this.#plot.dirty = true;
     this.#statsDirty = true;
   }
 
   #updateStats() {
     this.#statsDirty = false;
-    const it = (v) => (v === undefined || v === null ? '–' : String(v));
-    const rows = this.#runs.map((r, i) => `<tr class="${r === this.#selected ? 'sel' : ''}" data-i="${i}">
-      <td><span class="swatch" style="background:${r.series.colour}"></span>${r.series.label}${r.diverged ? ` <strong class="diverged">${r.diverged}</strong>` : ''}</td>
-      <td>${r.steps.toLocaleString()}</td><td>${r.iteration}</td><td>${r.episodes}</td>
-      <td>${Math.round(r.sps).toLocaleString()}</td><td>${r.seconds.toFixed(1)}</td>
-      <td>${it(r.firstMax300)}</td><td>${it(r.firstMean300)}</td>
-      <td><button type="button" data-remove="${i}" title="stop and remove this run">✕</button></td></tr>`);
-    const solved = solvedThreshold();
-    this.#table.innerHTML = `<thead><tr><th>run (click to select)</th><th>env steps</th><th>iterations</th><th>episodes</th>
-      <th>env steps/s</th><th>training s</th><th>${solved} by the study's rule (iteration)</th>
-      <th>${solved} by the ${solvedEpisodes()}-episode mean (iteration)</th><th></th></tr></thead>
-      <tbody>${rows.join('') || '<tr><td colspan="9">no run yet: press Start</td></tr>'}</tbody>`;
+    this.#table.innerHTML = tableHtml(this.#runs, this.#selected);
   }
 }

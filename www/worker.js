@@ -1,21 +1,29 @@
 // One training run, off the main thread, at full speed. The page sends
 //   { type: 'start', algo, preset, overrides, hardcore, seed }  → replies 'started' or 'error'
-//   { type: 'pause' } / { type: 'resume' }
+//   { type: 'start', checkpoint }    a saved run, resumed bit for bit → 'started' or 'error'
+//   { type: 'pause' } / { type: 'resume' }            'paused' carries a checkpoint
 //   { type: 'set', overrides }                                  → replies 'set' or 'error'
 //   { type: 'policy' }                                          → replies 'policy' (a download)
-// A run that diverges replies { type: 'diverged', message, iteration } once and stops.
+// A run that diverges replies { type: 'diverged', message, iteration } once and stops; one whose
+// trainer fails otherwise (a wasm trap) replies { type: 'crashed', message } and stops.
 // and receives, as training runs, { type: 'progress', ... } with the episodes that ended in the
 // slice (typed arrays for the chart, CSV rows in the CLI's schema for the download), the
 // iterations at which 300 was first reached (by an iteration's best episode and by the mean of
 // the last 100; undefined until then), and every second or so the newest policy file for the
-// viewer. All the maths is in Rust (the wasm Trainer).
+// viewer, and every few seconds the run's checkpoint (the page saves it with the episodes so far).
+// All the maths is in Rust (the wasm Trainer).
 import init, { Trainer } from './pkg/walker_lab.js';
 
 let trainer = null;
 let running = false;
 let lastPolicyPost = 0;
 let policyIteration = 0; // the iteration of the last policy posted
+let preset = null; // kept in checkpoints, for the policy files of a resumed run
+let lastCheckpoint = 0;
 const SLICE = 1024; // env steps per slice: small enough to answer messages within ~0.1 s
+const CHECKPOINT_MS = 3000; // how often a running run's checkpoint is posted for saving
+
+const checkpoint = () => trainer.checkpoint(JSON.stringify({ preset }));
 
 const ready = init();
 
@@ -34,7 +42,7 @@ async function loop() {
       // A diverged run (a non-finite loss, gradient, parameter or action) stops for good.
       const diverged = trainer.diverged;
       if (diverged) post({ type: 'diverged', message: diverged, iteration: trainer.iteration });
-      else post({ type: 'error', where: 'train', message: String(e.message ?? e) });
+      else post({ type: 'crashed', message: String(e.message ?? e) });
       return;
     }
     const seconds = (performance.now() - t0) / 1000;
@@ -57,6 +65,10 @@ async function loop() {
       lastPolicyPost = now;
       policyIteration = trainer.iteration;
     }
+    if (now - lastCheckpoint > CHECKPOINT_MS) {
+      msg.checkpoint = checkpoint();
+      lastCheckpoint = now;
+    }
     post(msg, [msg.returns.buffer, msg.steps.buffer, msg.episodeIterations.buffer]);
     // Yield so that messages (pause, a new λ) are handled between slices.
     await new Promise((r) => setTimeout(r, 0));
@@ -70,14 +82,25 @@ self.onmessage = async (ev) => {
     if (m.type === 'start') {
       running = false;
       trainer?.free();
-      trainer = new Trainer(m.algo, m.preset, JSON.stringify(m.overrides ?? {}), !!m.hardcore, m.seed);
+      trainer = null;
+      if (m.checkpoint !== undefined) {
+        trainer = Trainer.fromCheckpoint(m.checkpoint);
+        preset = JSON.parse(trainer.checkpointRun ?? '{}').preset ?? null;
+      } else {
+        trainer = new Trainer(m.algo, m.preset, JSON.stringify(m.overrides ?? {}), !!m.hardcore, m.seed);
+        preset = m.preset;
+      }
       policyIteration = trainer.iteration;
-      post({ type: 'started', config: JSON.parse(trainer.configJson()), policy: trainer.exportPolicy() });
-      running = true;
-      loop();
+      lastCheckpoint = performance.now();
+      post({
+        type: 'started', config: JSON.parse(trainer.configJson()), policy: trainer.exportPolicy(),
+        globalStep: trainer.globalStep, iteration: trainer.iteration,
+      });
+      running = !m.paused;
+      if (running) loop();
     } else if (m.type === 'pause') {
       running = false;
-      post({ type: 'paused' });
+      post({ type: 'paused', checkpoint: trainer && !trainer.diverged ? checkpoint() : undefined });
     } else if (m.type === 'resume') {
       if (trainer && !running) {
         running = true;

@@ -2,7 +2,9 @@
 // the page shows the walker (pixel check), a PPO run starts and reward points appear, λ changes
 // mid-run and the run continues, an invalid λ is refused with a message next to its field, and
 // the study's λ sweep starts six runs whose curves appear side by side, and a bad link is named
-// field by field while the page still starts.
+// field by field while the page still starts; saved runs survive a reload (with the same
+// episodes as a run never interrupted), a killed worker is shown as crashed and restarts from its
+// checkpoint, and corrupt saved entries are refused with a message.
 // It runs once per GPU path: `webgl2` (Chromium's default headless flags, where WebGPU gives no
 // adapter and wgpu falls back to WebGL2 on SwiftShader) and `webgpu` (WebGPU on SwiftShader's
 // Vulkan); the page must report the path it drew with.
@@ -118,6 +120,70 @@ try {
   }
   assert.deepEqual(await page.evaluate(() => ['algo', 'preset', 'lambda'].map((id) => document.getElementById(id).value)), ['ppo', 'tuned', '0.9']);
   step(`a bad link is named and the page runs: ${note}`);
+
+  // Saved runs (IndexedDB): Forget clears them; a reload mid-run brings the run back with its
+  // curve, it keeps training, and its episodes equal those of the same run never interrupted.
+  await page.click('#forget');
+  await page.waitForFunction(() => window.walkerLab.runs === 0 && /forgotten/.test(document.getElementById('saved-note').textContent));
+  const cfgUrl = `${url}?algo=ppo&preset=tuned&seed=3`;
+  await page.goto(cfgUrl);
+  await page.waitForFunction(() => document.getElementById('view-status').textContent.length > 0, null, { timeout: 30000 });
+  await page.click('#start');
+  await page.waitForFunction(() => window.walkerLab.table[0]?.savedSteps >= 4096, null, { timeout: 120000 });
+  const saved = await page.evaluate(() => window.walkerLab.table[0]);
+  await page.reload();
+  await page.waitForFunction(() => window.walkerLab?.runs === 1 && window.walkerLab.points > 0, null, { timeout: 30000 });
+  const back = await page.evaluate(() => ({ row: window.walkerLab.table[0], note: document.getElementById('saved-note').textContent }));
+  assert.equal(back.row.id, saved.id, 'the same run came back');
+  assert.ok(back.row.steps >= saved.savedSteps, `it resumes from its checkpoint (${back.row.steps} ≥ ${saved.savedSteps})`);
+  assert.match(back.note, /1 saved run restored/);
+  await page.waitForFunction((s) => window.walkerLab.table[0].steps > s + 4096, back.row.steps, { timeout: 120000 });
+  await page.click('#pause');
+  await page.waitForTimeout(500);
+  const reloaded = await page.evaluate(() => ({ csv: window.walkerLab.csv, steps: window.walkerLab.table[0].steps }));
+  step(`reload mid-run: the run came back at ${back.row.steps} env steps (saved at ${saved.savedSteps}) and trained on to ${reloaded.steps}`);
+
+  // The same run never interrupted, to the same step: the same episodes, bit for bit.
+  await page.click('#forget');
+  await page.waitForFunction(() => window.walkerLab.runs === 0);
+  await page.click('#start');
+  await page.waitForFunction((s) => window.walkerLab.table[0]?.steps >= s, reloaded.steps, { timeout: 120000 });
+  await page.click('#pause');
+  await page.waitForTimeout(500);
+  const straight = await page.evaluate(() => window.walkerLab.csv);
+  const upTo = (csv, s) => csv.split('\n').filter((l) => l && Number(l.split(',')[1]) <= s);
+  const a = upTo(reloaded.csv, reloaded.steps), b = upTo(straight, reloaded.steps);
+  assert.ok(a.length > 10, `enough episodes to compare (${a.length})`);
+  assert.deepEqual(a, b, 'the reloaded run has the episodes of the uninterrupted one');
+  step(`its ${a.length} episodes equal the uninterrupted run's, row for row`);
+
+  // A killed worker: the run is marked crashed and restarts from its last checkpoint.
+  await page.click('#pause');
+  await page.waitForFunction(() => window.walkerLab.table[0].saved, null, { timeout: 30000 });
+  await page.evaluate(() => window.walkerLab.killWorker());
+  await page.waitForFunction(() => /stopped answering/.test(window.walkerLab.table[0].crashed ?? ''), null, { timeout: 40000 });
+  assert.match(await page.locator('#stats').textContent(), /crashed: its worker stopped answering/);
+  await page.click('[data-restart="0"]');
+  const restartedAt = await page.evaluate(() => window.walkerLab.table[0].steps);
+  await page.waitForFunction((s) => window.walkerLab.table[0].crashed === null && window.walkerLab.table[0].steps > s, restartedAt, { timeout: 60000 });
+  step('a killed worker is shown as crashed and restarts from its checkpoint');
+
+  // Corrupt saved entries are refused with a message; the page still starts.
+  await page.evaluate(async () => {
+    const db = await new Promise((ok, no) => { const r = indexedDB.open('walker-lab', 1); r.onsuccess = () => ok(r.result); r.onerror = () => no(r.error); });
+    const tx = db.transaction('runs', 'readwrite');
+    const cfg = { algo: 'ppo', preset: 'tuned', seed: 9, hardcore: false, overrides: {} };
+    tx.objectStore('runs').put({ id: 1, cfg, csv: '', row: { steps: 100 }, checkpoint: '{"format":"walker-lab-checkpoint","version":1,"alg' });
+    tx.objectStore('runs').put({ id: 2, bogus: true });
+    await new Promise((ok) => { tx.oncomplete = ok; });
+  });
+  await page.reload();
+  await page.waitForFunction(() => document.getElementById('view-status').textContent.startsWith('watching'), null, { timeout: 30000 });
+  await page.waitForFunction(() => window.walkerLab.table.some((r) => /checkpoint was refused/.test(r.crashed ?? '')), null, { timeout: 30000 });
+  const refusedNote = await page.locator('#saved-note').textContent();
+  assert.match(refusedNote, /saved run 2: no config/, refusedNote);
+  step(`corrupt saved entries are refused by name: ${refusedNote}`);
+  await page.click('#forget');
 
   assert.deepEqual(errors, [], 'no page errors');
   console.log('browser tests ok');

@@ -1,0 +1,33 @@
+// The runs table: one row per run with its numbers from Rust (env steps, iterations, the first
+// iterations at 300 by both rules), and what became of it — diverged, crashed (with a button to
+// restart it from its last saved checkpoint), or not saved.
+import { solvedThreshold, solvedEpisodes } from './wasm.js';
+
+export const escape = (text) => String(text).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
+
+/** What a run's row says beside its label. */
+function status(r, i) {
+  if (r.diverged) return ` <strong class="diverged">${escape(r.diverged)}</strong>`;
+  if (r.crashed) {
+    const from = r.saved?.checkpoint ? 'checkpoint' : 'start';
+    return ` <strong class="diverged">crashed: ${escape(r.crashed)}</strong> <button type="button" data-restart="${i}">Restart from ${from}</button>`;
+  }
+  if (r.unsaved) return ` <em class="unsaved">${escape(r.unsaved)}</em>`;
+  return '';
+}
+
+/** The table's HTML for `runs`, `selected` highlighted. */
+export function tableHtml(runs, selected) {
+  const it = (v) => (v === undefined || v === null ? '–' : String(v));
+  const rows = runs.map((r, i) => `<tr class="${r === selected ? 'sel' : ''}" data-i="${i}">
+      <td><span class="swatch" style="background:${r.series.colour}"></span>${escape(r.series.label)}${status(r, i)}</td>
+      <td>${r.steps.toLocaleString()}</td><td>${r.iteration}</td><td>${r.episodes}</td>
+      <td>${Math.round(r.sps).toLocaleString()}</td><td>${r.seconds.toFixed(1)}</td>
+      <td>${it(r.firstMax300)}</td><td>${it(r.firstMean300)}</td>
+      <td><button type="button" data-remove="${i}" title="stop and remove this run">✕</button></td></tr>`);
+  const solved = solvedThreshold();
+  return `<thead><tr><th>run (click to select)</th><th>env steps</th><th>iterations</th><th>episodes</th>
+      <th>env steps/s</th><th>training s</th><th>${solved} by the study's rule (iteration)</th>
+      <th>${solved} by the ${solvedEpisodes()}-episode mean (iteration)</th><th></th></tr></thead>
+      <tbody>${rows.join('') || '<tr><td colspan="9">no run yet: press Start</td></tr>'}</tbody>`;
+}
