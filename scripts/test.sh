@@ -59,6 +59,8 @@ done
 # Both GPU paths of the wgpu renderer: WebGL2 (the fallback) and WebGPU.
 node tests/browser/playground.mjs "http://127.0.0.1:$port/" webgl2
 node tests/browser/playground.mjs "http://127.0.0.1:$port/" webgpu
+step "browser: a 2-minute soak (six runs; memory must stay flat; the 30-minute one is scripts/soak_browser.mjs)"
+node scripts/soak_browser.mjs "http://127.0.0.1:$port/" --minutes 2
 
 echo
 echo "all tests passed"

@@ -47,8 +47,26 @@ export class RunForm {
   urlErrors = [];
 
   constructor() {
-    // A link fills the form. A value a field cannot take is named and dropped, so a bad link
-    // still gives a working page.
+    this.load(location.search);
+    for (const id of ['algo', 'preset']) {
+      $(id).addEventListener('change', () => {
+        for (const f of Object.keys(this.#fields)) this.#params.delete(f);
+        this.#describeKnobs();
+        this.saveUrl();
+      });
+    }
+    for (const el of this.#inputs) {
+      if (el.tagName === 'INPUT') el.addEventListener('input', () => { this.#redrawWeights(); this.saveUrl(); });
+    }
+  }
+
+  /**
+   * Fills the form from a URL query (`?algo=a2c&lambda=0.9`). A value a field cannot take is
+   * named with its value in `urlErrors` and dropped, so a bad link still gives a working page.
+   */
+  load(search) {
+    this.#params = new URLSearchParams(search);
+    this.urlErrors = [];
     for (const el of this.#inputs) {
       if (!this.#params.has(el.id)) continue;
       const v = this.#params.get(el.id);
@@ -65,16 +83,6 @@ export class RunForm {
         this.urlErrors.push(`${key}: "${v}" is not ${orList(allowed)}`);
         this.#params.delete(key);
       }
-    }
-    for (const id of ['algo', 'preset']) {
-      $(id).addEventListener('change', () => {
-        for (const f of Object.keys(this.#fields)) this.#params.delete(f);
-        this.#describeKnobs();
-        this.saveUrl();
-      });
-    }
-    for (const el of this.#inputs) {
-      if (el.tagName === 'INPUT') el.addEventListener('input', () => { this.#redrawWeights(); this.saveUrl(); });
     }
     this.#describeKnobs();
   }

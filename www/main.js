@@ -2,7 +2,7 @@
 // viewer's frame loop. No RL maths here — configs are checked by the same Rust code as the CLI,
 // training runs in www/worker.js, and the scene is built and drawn by Rust (www/view.js: wgpu,
 // WebGPU or WebGL2). `?renderer=webgl2` or `?renderer=canvas2d` forces a fallback.
-import { Viewer, studyLambdas, solvedThreshold, solvedEpisodes } from './wasm.js';
+import { Viewer, studyLambdas, solvedThreshold, solvedEpisodes, wasmBytes } from './wasm.js';
 import { RunForm } from './form.js';
 import { Runs } from './runs.js';
 import { RunStore } from './store.js';
@@ -148,8 +148,25 @@ window.walkerLab = {
   get firstFrameMs() { return firstFrameMs; },
   /** Every run's id, steps, crash and whether a checkpoint of it is saved. */
   get table() { return runs.list.map((r) => ({ id: r.id, steps: r.steps, crashed: r.crashed, saved: !!r.saved?.checkpoint, savedSteps: r.saved?.row.steps ?? 0 })); },
+  /** Memory in bytes: the page's JS heap (Chromium) and wasm memory, and each run's worker's. */
+  memory() {
+    return {
+      page: { heap: performance.memory?.usedJSHeapSize ?? null, wasm: wasmBytes() },
+      workers: runs.list.map((r) => r.memory ?? null),
+    };
+  },
   /** The selected run's episodes so far, as the CLI's CSV rows. */
   get csv() { return runs.selected?.csv.join('') ?? ''; },
+  /**
+   * Loads a URL query into the form and reads it as Start would: the link's complaints, whether
+   * the form is a valid run, and the messages shown (for the URL fuzz test).
+   */
+  loadUrl(search) {
+    form.load(search);
+    const ok = form.read() !== null;
+    const shown = [...document.querySelectorAll('#controls .err')].map((e) => e.textContent).filter(Boolean);
+    return { errors: form.urlErrors, ok, shown };
+  },
   /** Kills the selected run's worker as the browser would (no message, no error): the watchdog must notice. */
   killWorker() { runs.selected?.worker?.terminate(); },
   get renderer() { return renderer.name; },

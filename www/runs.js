@@ -369,6 +369,7 @@ export class Runs {
   }
 
   #onProgress(run, m) {
+    run.memory = m.memory;
     run.steps = m.globalStep;
     run.iteration = m.iteration;
     run.seconds += m.sliceSeconds;

@@ -3,6 +3,9 @@
 // the exports at its top level: this module's top-level await finishes before any importer runs.
 import init from './pkg/walker_lab.js';
 
-await init();
+const exports = await init();
 
 export * from './pkg/walker_lab.js';
+
+/** The page's wasm linear memory in bytes (the workers each have their own). */
+export const wasmBytes = () => exports.memory.buffer.byteLength;

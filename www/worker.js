@@ -26,6 +26,11 @@ const CHECKPOINT_MS = 3000; // how often a running run's checkpoint is posted fo
 const checkpoint = () => trainer.checkpoint(JSON.stringify({ preset }));
 
 const ready = init();
+let wasm = null; // the module's exports, for its memory size
+ready.then((exports) => { wasm = exports; });
+
+/** This worker's memory: the wasm module's linear memory and, where the browser says, the JS heap. */
+const memory = () => ({ wasm: wasm?.memory.buffer.byteLength ?? 0, heap: self.performance?.memory?.usedJSHeapSize ?? null });
 
 function post(msg, transfer) {
   self.postMessage(msg, transfer ?? []);
@@ -58,6 +63,7 @@ async function loop() {
       csv: trainer.episodesCsv(),
       firstMax300: trainer.firstMax300,
       firstMean300: trainer.firstMean300,
+      memory: memory(),
     };
     const now = performance.now();
     if (trainer.iteration !== policyIteration && now - lastPolicyPost > 1000) {

@@ -1,6 +1,7 @@
 //! Adam (PyTorch's formulation), an L2 penalty as the study adds it to the loss, and
 //! gradient-norm clipping (PyTorch's `clip_grad_norm_`).
 
+use super::math::flush;
 use serde::{Deserialize, Serialize};
 
 /// Adam over one flat parameter vector.
@@ -40,7 +41,9 @@ impl Adam {
         self.t
     }
 
-    /// One update: `params −= lr · m̂ / (√v̂ + ε)`, with PyTorch's order of operations.
+    /// One update: `params −= lr · m̂ / (√v̂ + ε)`, with PyTorch's order of operations; a
+    /// parameter that would be subnormal is flushed to zero ([`flush`](super::math::flush)):
+    /// it is an operand of every matrix product. The moments, used only here, are not.
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {
         assert_eq!(params.len(), self.m.len(), "Adam: parameter count changed");
         assert_eq!(grads.len(), self.m.len(), "Adam: gradient count differs from parameters");
@@ -60,7 +63,7 @@ impl Adam {
                 *m = b1 * *m + (1.0 - b1) * g;
                 *v = b2 * *v + (1.0 - b2) * g * g;
                 let denom = v.sqrt() + eps;
-                *p -= step_size * (*m / denom);
+                *p = flush(*p - step_size * (*m / denom));
             }
             return;
         }
@@ -68,7 +71,7 @@ impl Adam {
             *m = b1 * *m + (1.0 - b1) * g;
             *v = b2 * *v + (1.0 - b2) * g * g;
             let denom = v.sqrt() / bias2_sqrt + eps;
-            *p -= step_size * (*m / denom);
+            *p = flush(*p - step_size * (*m / denom));
         }
     }
 }

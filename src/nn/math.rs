@@ -50,6 +50,18 @@ pub fn tanh_slice(x: &[f32], out: &mut [f32]) {
     }
 }
 
+/// `x`, or 0 if it is subnormal (|x| < f32::MIN_POSITIVE, sign dropped). x86 cores without
+/// flush-to-zero take a microcode assist on every subnormal operand (20× slower updates on an
+/// Intel host once a PPO run's gradients reach them, `docs/LEARNING.md`). Flushing in plain
+/// Rust, not with the CPU's FTZ mode, keeps native and wasm on the same bits. NaN passes.
+#[inline]
+pub fn flush(x: f32) -> f32 {
+    // Branch-free (it vectorises): keep the bits where the exponent field is not all zeros.
+    let bits = x.to_bits();
+    let keep = ((bits & 0x7f80_0000 != 0) as u32).wrapping_neg();
+    f32::from_bits(bits & keep)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -77,5 +89,18 @@ mod tests {
         assert_eq!(tanh(0.0), 0.0);
         assert_eq!(tanh(20.0), 1.0);
         assert_eq!(tanh(-20.0), -1.0);
+    }
+
+    #[test]
+    fn flush_zeroes_subnormals_only() {
+        let tiny = f32::MIN_POSITIVE / 2.0;
+        assert!(tiny != 0.0 && !tiny.is_normal());
+        assert_eq!(super::flush(tiny).to_bits(), 0);
+        assert_eq!(super::flush(-tiny).to_bits(), 0);
+        assert_eq!(super::flush(f32::MIN_POSITIVE), f32::MIN_POSITIVE);
+        assert_eq!(super::flush(-1.5), -1.5);
+        assert!(super::flush(f32::NAN).is_nan());
+        assert_eq!(super::flush(f32::INFINITY), f32::INFINITY);
+        assert_eq!(super::flush(0.0).to_bits(), 0);
     }
 }

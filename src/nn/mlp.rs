@@ -25,6 +25,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::layers::{BnCache, Running, Scratch};
+use super::math::flush;
 
 /// `BatchNorm1d`'s ε in the study (PyTorch's default).
 pub const BN_EPS: f32 = 1e-5;
@@ -280,8 +281,11 @@ impl Mlp {
         assert_eq!(grad_out.len(), batch * self.outputs, "backward: gradient is not batch × outputs");
         let mut g = std::mem::take(&mut cache.grad_a);
         let mut next = std::mem::take(&mut cache.grad_b);
+        // Subnormal operands slow the matrix kernels on x86 (`math::flush`): each layer's
+        // incoming gradient is flushed as it is copied in. (A copy: flushing in place compiles
+        // to masked stores, which cost AMD's cores 5% of the whole PPO loop.)
         g.clear();
-        g.extend_from_slice(grad_out);
+        g.extend(grad_out.iter().map(|&x| flush(x)));
         for l in (0..self.layers.len()).rev() {
             let at = self.param_at[l];
             let n = self.layers[l].param_count();
@@ -289,7 +293,10 @@ impl Mlp {
             let (x, y) = (&cache.acts[l], &cache.acts[l + 1]);
             let need_dx = input_grad || l > 0;
             self.layers[l].backward(p, gp, x, y, &g, batch, &mut next, need_dx, &cache.bn[l], &mut cache.scratch);
-            std::mem::swap(&mut g, &mut next);
+            if need_dx {
+                g.clear();
+                g.extend(next.iter().map(|&x| flush(x)));
+            }
         }
         cache.grad_a = g;
         cache.grad_b = next;

@@ -24,8 +24,9 @@ const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-backgro
   '--disable-sync', '--disable-quic'];
 if (gpu === 'webgpu') args.push('--enable-unsafe-webgpu', '--enable-features=Vulkan', '--use-vulkan=swiftshader', '--use-angle=swiftshader');
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-chromium-'));
-const ctx = await chromium.launchPersistentContext(dir, { executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args, viewport: { width: 1600, height: 900 } });
-const page = ctx.pages()[0] ?? (await ctx.newPage());
+const launch = () => chromium.launchPersistentContext(dir, { executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args, viewport: { width: 1600, height: 900 } });
+let ctx = await launch();
+let page = ctx.pages()[0] ?? (await ctx.newPage());
 const errors = [];
 page.on('pageerror', (e) => errors.push(String(e)));
 const step = (s) => console.log(`browser (${gpu}): ${s}`);
@@ -121,6 +122,40 @@ try {
   assert.deepEqual(await page.evaluate(() => ['algo', 'preset', 'lambda'].map((id) => document.getElementById(id).value)), ['ppo', 'tuned', '0.9']);
   step(`a bad link is named and the page runs: ${note}`);
 
+  // URL fuzz: random links (every field and flag, junk keys, hostile values) through the form
+  // as Start reads it. None throws; each complaint names its field; a refused form shows why.
+  const FUZZ_CASES = 2000;
+  const fuzz = await page.evaluate((n) => {
+    let seed = 12345;
+    const rand = (k) => { seed = (seed * 1103515245 + 12345) % 2147483648; return seed % k; };
+    const keys = ['algo', 'preset', 'lambda', 'lr', 'gamma', 'seed', 'hardcore', 'run', 'renderer', 'zzz', ''];
+    const values = ['', 'ppo', 'a2c', 'q-learning', 'paper', 'tuned', '0', '1', '2', '-1', '0.5', '1e40', '-0', 'NaN',
+      'Infinity', '-Infinity', '1e-45', '0x10', ' 0.9 ', '9007199254740993', 'x'.repeat(100), '<b>é</b>', '%00', '\u0000', 'webgl2', 'canvas2d'];
+    const out = { cases: 0, failures: [] };
+    for (let i = 0; i < n; i++) {
+      const q = new URLSearchParams();
+      for (let j = rand(6); j > 0; j--) q.append(keys[rand(keys.length)], values[rand(values.length)]);
+      let r;
+      try {
+        r = window.walkerLab.loadUrl(`?${q}`);
+      } catch (e) {
+        out.failures.push(`?${q}: threw ${e}`);
+        continue;
+      }
+      out.cases++;
+      for (const e of r.errors) {
+        const key = e.split(':')[0];
+        if (!q.has(key)) out.failures.push(`?${q}: "${e}" names no key of the link`);
+      }
+      if (!r.ok && r.shown.length === 0 && !document.getElementById('form-error').textContent) out.failures.push(`?${q}: refused without a message`);
+    }
+    window.walkerLab.loadUrl(location.search);
+    return out;
+  }, FUZZ_CASES);
+  assert.deepEqual(fuzz.failures.slice(0, 5), [], `${fuzz.failures.length} of ${FUZZ_CASES} random links went wrong`);
+  assert.equal(fuzz.cases, FUZZ_CASES);
+  step(`${fuzz.cases} random links: none threw, every complaint named its field`);
+
   // Saved runs (IndexedDB): Forget clears them; a reload mid-run brings the run back with its
   // curve, it keeps training, and its episodes equal those of the same run never interrupted.
   await page.click('#forget');
@@ -183,6 +218,36 @@ try {
   const refusedNote = await page.locator('#saved-note').textContent();
   assert.match(refusedNote, /saved run 2: no config/, refusedNote);
   step(`corrupt saved entries are refused by name: ${refusedNote}`);
+  await page.click('#forget');
+
+  // A storage quota too small for every checkpoint (set through the DevTools protocol): the
+  // oldest runs' checkpoints go first, the page says so, and the runs go on.
+  const cdp = await ctx.newCDPSession(page);
+  const origin = new URL(url).origin;
+  await cdp.send('Storage.overrideQuotaForOrigin', { origin, quotaSize: 1.5 * 1024 * 1024 });
+  await page.click('#start');
+  await page.fill('#seed', '4');
+  await page.click('#start');
+  await page.waitForFunction(() => /storage is full/.test(document.getElementById('form-error').textContent), null, { timeout: 120000 });
+  const full = await page.locator('#form-error').textContent();
+  const stepsThen = await page.evaluate(() => window.walkerLab.table.map((r) => r.steps));
+  await page.waitForFunction((b) => window.walkerLab.table.every((r, i) => r.steps > b[i]), stepsThen, { timeout: 60000 });
+  step(`storage quota of 1.5 MB: "${full}"; both runs go on`);
+  await cdp.send('Storage.overrideQuotaForOrigin', { origin });
+  await page.click('#forget');
+
+  // A browser restart (the same profile, a new browser process): the run comes back.
+  await page.click('#start');
+  await page.waitForFunction(() => window.walkerLab.table[0]?.saved, null, { timeout: 60000 });
+  const id = await page.evaluate(() => window.walkerLab.table[0].id);
+  await ctx.close();
+  ctx = await launch();
+  page = ctx.pages()[0] ?? (await ctx.newPage());
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto(url);
+  await page.waitForFunction(() => window.walkerLab?.runs === 1 && window.walkerLab.table[0].steps > 0, null, { timeout: 30000 });
+  assert.equal(await page.evaluate(() => window.walkerLab.table[0].id), id, 'the same run after a browser restart');
+  step('after a browser restart the run is back');
   await page.click('#forget');
 
   assert.deepEqual(errors, [], 'no page errors');
