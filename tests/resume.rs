@@ -4,6 +4,7 @@
 //! metrics as the same run never stopped; a sweep killed part-way and run again continues its
 //! half-finished run; a damaged checkpoint or output file is refused naming it.
 
+use std::ffi::OsStr;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -11,11 +12,18 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-fn wl(args: &[&str]) -> Output {
+fn wl<S: AsRef<OsStr>>(args: &[S]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_walker-lab")).args(args).output().expect("runs")
 }
 
-fn spawn(args: &[&str]) -> Child {
+fn wl_ok<S: AsRef<OsStr>>(args: &[S]) -> String {
+    let o = wl(args);
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "{err}");
+    err
+}
+
+fn spawn<S: AsRef<OsStr>>(args: &[S]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_walker-lab"))
         .args(args)
         .stdout(Stdio::null())
@@ -34,30 +42,17 @@ fn tmp(name: &str) -> PathBuf {
 /// the evaluations list are part of what must survive), a checkpoint every iteration.
 const ITERATIONS: u64 = 40;
 
-fn train_args(out: &Path) -> Vec<String> {
+/// `command`'s arguments for the small run: its settings, then `extra`, then `--out out`.
+fn small_run(command: &str, extra: &[&str], out: &Path) -> Vec<String> {
     let set = r#"{"num_envs":4,"rollout_steps":64,"minibatch_size":64,"epochs":2}"#;
-    [
-        "train",
-        "--algo",
-        "ppo",
-        "--preset",
-        "tuned",
-        "--set",
-        set,
-        "--iterations",
-        &ITERATIONS.to_string(),
-        "--eval-every",
-        "5",
-        "--eval-episodes",
-        "2",
-        "--checkpoint-every",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect()
+    let its = ITERATIONS.to_string();
+    let common = ["--algo", "ppo", "--preset", "tuned", "--set", set, "--iterations", &its, "--eval-episodes", "2"];
+    let tail = ["--checkpoint-every", "1", "--out", out.to_str().unwrap()];
+    std::iter::once(command).chain(common).chain(extra.iter().copied()).chain(tail).map(String::from).collect()
+}
+
+fn train_args(out: &Path) -> Vec<String> {
+    small_run("train", &["--eval-every", "5"], out)
 }
 
 /// The iteration a run's current checkpoint holds (none while there is none).
@@ -80,6 +75,14 @@ fn wait_for_checkpoint(child: &mut Child, dir: &Path, at: u64) -> u64 {
         assert!(start.elapsed() < Duration::from_secs(300), "no checkpoint at iteration {at} after 5 minutes");
         std::thread::sleep(Duration::from_millis(2));
     }
+}
+
+/// Starts `args`, and kills it (SIGKILL) once the checkpoint in `dir` has reached iteration 8.
+fn kill_part_way(args: &[String], dir: &Path) {
+    let mut child = spawn(args);
+    wait_for_checkpoint(&mut child, dir, 8);
+    child.kill().unwrap();
+    child.wait().unwrap();
 }
 
 /// `value` without the fields that time the run (they differ between any two runs).
@@ -134,10 +137,7 @@ fn assert_same_run(a: &Path, b: &Path) {
 }
 
 fn resume(dir: &Path) -> String {
-    let o = wl(&["train", "--resume", dir.to_str().unwrap()]);
-    let err = String::from_utf8_lossy(&o.stderr).to_string();
-    assert!(o.status.success(), "resume failed: {err}");
-    err
+    wl_ok(&["train", "--resume", dir.to_str().unwrap()])
 }
 
 /// The iteration a resume says it continued from.
@@ -150,19 +150,12 @@ fn resumed_at(stderr: &str) -> u64 {
 #[test]
 fn a_killed_or_interrupted_run_resumes_to_the_same_bits_as_one_never_stopped() {
     let straight = tmp("straight");
-    let args = train_args(&straight);
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let o = wl(&args);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    wl_ok(&train_args(&straight));
 
     // SIGKILL part-way (possibly during a checkpoint's write), then resume.
     let killed = tmp("killed");
     let args = train_args(&killed);
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let mut child = spawn(&args);
-    wait_for_checkpoint(&mut child, &killed, 8);
-    child.kill().unwrap();
-    child.wait().unwrap();
+    kill_part_way(&args, &killed);
     assert!(!killed.join("summary.json").exists(), "killed before the end");
     // Starting it afresh would throw its progress away: refused, pointing at --resume.
     let o = wl(&args);
@@ -174,9 +167,7 @@ fn a_killed_or_interrupted_run_resumes_to_the_same_bits_as_one_never_stopped() {
 
     // Ctrl-C: the run checkpoints, says so and exits 130; resuming ends as the others.
     let stopped = tmp("stopped");
-    let args = train_args(&stopped);
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let mut child = spawn(&args);
+    let mut child = spawn(&train_args(&stopped));
     wait_for_checkpoint(&mut child, &stopped, 8);
     let pid = child.id().to_string();
     assert!(Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
@@ -199,12 +190,10 @@ fn a_killed_or_interrupted_run_resumes_to_the_same_bits_as_one_never_stopped() {
 #[test]
 fn a_damaged_checkpoint_or_output_file_is_refused_naming_it() {
     let dir = tmp("damaged");
-    let args = train_args(&dir);
-    let mut args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let i = args.iter().position(|a| *a == "--iterations").unwrap();
-    args[i + 1] = "3";
-    let o = wl(&args);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut args = train_args(&dir);
+    let i = args.iter().position(|a| a == "--iterations").unwrap();
+    args[i + 1] = "3".into();
+    wl_ok(&args);
     let refused = |needle: &str| {
         let o = wl(&["train", "--resume", dir.to_str().unwrap()]);
         let err = String::from_utf8_lossy(&o.stderr);
@@ -241,53 +230,17 @@ fn a_damaged_checkpoint_or_output_file_is_refused_naming_it() {
 
 #[test]
 fn a_sweep_killed_part_way_continues_its_half_finished_run() {
-    let sweep = |out: &Path| -> Vec<String> {
-        [
-            "sweep",
-            "--algo",
-            "ppo",
-            "--preset",
-            "tuned",
-            "--set",
-            r#"{"num_envs":4,"rollout_steps":64,"minibatch_size":64,"epochs":2}"#,
-            "--values",
-            "0.9",
-            "--seeds",
-            "1",
-            "--iterations",
-            &ITERATIONS.to_string(),
-            "--eval-every",
-            "10",
-            "--eval-episodes",
-            "2",
-            "--checkpoint-every",
-            "1",
-            "--threads",
-            "1",
-            "--out",
-            out.to_str().unwrap(),
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+    let sweep = |out: &Path| {
+        small_run("sweep", &["--values", "0.9", "--seeds", "1", "--eval-every", "10", "--threads", "1"], out)
     };
     let straight = tmp("sweep-straight");
-    let args = sweep(&straight);
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let o = wl(&args);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    wl_ok(&sweep(&straight));
 
     let killed = tmp("sweep-killed");
     let args = sweep(&killed);
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let mut child = spawn(&args);
     let run = killed.join("runs/lambda=0.9/seed1");
-    wait_for_checkpoint(&mut child, &run, 8);
-    child.kill().unwrap();
-    child.wait().unwrap();
-    let o = wl(&args);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{err}");
+    kill_part_way(&args, &run);
+    let err = wl_ok(&args);
     assert!(err.contains("resuming from its checkpoint at iteration "), "{err}");
     // The finished run leaves its result, not its checkpoint.
     assert!(!run.join("checkpoint.json").exists());
