@@ -7,6 +7,7 @@
 //! API in `wasm.rs`, the CLI in `main.rs`) wrap it.
 
 pub mod algo;
+pub mod b64;
 pub mod detmath;
 pub mod env;
 pub mod hash;

@@ -202,9 +202,18 @@ fn a_corrupt_truncated_foreign_or_mismatched_checkpoint_is_refused_saying_which(
     refused(&v.to_string(), "version 99 is not supported");
     // One parameter changed by a bit: the checksum catches it.
     let mut v: Value = serde_json::from_str(&text).unwrap();
-    let p = &mut v["state"]["actor_params"][0];
-    *p = json!(p.as_f64().unwrap() + 1e-3);
+    let mut params = walker_lab::b64::decode(v["state"]["actor_params"].as_str().unwrap()).unwrap();
+    params[0] = f32::from_bits(params[0].to_bits() ^ 1);
+    v["state"]["actor_params"] = json!(walker_lab::b64::encode(&params));
     refused(&v.to_string(), "checkpoint is corrupt");
+    // A file of version 1 (floats as JSON numbers) is named as such.
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    v["version"] = json!(1);
+    refused(&v.to_string(), "version 1 is not supported");
+    // Damaged base64 is named too.
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    v["state"]["actor_params"] = json!("@@@@");
+    refused(&v.to_string(), "base64");
     // A consistent file whose config does not fit its state (resealed, as a writer that got
     // it wrong would have): refused by the restore, not by the checksum.
     let mut c = Checkpoint::from_json(&text).unwrap();

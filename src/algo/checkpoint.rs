@@ -16,7 +16,8 @@ use crate::env::EnvConfig;
 use crate::hash::Fnv1a;
 
 pub const FORMAT: &str = "walker-lab-checkpoint";
-pub const VERSION: u32 = 1;
+/// 2: floats as base64 of their bits (`crate::b64`); 1 wrote them as JSON numbers.
+pub const VERSION: u32 = 2;
 
 /// The learner's part of a checkpoint.
 #[derive(Clone, Debug, Serialize, Deserialize)]

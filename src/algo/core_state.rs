@@ -19,10 +19,15 @@ use crate::random::Rng;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CoreState {
     pub iteration: u64,
+    #[serde(with = "crate::b64::f32s")]
     pub actor_params: Vec<f32>,
+    #[serde(with = "crate::b64::f32s")]
     pub actor_buffers: Vec<f32>,
+    #[serde(with = "crate::b64::f32s")]
     pub log_std: Vec<f32>,
+    #[serde(with = "crate::b64::f32s")]
     pub critic_params: Vec<f32>,
+    #[serde(with = "crate::b64::f32s")]
     pub critic_buffers: Vec<f32>,
     pub actor_opt: Adam,
     pub log_std_opt: Adam,
@@ -30,6 +35,7 @@ pub struct CoreState {
     pub obs_norm: ObsNormalizer,
     pub reward_scaler: RewardScaler,
     pub pool: PoolState,
+    #[serde(with = "crate::b64::f32s")]
     pub obs: Vec<f32>,
     pub buffer: RolloutBuffer,
     pub pending: Vec<EpisodeRecord>,

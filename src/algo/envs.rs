@@ -58,6 +58,7 @@ pub struct EnvSlot {
     /// The current episode's index (seed: `training_episode_seed(run_seed, episode)`).
     pub episode: u64,
     /// The actions since its reset, in order.
+    #[serde(with = "crate::b64::rows")]
     pub actions: Vec<Action>,
     /// The episode's return and length so far.
     pub episodic_return: f64,

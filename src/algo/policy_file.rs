@@ -12,6 +12,7 @@ use serde_json::Value;
 use super::normalizer::ObsNormalizer;
 use super::q_learning::{Discretizer, QTable, TabularPolicy};
 use super::{Algo, AlgoConfig, Policy, Preset, Trainer};
+use crate::b64::f32_bytes;
 use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
 use crate::env::EnvConfig;
 use crate::hash::Fnv1a;
@@ -77,15 +78,8 @@ pub(crate) fn probe_versioned(text: &str, what: &str, format: &str, version: u32
     }
 }
 
-fn f32_bytes(v: &[f32]) -> Vec<u8> {
-    v.iter().flat_map(|x| x.to_le_bytes()).collect()
-}
-
 fn bytes_f32(b: &[u8], what: &str) -> Result<Vec<f32>, String> {
-    if b.len() % 4 != 0 {
-        return Err(format!("policy file: {what} is not a whole number of f32 values (truncated?)"));
-    }
-    Ok(b.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes"))).collect())
+    crate::b64::bytes_f32(b).map_err(|e| format!("policy file: {what}: {e}"))
 }
 
 impl PolicyFile {

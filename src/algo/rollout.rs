@@ -13,12 +13,16 @@ pub struct RolloutBuffer {
     pub obs_dim: usize,
     pub act_dim: usize,
     /// Normalised observations s_t, `len × obs_dim`.
+    #[serde(with = "crate::b64::f32s")]
     pub obs: Vec<f32>,
     /// Actions a_t as sampled (before the env clips them), `len × act_dim`.
+    #[serde(with = "crate::b64::f32s")]
     pub actions: Vec<f32>,
     /// log π(a_t | s_t) under the policy that acted.
+    #[serde(with = "crate::b64::f32s")]
     pub log_probs: Vec<f32>,
     /// Rewards as the learner sees them (scaled, if reward scaling is on).
+    #[serde(with = "crate::b64::f32s")]
     pub rewards: Vec<f32>,
     /// V(s_t) under the critic that acted (PPO fills in a whole rollout in one batched pass).
     /// Not in a checkpoint: until the update fills them in they are placeholders (NaN).
@@ -27,6 +31,7 @@ pub struct RolloutBuffer {
     pub terminated: Vec<bool>,
     pub truncated: Vec<bool>,
     /// V(s_T) of the observation a truncated episode stopped at (0 elsewhere).
+    #[serde(with = "crate::b64::f32s")]
     pub truncation_values: Vec<f32>,
 }
 

@@ -17,7 +17,9 @@ pub struct Adam {
     /// platform, where `powi` would be a call into a platform runtime).
     beta1_t: f64,
     beta2_t: f64,
+    #[serde(with = "crate::b64::f32s")]
     m: Vec<f32>,
+    #[serde(with = "crate::b64::f32s")]
     v: Vec<f32>,
 }
 
