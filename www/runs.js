@@ -13,8 +13,10 @@ import { tableHtml } from './table.js';
 const MAX_RUNS = COLOURS.length;
 /** The study's comparison: every algorithm on the same seed. */
 const STUDY_ALGOS = ['q-learning', 'a2c', 'ppo'];
-/** A running run's worker that posts nothing for this long is taken for crashed. */
-const WATCHDOG_MS = 15000;
+/** A running worker silent this long is taken for crashed (a slice takes seconds even with six
+ * workers on two cores); one resuming a checkpoint replays its envs' episodes first. */
+const WATCHDOG_MS = 30000;
+const RESUME_WATCHDOG_MS = 120000;
 let lastId = 0;
 /** Run ids are creation times, so stored runs sort oldest first. */
 const newId = () => (lastId = Math.max(Date.now(), lastId + 1));
@@ -322,8 +324,9 @@ export class Runs {
   draw(now, xMode) {
     this.#plot.draw(xMode);
     for (const r of this.#runs) {
-      if (r.worker && !r.paused && !r.diverged && performance.now() - r.lastMessageAt > WATCHDOG_MS) {
-        this.#crash(r, `its worker stopped answering for ${WATCHDOG_MS / 1000} s`);
+      const limit = r.resuming ? RESUME_WATCHDOG_MS : WATCHDOG_MS;
+      if (r.worker && !r.paused && !r.diverged && performance.now() - r.lastMessageAt > limit) {
+        this.#crash(r, `its worker stopped answering for ${limit / 1000} s`);
       }
     }
     if (this.#statsDirty && now - this.#statsAt > 500) {

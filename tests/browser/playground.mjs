@@ -196,7 +196,7 @@ try {
   await page.click('#pause');
   await page.waitForFunction(() => window.walkerLab.table[0].saved, null, { timeout: 30000 });
   await page.evaluate(() => window.walkerLab.killWorker());
-  await page.waitForFunction(() => /stopped answering/.test(window.walkerLab.table[0].crashed ?? ''), null, { timeout: 40000 });
+  await page.waitForFunction(() => /stopped answering/.test(window.walkerLab.table[0].crashed ?? ''), null, { timeout: 60000 });
   assert.match(await page.locator('#stats').textContent(), /crashed: its worker stopped answering/);
   await page.click('[data-restart="0"]');
   const restartedAt = await page.evaluate(() => window.walkerLab.table[0].steps);
