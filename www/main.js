@@ -7,6 +7,7 @@ import { RunForm } from './form.js';
 import { Runs } from './runs.js';
 import { RunStore } from './store.js';
 import { createRenderer } from './view.js';
+import { RewardPlot, largeTextToggle, savePlot } from './plot.js'; // look and feel (issue 15 §6)
 
 const $ = (id) => document.getElementById(id);
 const PRETRAINED = 'www/pretrained/walker.json';
@@ -49,6 +50,10 @@ $('apply').addEventListener('click', withForm((cfg) => runs.apply(cfg)));
 $('csv').addEventListener('click', () => runs.downloadCsv());
 $('save').addEventListener('click', () => runs.downloadPolicy());
 $('xmode').addEventListener('change', () => runs.replot());
+// Look and feel (issue 15 §6): the large-text (projector) toggle, and the chart saved for a slide.
+largeTextToggle($('large-text'), () => runs.replot());
+$('save-png').addEventListener('click', () => savePlot(RewardPlot.of($('plot')), 'png', $('xmode').value));
+$('save-svg').addEventListener('click', () => savePlot(RewardPlot.of($('plot')), 'svg', $('xmode').value));
 
 // ---------- the viewer: 50 env steps per second × speed, drawn every frame ----------
 
@@ -170,6 +175,8 @@ window.walkerLab = {
   /** Kills the selected run's worker as the browser would (no message, no error): the watchdog must notice. */
   killWorker() { runs.selected?.worker?.terminate(); },
   get renderer() { return renderer.name; },
+  /** The reward chart's layout (data area, legend boxes, font; CSS px of #plot), for tests/browser/look.mjs. */
+  get plotLayout() { return RewardPlot.of($('plot'))?.layout ?? null; },
   /** Frames drawn and the longest gap between two (ms) since the last call. */
   takeFrameStats() { const r = { ...frames }; frames.count = 0; frames.worstGap = 0; return r; },
 };
