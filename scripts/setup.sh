@@ -50,6 +50,13 @@ if [[ ! -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json && ! -e /usr/share/vulkan
   apt_install mesa-vulkan-drivers libvulkan1
 fi
 
+# The site's precompressed .br copies (scripts/build-site.sh, which serve.sh runs): Debian's brotli
+# CLI. gzip, for the .gz copies, is part of every Debian.
+if ! command -v brotli >/dev/null 2>&1; then
+  log "installing Debian's brotli for the site's .br copies"
+  apt_install brotli
+fi
+
 # The browser tests (scripts/test.sh passes --browser): Debian's Chromium, and playwright-core
 # from npm to drive it (never `npx playwright install`, which downloads a browser).
 if [[ "${1:-}" == "--browser" ]]; then

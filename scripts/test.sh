@@ -2,8 +2,9 @@
 # Sets everything up and runs every test: formatting, clippy, native tests (including the wgpu
 # render test on lavapipe), wasm tests in Node, the Node smoke test of the nodejs package, the
 # Gymnasium scorer against the CLI in Box2D's own env (a pinned venv from PyPI, made on first
-# use), and the playground end to end in headless Chromium, on its WebGL2 and its WebGPU path,
-# against the page served by scripts/serve.sh (the README's run command).
+# use), the static site scripts/build-site.sh writes (tests/node/site.mjs), and the playground end
+# to end in headless Chromium, on its WebGL2 and its WebGPU path, then every other
+# tests/browser/*.mjs, against that site (dist/) served by a plain static server.
 #
 # `--slow` runs only the slow learning checks instead (the `#[ignore]`d tests: e.g. tuned PPO
 # lifting its return well above random within 400k env steps; a few minutes on 2 cores).
@@ -46,21 +47,32 @@ step "Gymnasium: scripts/gymnasium_eval.py against wl act and wl eval, in Box2D'
 # The pinned venv is made on first use (scripts/gymnasium.sh); target/debug/walker-lab is the
 # binary cargo test built for tests/cli.rs.
 bash scripts/gymnasium.sh tests/gymnasium/eval_test.py target/debug/walker-lab
-step "browser: the playground in headless Chromium (served by scripts/serve.sh)"
+step "the static site: scripts/build-site.sh writes dist/, tests/node/site.mjs checks it"
+bash scripts/build-site.sh dist
+node tests/node/site.mjs dist
+step "browser: the playground in headless Chromium (dist/ served by a plain static server)"
 port=${TEST_PORT:-8799}
-bash scripts/serve.sh "$port" > target/serve.log 2>&1 &
+url="http://127.0.0.1:$port/"
+python3 -m http.server "$port" --bind 127.0.0.1 --directory dist > target/serve.log 2>&1 &
 server=$!
 trap 'kill "$server" 2>/dev/null || true' EXIT
 for _ in $(seq 1 600); do
-  python3 -c "import sys, urllib.request; urllib.request.urlopen(sys.argv[1])" "http://127.0.0.1:$port/" 2>/dev/null && break
+  python3 -c "import sys, urllib.request; urllib.request.urlopen(sys.argv[1])" "$url" 2>/dev/null && break
   kill -0 "$server" 2>/dev/null || { cat target/serve.log; exit 1; }
   sleep 1
 done
 # Both GPU paths of the wgpu renderer: WebGL2 (the fallback) and WebGPU.
-node tests/browser/playground.mjs "http://127.0.0.1:$port/" webgl2
-node tests/browser/playground.mjs "http://127.0.0.1:$port/" webgpu
+node tests/browser/playground.mjs "$url" webgl2
+node tests/browser/playground.mjs "$url" webgpu
+# Every other browser test, in sorted order, with the page's URL: a new file here runs without
+# an edit to this script.
+for file in tests/browser/*.mjs; do
+  [[ "$file" == tests/browser/playground.mjs ]] && continue
+  step "browser: $file"
+  node "$file" "$url"
+done
 step "browser: a 2-minute soak (six runs; memory must stay flat; the 30-minute one is scripts/soak_browser.mjs)"
-node scripts/soak_browser.mjs "http://127.0.0.1:$port/" --minutes 2
+node scripts/soak_browser.mjs "$url" --minutes 2
 
 echo
 echo "all tests passed"
