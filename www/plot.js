@@ -102,7 +102,8 @@ function tickStep(max, n) {
   const p = 10 ** Math.floor(Math.log10(raw));
   return [1, 2, 5, 10].map((m) => m * p).find((s) => s >= raw);
 }
-const compact = (v) => (v >= 1e6 ? `${+(v / 1e6).toFixed(2)}M` : v >= 1e4 ? `${+(v / 1e3).toFixed(1)}k` : v.toLocaleString());
+/** An x tick's label, in one unit for the whole axis (1,000s as k from 10k, millions as M from 2M). */
+const tickLabel = (v, max) => (v === 0 ? '0' : max >= 2e6 ? `${+(v / 1e6).toFixed(2)}M` : max >= 1e4 ? `${+(v / 1e3).toFixed(1)}k` : v.toLocaleString());
 
 /** Legend entries placed left to right from (x0, y0), wrapping at `maxW`: each with its box { x, y, w, h }. */
 function layoutLegend(ctx, entries, x0, y0, maxW, t) {
@@ -278,7 +279,7 @@ export class RewardPlot {
     const step = tickStep(xmax, Math.max(2, Math.floor(data.w / (t.font * 8))));
     for (let v = 0; v <= xmax; v += step) {
       ctx.beginPath(); ctx.moveTo(px(v), bottom); ctx.lineTo(px(v), bottom + 4); ctx.stroke();
-      ctx.fillText(compact(v), px(v), bottom + 4 + t.font);
+      ctx.fillText(tickLabel(v, xmax), px(v), bottom + 4 + t.font);
     }
     ctx.fillText(`${UNITS[mode]} (${xmax.toLocaleString()})`, data.x + data.w / 2, h - 5);
     ctx.strokeStyle = '#999';
@@ -293,9 +294,9 @@ export class RewardPlot {
     return { x: right + 5, y: py(SOLVED) - t.font * 0.65, w: ctx.measureText(solvedText).width, h: t.font };
   }
 
-  /** Each run: its episodes as min–max columns (the selected run's stronger) and its moving mean as a line. */
+  /** Each run: its episodes as min–max columns and its moving mean as a line; the selected run stronger and on top. */
   #drawRuns(ctx, px, py, mode, t) {
-    for (const s of this.series) {
+    for (const s of [...this.series.filter((r) => r !== this.selected), ...this.series.filter((r) => r === this.selected)]) {
       const B = s.buckets[mode];
       ctx.globalAlpha = s === this.selected || this.series.length === 1 ? 0.45 : 0.15;
       ctx.fillStyle = s.colour;
