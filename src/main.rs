@@ -30,6 +30,9 @@ enum Command {
     /// Re-run the study's experiments (paper presets, fresh agents, 3 seeds) and the tuned
     /// presets, and write docs/REPORT.md with its figures and tables.
     Report(cli::report::ReportArgs),
+    /// Write the page's copy of the study's results (www/study.json: ghost curves and final
+    /// evaluations per λ) from the report's stored runs; runs nothing.
+    StudyData(cli::report::study_data::StudyDataArgs),
     /// Evaluate a policy file deterministically (mean or greedy action) on unseen seeds.
     Eval(EvalArgs),
     /// Print a policy's deterministic action for each observation read from stdin (JSON lines).
@@ -64,6 +67,7 @@ fn main() {
         Command::Train(a) => train_cmd::train(a),
         Command::Sweep(a) => sweep::sweep(a),
         Command::Report(a) => cli::report::report(a),
+        Command::StudyData(a) => cli::report::study_data::study_data(a),
         Command::Eval(a) => eval_cmd::eval(a),
         Command::Act(a) => eval_cmd::act(a),
         Command::Config(a) => eval_cmd::config(a),

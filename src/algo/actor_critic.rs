@@ -6,6 +6,7 @@
 
 pub use super::core_state::CoreState;
 use super::envs::EnvPool;
+use super::lens::GaeBatch;
 use super::metrics::{episode_stats, Clock, EpisodeRecord, IterationMetrics, RunClock, TrainReport};
 use super::nets::Networks;
 use super::normalizer::{ObsNormalizer, RewardScaler};
@@ -65,6 +66,19 @@ impl<C: ActorCriticConfig> Learner<C> {
     /// Why the run stopped, if it diverged.
     pub fn diverged(&self) -> Option<&str> {
         self.core.diverged.as_deref()
+    }
+
+    /// Keeps (or stops keeping) what GAE reads of each rollout, for [`Learner::gae_batch`].
+    pub fn keep_gae_batch(&mut self, on: bool) {
+        self.core.keep_batch = on;
+        if !on {
+            self.core.kept_batch = None;
+        }
+    }
+
+    /// What GAE read of the last rollout learned from, if kept.
+    pub fn gae_batch(&self) -> Option<&GaeBatch> {
+        self.core.kept_batch.as_ref()
     }
 
     /// The run's whole state, between any two env steps.
@@ -147,6 +161,10 @@ pub struct ActorCritic {
     pub clock: RunClock,
     /// Why the run stopped, if it diverged (then it trains no more).
     pub diverged: Option<String>,
+    /// Whether to keep what GAE read of each rollout (for the page's λ lens), and the last kept.
+    /// A view only: neither changes training, and neither is in a checkpoint.
+    pub keep_batch: bool,
+    pub kept_batch: Option<GaeBatch>,
 }
 
 impl ActorCritic {
@@ -177,6 +195,8 @@ impl ActorCritic {
             iteration: 0,
             clock: RunClock::default(),
             diverged: None,
+            keep_batch: false,
+            kept_batch: None,
             settings,
         };
         for e in 0..core.settings.num_envs {
@@ -307,6 +327,10 @@ impl ActorCritic {
         // equals a pass per step, at a fraction of the cost.
         self.buffer.values = self.nets.critic.infer(&self.buffer.obs, self.buffer.len());
         let last_values = self.nets.critic.infer(&self.obs, s.num_envs);
+        if self.keep_batch {
+            let (g, l, b, it) = (s.gamma, s.lambda, s.bootstrap_truncation, self.iteration);
+            self.kept_batch = Some(GaeBatch::of_rollout(&self.buffer, &last_values, g, l, b, it));
+        }
         compute_gae(&self.buffer, &last_values, s.gamma, s.lambda, s.bootstrap_truncation)
     }
 

@@ -4,7 +4,7 @@
 //! - [`a2c`]: advantage actor-critic with GAE; [`ppo`]: proximal policy optimisation with GAE.
 //!   Both are a config, presets and an `update` on one [`actor_critic`] core (networks,
 //!   optimisers, normalisers, the env pool, the rollout buffer, collection, annealing, metrics).
-//! - Shared pieces: [`rollout`] (buffer + GAE), [`normalizer`] (observations, rewards), [`envs`]
+//! - Shared pieces: [`rollout`] (buffer + GAE), [`lens`] (GAE at any λ on a kept rollout, for the page), [`normalizer`] (observations, rewards), [`envs`]
 //!   (the environment pool and training seeds), [`nets`] (actor/critic configs), [`metrics`]
 //!   (records and the run clock), [`solved`] (the 300 rules), [`policy`] (acting and
 //!   evaluation), [`policy_file`].
@@ -22,6 +22,7 @@ pub mod config;
 pub mod core_state;
 pub mod envs;
 pub mod fingerprint;
+pub mod lens;
 pub mod metrics;
 pub mod nets;
 pub mod normalizer;

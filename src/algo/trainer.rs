@@ -5,6 +5,7 @@
 use super::a2c::A2c;
 use super::checkpoint::{Checkpoint, LearnerState};
 use super::config::AlgoConfig;
+use super::lens::GaeBatch;
 use super::metrics::{Clock, TrainReport};
 use super::policy::Policy;
 use super::ppo::Ppo;
@@ -149,6 +150,25 @@ impl Trainer {
             ));
         }
         Ok(t)
+    }
+
+    /// Keeps (or stops keeping) what GAE reads of each rollout, for [`Trainer::gae_batch`] (the
+    /// page's λ lens). Q-learning has no GAE: a no-op there.
+    pub fn keep_gae_batch(&mut self, on: bool) {
+        match &mut self.agent {
+            Agent::QLearning(_) => {}
+            Agent::A2c(a) => a.keep_gae_batch(on),
+            Agent::Ppo(a) => a.keep_gae_batch(on),
+        }
+    }
+
+    /// What GAE read of the last rollout learned from, once kept; `None` for Q-learning.
+    pub fn gae_batch(&self) -> Option<&GaeBatch> {
+        match &self.agent {
+            Agent::QLearning(_) => None,
+            Agent::A2c(a) => a.gae_batch(),
+            Agent::Ppo(a) => a.gae_batch(),
+        }
     }
 
     /// Q-learning's table size; `None` for A2C / PPO.

@@ -129,6 +129,19 @@ pub fn run_groups(groups: &[(&[Job], &Batch)], threads: usize) -> Result<Vec<Vec
     Ok(out)
 }
 
+/// The finished run stored in `dir` (its `result.json`), if there is one; an unreadable file is
+/// an error naming it.
+pub fn read_result(dir: &Path) -> Result<Option<SweepRun>, String> {
+    let file = dir.join("result.json");
+    match fs::read_to_string(&file) {
+        Ok(text) => {
+            serde_json::from_str::<Stored>(&text).map(|s| Some(s.run)).map_err(|e| format!("{}: {e}", file.display()))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(format!("{}: {e}", file.display())),
+    }
+}
+
 /// The file a finished run leaves in its directory: what it was, and what it measured.
 #[derive(Serialize, Deserialize)]
 struct Stored {

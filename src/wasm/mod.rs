@@ -3,6 +3,7 @@
 //!
 //! - [`env`]: `WalkerEnv` (the bare environment) and `HeuristicController`.
 //! - [`trainer`]: `Trainer`, one training run driven a slice at a time by a web worker.
+//! - [`lens`]: `Lens`, the page's λ lens on a rollout a worker posted.
 //! - [`viewer`]: `Viewer`, the env the page watches, stepped by a policy or the keyboard.
 //! - [`config`]: the knob tables, config validation, the study's values and rules, for the form.
 //! - `gpu`: `GpuView`, the wgpu renderer on a canvas.
@@ -14,6 +15,7 @@ pub mod diagnostics;
 pub mod env;
 #[cfg(feature = "gpu")]
 mod gpu;
+pub mod lens;
 pub mod trainer;
 pub mod viewer;
 
@@ -22,6 +24,7 @@ pub use diagnostics::{bench_random_steps, trajectory_checksum};
 pub use env::{HeuristicController, WalkerEnv};
 #[cfg(feature = "gpu")]
 pub use gpu::GpuView;
+pub use lens::Lens;
 pub use trainer::JsTrainer;
 pub use viewer::Viewer;
 

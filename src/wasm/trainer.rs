@@ -181,6 +181,21 @@ impl JsTrainer {
         self.inner.iteration() as f64
     }
 
+    /// Keeps (or stops keeping) what GAE reads of each rollout, for `lensBatch` (the page turns
+    /// it on for the selected run only). Changes nothing about training.
+    #[wasm_bindgen(js_name = keepLens)]
+    pub fn keep_lens(&mut self, on: bool) {
+        self.inner.keep_gae_batch(on);
+    }
+
+    /// What GAE read of the last rollout learned from, as JSON for `new Lens(json)`: rewards,
+    /// values, ends and bootstrap values, with the run's γ, λ and iteration. None until
+    /// `keepLens(true)` and an iteration after it, and always for Q-learning.
+    #[wasm_bindgen(js_name = lensBatch)]
+    pub fn lens_batch(&self) -> Option<String> {
+        self.inner.gae_batch().map(|b| serde_json::to_string(b).expect("a batch serialises"))
+    }
+
     /// Why training stopped, if the run diverged ("diverged at iteration N: … is not finite");
     /// `train` then refuses with the same message.
     #[wasm_bindgen(getter)]

@@ -7,6 +7,7 @@
 //! `--quick` runs the same pipeline on a tiny budget, which a test does so the report cannot rot.
 
 mod markdown;
+pub mod study_data;
 
 use std::fs;
 use std::path::{Path, PathBuf};
