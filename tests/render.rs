@@ -168,7 +168,7 @@ fn the_camera_follows_the_hull_and_lidar_is_drawn() {
     for _ in 0..30 {
         env.step(&[0.3, -0.2, -0.3, 0.2]).unwrap();
     }
-    let without = Scene::of(&env, SceneOptions { lidar: false, contacts: false });
+    let without = Scene::of(&env, SceneOptions { lidar: false, contacts: false, ..SceneOptions::default() });
     let red = |rgba: &[u8]| {
         (0..H)
             .flat_map(|y| (0..W).map(move |x| (x, y)))

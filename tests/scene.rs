@@ -86,7 +86,7 @@ fn contact_markers_follow_the_leg_contact_flags() {
         let flags = env.leg_contact().iter().filter(|&&c| c).count();
         assert_eq!(markers, flags);
         checked += flags;
-        let off = Scene::of(&env, SceneOptions { lidar: false, contacts: false });
+        let off = Scene::of(&env, SceneOptions { lidar: false, contacts: false, ..SceneOptions::default() });
         assert!(off.polygons().all(|p| p.fill != CONTACT) && off.lines().all(|l| l.color != LIDAR));
     }
     assert!(checked > 0, "the walker touched the ground");
@@ -171,4 +171,18 @@ fn the_camera_stops_at_the_start_of_the_world() {
         }
     }
     assert!(min_x0 < 0.67, "the walker moved back (view x0 down to {min_x0})");
+}
+
+#[test]
+fn a_hull_colour_paints_the_hull_and_nothing_else() {
+    let mut env = BipedalWalker::new(EnvConfig::default());
+    env.reset(1);
+    let teal = [0.1, 0.5, 0.6, 1.0];
+    let plain = Scene::of(&env, SceneOptions::default());
+    let painted = Scene::of(&env, SceneOptions { hull: Some(teal), ..SceneOptions::default() });
+    assert_eq!(painted.polygons().filter(|p| p.fill == teal).count(), 1, "one hull, painted");
+    assert!(painted.polygons().all(|p| p.fill != HULL_FILL), "no purple left");
+    // Everything else is the same scene.
+    let others = |s: &Scene| s.polygons().filter(|p| p.fill != teal && p.fill != HULL_FILL).count();
+    assert_eq!(others(&plain), others(&painted));
 }

@@ -78,11 +78,14 @@ pub struct Scene {
 pub struct SceneOptions {
     pub lidar: bool,
     pub contacts: bool,
+    /// The hull's fill instead of Gymnasium's purple: the page paints a run's walker in the
+    /// run's colour on the chart.
+    pub hull: Option<Rgba>,
 }
 
 impl Default for SceneOptions {
     fn default() -> Self {
-        Self { lidar: true, contacts: true }
+        Self { lidar: true, contacts: true, hull: None }
     }
 }
 
@@ -168,7 +171,7 @@ impl Scene {
         }
         let hull_points =
             HULL_POLY.iter().map(|p| transform(&hull, [p[0] / SCALE as f32, p[1] / SCALE as f32])).collect();
-        items.push(poly(hull_points, HULL_FILL, Some(HULL_EDGE)));
+        items.push(poly(hull_points, options.hull.unwrap_or(HULL_FILL), Some(HULL_EDGE)));
         // The start flag: a black pole and a red pennant.
         let (fx, fy) = ((TERRAIN_STEP * 3.0) as f32, TERRAIN_HEIGHT as f32);
         let top = fy + 50.0 / SCALE as f32;

@@ -124,7 +124,7 @@ impl GpuView {
             }
             _ => return,
         };
-        let scene = Scene::of(viewer.env(), SceneOptions { lidar, contacts });
+        let scene = Scene::of(viewer.env(), SceneOptions { lidar, contacts, hull: viewer.hull() });
         let view = frame.texture.create_view(&Default::default());
         self.renderer.render(&self.device, &self.queue, &view, (self.config.width, self.config.height), &scene);
         self.queue.present(frame);

@@ -18,6 +18,8 @@ pub struct Viewer {
     obs: Observation,
     episode_return: f64,
     seed: u64,
+    /// The hull's colour, if not Gymnasium's (`setHullColour`).
+    hull: Option<[f32; 4]>,
 }
 
 #[wasm_bindgen]
@@ -27,7 +29,7 @@ impl Viewer {
         let seed = seed(seed_value)?;
         let mut env = BipedalWalker::new(env_config(hardcore));
         let obs = env.reset(seed);
-        Ok(Viewer { env, policy: None, obs, episode_return: 0.0, seed })
+        Ok(Viewer { env, policy: None, obs, episode_return: 0.0, seed, hull: None })
     }
 
     /// Loads a policy file (from a trainer or a download); returns its algorithm. Throws on a
@@ -101,14 +103,36 @@ impl Viewer {
 
     /// The scene to draw, packed as `Scene::pack` describes (world metres, Gymnasium's colours).
     pub fn scene(&self, lidar: bool, contacts: bool) -> Float32Array {
-        let scene = Scene::of(&self.env, SceneOptions { lidar, contacts });
+        let scene = Scene::of(&self.env, SceneOptions { lidar, contacts, hull: self.hull });
         Float32Array::from(&scene.pack()[..])
     }
+
+    /// Paints the hull in a CSS hex colour (`#1f77b4`: a run's colour on the chart), or in
+    /// Gymnasium's purple again for an empty string. Throws on anything else, naming it.
+    #[wasm_bindgen(js_name = setHullColour)]
+    pub fn set_hull_colour(&mut self, css: &str) -> Result<(), JsError> {
+        self.hull = if css.is_empty() { None } else { Some(hex_colour(css)?) };
+        Ok(())
+    }
+}
+
+/// `#rrggbb` as an opaque RGBA colour.
+fn hex_colour(css: &str) -> Result<[f32; 4], JsError> {
+    let bad = || JsError::new(&format!("hull colour: \"{css}\" is not a colour like #1f77b4"));
+    let hex =
+        css.strip_prefix('#').filter(|h| h.len() == 6 && h.bytes().all(|b| b.is_ascii_hexdigit())).ok_or_else(bad)?;
+    let channel = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).map(|v| v as f32 / 255.0).map_err(|_| bad());
+    Ok([channel(0)?, channel(2)?, channel(4)?, 1.0])
 }
 
 impl Viewer {
     /// The env, for the renderer (a Rust-only helper, not part of the JS surface).
     pub(crate) fn env(&self) -> &BipedalWalker {
         &self.env
+    }
+
+    /// The hull's colour, if set (for the renderer).
+    pub(crate) fn hull(&self) -> Option<[f32; 4]> {
+        self.hull
     }
 }
