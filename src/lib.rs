@@ -15,6 +15,7 @@ pub mod knobs;
 pub mod nn;
 pub mod random;
 pub mod render;
+pub mod seed;
 pub mod tune;
 
 #[cfg(not(target_arch = "wasm32"))]

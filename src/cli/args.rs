@@ -1,5 +1,5 @@
-//! The flags several commands share: the environment (`EnvArgs`) and an algorithm's preset with
-//! its overrides (`RunArgs`).
+//! The flags several commands share: the environment (`EnvArgs`), a seed or `random`
+//! (`SeedArg`) and an algorithm's preset with its overrides (`RunArgs`).
 
 use clap::Args;
 use serde_json::{json, Value};
@@ -31,6 +31,39 @@ impl EnvArgs {
 /// `--physics JSON`: the fields given override the defaults (checked with the env's config).
 pub fn parse_physics(text: &str) -> Result<PhysicsSettings, String> {
     serde_json::from_str(text).map_err(|e| format!("--physics {text}: {e}"))
+}
+
+/// `--seed`: a whole number, or `random` for one drawn from the OS (`walker_lab::seed`) when the
+/// command starts, after every flag has been checked.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SeedArg {
+    Given(u64),
+    Random,
+}
+
+impl SeedArg {
+    /// clap's parser: `random` or a whole number in [0, 2⁶⁴ − 1] (clap names the value refused).
+    pub fn parse(text: &str) -> Result<Self, String> {
+        if text == "random" {
+            return Ok(Self::Random);
+        }
+        text.parse()
+            .map(Self::Given)
+            .map_err(|_| format!("a seed is a whole number from 0 to {} or `random`", u64::MAX))
+    }
+
+    /// The seed. A drawn one is printed to stderr with the flag that repeats the run; the run's
+    /// files record the number.
+    pub fn resolve(self) -> Result<u64, String> {
+        match self {
+            Self::Given(seed) => Ok(seed),
+            Self::Random => {
+                let seed = walker_lab::seed::draw()?;
+                eprintln!("seed: {seed} (drawn from the OS; --seed {seed} repeats this run)");
+                Ok(seed)
+            }
+        }
+    }
 }
 
 /// The knobs shared by `train`, `sweep` and `config`: algorithm, preset and overrides.

@@ -11,7 +11,7 @@ use walker_lab::env::rng::RecordedDraws;
 use walker_lab::env::{BipedalWalker, HeuristicParams};
 use walker_lab::tune::SepCmaEs;
 
-use super::args::EnvArgs;
+use super::args::{EnvArgs, SeedArg};
 use super::parallel::{parallel_episodes, threads};
 use super::print::{episode_line, print_summary};
 
@@ -28,9 +28,10 @@ pub struct HeuristicArgs {
     /// Constants from a JSON file (as written by tune-heuristic).
     #[arg(long, value_name = "FILE", conflicts_with = "tuned")]
     pub params: Option<String>,
-    /// First seed.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// First seed, or `random` for a fresh block of terrains drawn from the OS (printed to
+    /// stderr).
+    #[arg(long, default_value = "0", value_parser = SeedArg::parse, allow_negative_numbers = true)]
+    pub seed: SeedArg,
     /// Number of episodes (seeds seed..seed+episodes).
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
     pub episodes: u64,
@@ -82,9 +83,9 @@ pub struct TuneArgs {
     /// Held-out evaluation episodes, seeds 0..n.
     #[arg(long, default_value_t = 100)]
     pub eval_episodes: u64,
-    /// Search seed.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Search seed, or `random`: drawn from the OS and printed to stderr.
+    #[arg(long, default_value = "1", value_parser = SeedArg::parse, allow_negative_numbers = true)]
+    pub seed: SeedArg,
     /// Start from these constants (JSON file) instead of Gymnasium's.
     #[arg(long, value_name = "FILE")]
     pub start: Option<String>,
@@ -110,7 +111,9 @@ pub fn heuristic(a: HeuristicArgs) -> Result<(), String> {
         (None, true) => (HeuristicParams::tuned(), "heuristic --tuned"),
         (None, false) => (HeuristicParams::published(), "heuristic (Gymnasium's constants)"),
     };
-    let seeds: Vec<u64> = (a.seed..a.seed + a.episodes).collect();
+    let first = a.seed.resolve()?;
+    let end = first.checked_add(a.episodes).ok_or("--seed + --episodes overflows")?;
+    let seeds: Vec<u64> = (first..end).collect();
     let reports =
         parallel_episodes(&config, &seeds, threads(), |env, seed| episodes::heuristic_episode(env, &params, seed));
     for r in &reports {
@@ -267,7 +270,8 @@ pub fn tune(a: TuneArgs) -> Result<(), String> {
     };
     let x0 = start.to_vec();
     let scale: Vec<f64> = x0.iter().map(|v| (0.15 * v.abs()).max(0.03)).collect();
-    let mut es = SepCmaEs::new(x0, scale, a.population, a.seed);
+    let seed = a.seed.resolve()?;
+    let mut es = SepCmaEs::new(x0, scale, a.population, seed);
     let train: Vec<u64> = (10_000..10_000 + a.train_seeds).collect();
     let threads = a.threads.max(1);
     // Score: mean return capped at 330 (no credit for exploiting beyond a clean finish), plus
@@ -320,7 +324,7 @@ pub fn tune(a: TuneArgs) -> Result<(), String> {
     if a.json {
         println!(
             "{}",
-            json!({ "summary": "tune-heuristic", "train_score": best.0, "params": best.1, "held_out": summary, "seconds": t0.elapsed().as_secs_f64() })
+            json!({ "summary": "tune-heuristic", "seed": seed, "train_score": best.0, "params": best.1, "held_out": summary, "seconds": t0.elapsed().as_secs_f64() })
         );
     } else {
         println!("best constants: {}", serde_json::to_string(&best.1).expect("serialises"));

@@ -10,7 +10,7 @@ use walker_lab::algo::checkpoint::Checkpoint;
 use walker_lab::algo::policy_file::PolicyFile;
 use walker_lab::algo::{AlgoConfig, EpisodeRecord, Preset};
 
-use super::args::RunArgs;
+use super::args::{RunArgs, SeedArg};
 use super::checkpointing::{self, Checkpointing, CurvePoint, Progress, RunFiles};
 use super::plot::{line_chart, moving_average, Series};
 use super::run::{default_budget, finish, run, Budget, RunOptions, RunOutput, RunSummary};
@@ -20,9 +20,10 @@ use super::run::{default_budget, finish, run, Budget, RunOptions, RunOutput, Run
 pub struct TrainArgs {
     #[command(flatten)]
     pub run: RunArgs,
-    /// Run seed (network init, exploration, training episodes' terrain).
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Run seed (network init, exploration, training episodes' terrain), or `random`: drawn from
+    /// the OS, printed to stderr and recorded in run.json and summary.json.
+    #[arg(long, default_value = "1", value_parser = SeedArg::parse, allow_negative_numbers = true)]
+    pub seed: SeedArg,
     /// Stop after this many iterations (Q-learning: episodes).
     #[arg(long, conflicts_with = "steps", value_parser = clap::value_parser!(u64).range(1..))]
     pub iterations: Option<u64>,
@@ -113,8 +114,10 @@ fn fresh(a: &TrainArgs) -> Result<Start, String> {
             dir.display()
         ));
     }
+    // Drawn once every check has passed, so a refused command prints no seed.
+    let seed = a.seed.resolve()?;
     fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let run_json = json!({ "algo": config.algo(), "preset": a.run.preset(), "seed": a.seed, "env": env, "config": config.to_json() });
+    let run_json = json!({ "algo": config.algo(), "preset": a.run.preset(), "seed": seed, "env": env, "config": config.to_json() });
     write(&dir.join("run.json"), &serde_json::to_string_pretty(&run_json).expect("json"))?;
     // A finished run's outputs are replaced: its old checkpoint must not outlive them.
     let _ = fs::remove_file(&checkpoint);
@@ -122,7 +125,7 @@ fn fresh(a: &TrainArgs) -> Result<Start, String> {
     let opts = RunOptions {
         config,
         env,
-        seed: a.seed,
+        seed,
         preset: a.run.preset(),
         budget,
         eval_every: a.eval_every,

@@ -16,6 +16,7 @@ pub mod env;
 #[cfg(feature = "gpu")]
 mod gpu;
 pub mod lens;
+pub mod seed;
 pub mod trainer;
 pub mod viewer;
 
@@ -25,6 +26,7 @@ pub use env::{HeuristicController, WalkerEnv};
 #[cfg(feature = "gpu")]
 pub use gpu::GpuView;
 pub use lens::Lens;
+pub use seed::new_seed;
 pub use trainer::JsTrainer;
 pub use viewer::Viewer;
 
