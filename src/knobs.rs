@@ -22,6 +22,9 @@ pub struct Knob {
     /// A list of `len.0 ..= len.1` such numbers (network widths) instead of one.
     pub len: Option<(usize, usize)>,
     pub doc: &'static str,
+    /// What to expect if you raise it (empty: not said): the page's hover and focus help, the
+    /// CLI's `--help` and `config --knobs` show the same words.
+    pub raise: &'static str,
 }
 
 impl Knob {
@@ -33,7 +36,18 @@ impl Knob {
         max_inclusive: bool,
         doc: &'static str,
     ) -> Self {
-        Self { name, min, max, min_inclusive, max_inclusive, integer: false, optional: false, len: None, doc }
+        Self {
+            name,
+            min,
+            max,
+            min_inclusive,
+            max_inclusive,
+            integer: false,
+            optional: false,
+            len: None,
+            doc,
+            raise: "",
+        }
     }
 
     pub const fn int(name: &'static str, min: f64, max: f64, doc: &'static str) -> Self {
@@ -42,6 +56,11 @@ impl Knob {
 
     pub const fn optional(self) -> Self {
         Self { optional: true, ..self }
+    }
+
+    /// What to expect if you raise it.
+    pub const fn raise(self, raise: &'static str) -> Self {
+        Self { raise, ..self }
     }
 
     /// A list of between `min_len` and `max_len` values, each in the knob's range.

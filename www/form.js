@@ -2,7 +2,7 @@
 // tables, `knobs(algo)`), reading it as config overrides checked by the same Rust code as the
 // CLI (`checkConfig`), its messages, the URL that holds it, and the GAE-weights picture.
 // Which config knob a field sets, per algorithm, comes from Rust too (`formFields(algo)`).
-import { knobs, formFields, checkConfig, gaeWeights } from './wasm.js';
+import { knobs, formFields, checkConfig, gaeWeights, newSeed } from './wasm.js';
 import { drawWeights } from './plot.js';
 
 const $ = (id) => document.getElementById(id);
@@ -20,7 +20,7 @@ export const knobFields = (algo) => JSON.parse(formFields(algo));
 const fieldLabel = (id) => document.querySelector(`[data-knob="${id}"] label`).textContent.replace(/\(.*\)/, '').trim();
 
 /** The URL's keys that are not form fields, and the values each may take. */
-const URL_FLAGS = { run: ['0', '1'], renderer: ['auto', 'webgl2', 'canvas2d'] };
+const URL_FLAGS = { run: ['0', '1'], renderer: ['auto', 'webgl2', 'canvas2d'], parallel: ['1', '2', '3', '4', '5', '6'], tour: ['0', '1'] };
 
 /** "a, b or c" */
 const orList = (xs) => (xs.length < 2 ? xs.join('') : `${xs.slice(0, -1).join(', ')} or ${xs[xs.length - 1]}`);
@@ -33,6 +33,17 @@ function urlProblem(el, v) {
   }
   if (el.type === 'checkbox') return v === '0' || v === '1' ? null : `"${v}" is not 0 or 1`;
   return v.length > 64 ? `a value of ${v.length} characters is too long for a number` : null;
+}
+
+/**
+ * What a knob does, what the study used, and what to expect if you raise it — every word from
+ * Rust's knob table (`knobs(algo)`), as the CLI's `--help` and `config --knobs` say it.
+ */
+export function explain(k) {
+  const what = k.doc.charAt(0).toUpperCase() + k.doc.slice(1);
+  const raise = k.raise ? ` Raise it: ${k.raise}.` : '';
+  const study = k.study ? `The study tried ${k.study.join(', ')} (its default: ${short(k.paper)})` : `The study used ${short(k.paper)}`;
+  return `${what}. ${study}; our tuned preset ${short(k.tuned)}.${raise}`;
 }
 
 export class RunForm {
@@ -55,6 +66,7 @@ export class RunForm {
         this.saveUrl();
       });
     }
+    $('new-seed').addEventListener('click', () => this.newSeed());
     for (const el of this.#inputs) {
       if (el.tagName === 'INPUT') el.addEventListener('input', () => { this.#redrawWeights(); this.saveUrl(); });
     }
@@ -93,6 +105,12 @@ export class RunForm {
   /** `?renderer=…`: the viewer's renderer ('auto' unless forced). */
   get renderer() { return this.#params.get('renderer') ?? 'auto'; }
 
+  /** `?tour=0|1`: keep the guided tour closed, or open it (null: open on a first visit). */
+  get tour() { return this.#params.get('tour'); }
+
+  /** `?parallel=N`: how many runs may train at once (null: the machine's cores less one). */
+  get parallel() { const n = this.#params.get('parallel'); return n === null ? null : Number(n); }
+
   get hardcore() { return $('hardcore').checked; }
 
   /** Shows each knob field's range and the preset's default, and enables the fields the algorithm has. */
@@ -106,13 +124,28 @@ export class RunForm {
       if (name === null) { box.textContent = `${$('algo').selectedOptions[0].text} has no ${fieldLabel(id)}`; continue; }
       if (id === 'lr') $('lr-label').textContent = LR_LABELS[name] ?? name;
       const k = table[name];
-      $(id).title = k.doc;
+      const help = explain(k);
+      $(id).title = help;
+      const field = document.querySelector(`[data-knob="${id}"]`);
+      (field.querySelector('.help') ?? field.appendChild(Object.assign(document.createElement('small'), { className: 'help' }))).textContent = help;
       const lo = k.min_inclusive ? '[' : '(', hi = k.max_inclusive ? ']' : ')';
       const def = short(k[preset]);
       box.textContent = `in ${lo}${k.min}, ${k.max}${hi}; default ${def} (${preset})`;
       if (!this.#params.has(id) && document.activeElement !== $(id)) $(id).placeholder = String(def);
     }
     this.#redrawWeights();
+  }
+
+  /** A fresh seed from the OS (Rust's `newSeed`, getrandom's browser backend) in the Seed field and the URL. */
+  newSeed() {
+    try {
+      $('seed').value = String(newSeed());
+      this.showError('seed', '');
+      this.saveUrl();
+      this.showInfo(`seed ${$('seed').value}: drawn from this computer's randomness; the link keeps it, so the run can be repeated`);
+    } catch (e) {
+      this.showError('seed', `no new seed: ${e.message ?? e}`);
+    }
   }
 
   /** Shows a message next to the field `id`, or under the form if `id` is null. */
@@ -183,6 +216,7 @@ export class RunForm {
       if (el.type === 'checkbox') { if (el.checked) p.set(el.id, '1'); } else if (el.value.trim() !== '') p.set(el.id, el.value.trim());
     }
     if (this.autorun) p.set('run', '1');
+    for (const flag of ['renderer', 'parallel']) if (this.#params.has(flag)) p.set(flag, this.#params.get(flag));
     history.replaceState(null, '', `${location.pathname}?${p}`);
   }
 

@@ -7,6 +7,10 @@ import { RunForm } from './form.js';
 import { Runs } from './runs.js';
 import { RunStore } from './store.js';
 import { createRenderer } from './view.js';
+import { LensView } from './lens.js';
+import { sweep, compare, loadStudy, ghostsFor, drawFindings } from './study.js';
+import { defaultSlots } from './scheduler.js';
+import { Tour } from './tour.js';
 import { RewardPlot, largeTextToggle, savePlot } from './plot.js'; // look and feel (issue 15 §6)
 
 const $ = (id) => document.getElementById(id);
@@ -20,12 +24,19 @@ const viewer = new Viewer(form.hardcore, 0);
 // Runs are saved in IndexedDB as they train; without it the page works and says so.
 const { store, why: noStore } = await RunStore.open();
 if (noStore) $('saved-note').textContent = `runs are not saved: ${noStore}`;
+// The λ lens on the selected run's latest rollout (www/lens.js).
+const lens = new LensView({ time: $('lens-time'), sweep: $('lens-sweep'), slider: $('lens-lambda'), value: $('lens-value'), status: $('lens-status') });
+const report = { error: (message) => form.showError(null, message), info: (message) => form.showInfo(message) };
 const runs = new Runs({
   plot: $('plot'),
   table: $('stats'),
   buttons: { apply: $('apply'), pause: $('pause'), csv: $('csv'), save: $('save') },
-  report: { error: (message) => form.showError(null, message), info: (message) => form.showInfo(message) },
+  report,
   onWatch: () => { if ($('watch').value === 'run') watchSelected(); },
+  onLens: (run) => lens.update(run),
+  // A click on a run's row: watch that run's walker, in its colour.
+  onPick: () => { $('watch').value = 'run'; watchSelected(); },
+  slots: form.parallel ?? defaultSlots(),
   store,
   note: $('saved-note'),
 });
@@ -33,6 +44,28 @@ const runs = new Runs({
 // What the page says about the study, in Rust's numbers.
 $('sweep').title = `Fresh agents of this algorithm, one per λ of the study: ${[...studyLambdas()].join(', ')}`;
 $('plot-note').textContent = `columns: the episode returns (min to max); lines: the mean of the last ${solvedEpisodes()} episodes; dashed: ${solvedThreshold()}`;
+
+// ---------- what the full study found (www/study.js; the data from `walker-lab study-data`) ----------
+
+const { data: study, why: noStudy } = await loadStudy();
+$('study-status').textContent = noStudy ? `the study's results are not shown: ${noStudy}` : study.about;
+$('findings-caption').textContent = `Each dot: a λ's final policy, its mean return over ${study?.finals[0]?.eval_episodes ?? 100} held-out episodes (the study's paper settings, mean of 3 seeds; bars: 95% interval); ◆ our tuned preset; ○ your runs now, at their λ (the mean of their last ${solvedEpisodes()} training episodes). On the reward chart, each run's dotted line and faint band are the study's mean and min–max over seeds for its algorithm, preset and λ.`;
+runs.plot.ghostLabel = "dotted and faint: the study's mean and min–max over seeds";
+let studyAt = -Infinity, ghostKey = '';
+/** Once a second: each run's ghost on the chart, and the findings panel with the runs on it. */
+function refreshStudy(now) {
+  if (now - studyAt < 1000) return;
+  studyAt = now;
+  const ghosts = ghostsFor(study, runs.list);
+  const key = ghosts.map((g) => `${g.colour}:${g.of.id}:${g.mean.length}:${g.of.config?.lambda}`).join();
+  if (key !== ghostKey) {
+    ghostKey = key;
+    runs.plot.ghosts = ghosts;
+    runs.plot.showGhostLegend = ghosts.length > 0;
+    runs.replot();
+  }
+  drawFindings($('findings'), study, runs.list);
+}
 
 /** Runs `action` with the form's config if the form is valid. */
 const withForm = (action) => () => {
@@ -43,8 +76,8 @@ const withForm = (action) => () => {
 $('start').addEventListener('click', withForm((cfg) => { form.saveUrl(); runs.start(cfg); }));
 $('stop').addEventListener('click', () => runs.stopAll());
 $('forget').addEventListener('click', () => runs.forget());
-$('sweep').addEventListener('click', withForm((cfg) => runs.sweep(cfg)));
-$('compare').addEventListener('click', withForm((cfg) => runs.compare(cfg)));
+$('sweep').addEventListener('click', withForm((cfg) => sweep(runs, cfg, report)));
+$('compare').addEventListener('click', withForm((cfg) => compare(runs, cfg, report)));
 $('pause').addEventListener('click', () => runs.togglePause());
 $('apply').addEventListener('click', withForm((cfg) => runs.apply(cfg)));
 $('csv').addEventListener('click', () => runs.downloadCsv());
@@ -61,9 +94,10 @@ const renderer = await createRenderer($('view'), form.renderer);
 const showRenderer = () => { $('renderer').textContent = `Renderer: ${renderer.name} (${renderer.detail()})`; };
 showRenderer();
 
-function loadIntoViewer(json, label) {
+function loadIntoViewer(json, label, colour = '') {
   try {
     const algo = viewer.loadPolicy(json);
+    viewer.setHullColour(colour);
     $('view-status').textContent = `watching ${label} (${algo})`;
   } catch (e) {
     $('view-status').textContent = `could not load ${label}: ${e.message ?? e}`;
@@ -82,8 +116,8 @@ async function loadPretrained() {
 
 function watchSelected() {
   const run = runs.selected;
-  if (run?.policy) loadIntoViewer(run.policy, run.series.label);
-  else { viewer.clearPolicy(); $('view-status').textContent = 'no run selected: the walker gets zero actions'; }
+  if (run?.policy) loadIntoViewer(run.policy, run.series.label, run.series.colour);
+  else { viewer.clearPolicy(); viewer.setHullColour(''); $('view-status').textContent = 'no run selected: the walker gets zero actions'; }
 }
 
 $('watch').addEventListener('change', () => {
@@ -139,9 +173,12 @@ function frame(now) {
   }
   firstFrameMs ??= performance.now(); // ms since navigation started
   runs.draw(now, $('xmode').value);
+  refreshStudy(now);
   requestAnimationFrame(frame);
 }
 requestAnimationFrame(frame);
+
+const tour = new Tour($('tour-open'), form.tour);
 
 // For the browser tests (tests/browser/playground.mjs) and scripts/bench_browser.mjs: read-only
 // views of the page's state.
@@ -175,6 +212,19 @@ window.walkerLab = {
   /** Kills the selected run's worker as the browser would (no message, no error): the watchdog must notice. */
   killWorker() { runs.selected?.worker?.terminate(); },
   get renderer() { return renderer.name; },
+  /** The guided tour's step (null: closed). */
+  get tour() { return tour.step; },
+  /** The λ lens: the slider's λ, the iteration shown, and the plots' pixels (to see them change). */
+  lens: {
+    get lambda() { return lens.lambda; },
+    get iteration() { return lens.iteration; },
+    pixels() { return [$('lens-time'), $('lens-sweep')].map((c) => c.toDataURL()); },
+  },
+  /** The chart's ghosts (label of the run each belongs to, points) and the scheduler's slots. */
+  get ghosts() { return runs.plot.ghosts.map((g) => ({ run: g.of.series.label, points: g.mean.length })); },
+  get slots() { return { slots: runs.slots, training: runs.training }; },
+  /** The viewer's scene, packed (Scene::pack): the hull's colour is in it. */
+  scene() { return Array.from(viewer.scene(false, false)); },
   /** The reward chart's layout (data area, legend boxes, font; CSS px of #plot), for tests/browser/look.mjs. */
   get plotLayout() { return RewardPlot.of($('plot'))?.layout ?? null; },
   /** Frames drawn and the longest gap between two (ms) since the last call. */

@@ -3,16 +3,16 @@
 // Everything a run reports is computed in Rust and posted by its worker; this file only keeps it.
 // Each run is saved (www/store.js) with every checkpoint its worker posts, so after a reload the
 // runs come back and go on where they were; a run whose worker crashes or stops answering is
-// marked crashed and can restart from its last saved checkpoint.
-import { studyLambdas, episodesCsvHeader } from './wasm.js';
+// marked crashed and can restart from its last saved checkpoint. At most a few train at once, in
+// turns (www/scheduler.js); the selected run's worker also posts its rollouts for the λ lens.
+import { episodesCsvHeader } from './wasm.js';
 import { COLOURS, RewardPlot, Series } from './plot.js';
 import { knobFields, short } from './form.js';
 import { checkRecord, episodesOf } from './store.js';
-import { tableHtml } from './table.js';
+import { tableHtml, label, download } from './table.js';
+import { Scheduler } from './scheduler.js';
 
 const MAX_RUNS = COLOURS.length;
-/** The study's comparison: every algorithm on the same seed. */
-const STUDY_ALGOS = ['q-learning', 'a2c', 'ppo'];
 /** A running worker silent this long is taken for crashed (a slice takes seconds even with six
  * workers on two cores); one resuming a checkpoint replays its envs' episodes first. */
 const WATCHDOG_MS = 30000;
@@ -20,20 +20,6 @@ const RESUME_WATCHDOG_MS = 120000;
 let lastId = 0;
 /** Run ids are creation times, so stored runs sort oldest first. */
 const newId = () => (lastId = Math.max(Date.now(), lastId + 1));
-
-function label(cfg) {
-  const lambda = cfg.overrides[knobFields(cfg.algo).lambda];
-  const l = lambda !== undefined ? `, λ ${lambda}` : '';
-  return `${cfg.algo} (${cfg.preset})${l}, seed ${cfg.seed}${cfg.hardcore ? ', hardcore' : ''}`;
-}
-
-function download(name, text) {
-  const a = document.createElement('a');
-  a.href = URL.createObjectURL(new Blob([text], { type: 'text/plain' }));
-  a.download = name;
-  a.click();
-  URL.revokeObjectURL(a.href);
-}
 
 export class Runs {
   /** The runs, oldest first; each { cfg, steps, iteration, episodes, seconds, sps, paused, policy, csv, firstMax300, firstMean300, series, worker }. */
@@ -50,13 +36,19 @@ export class Runs {
   /** Whether the runs table is out of date, and when it was last rebuilt (ms). */
   #statsDirty = true;
   #statsAt = 0;
+  #scheduler;
+  #onLens;
+  #onPick;
 
   /**
    * `plot`: the reward chart's canvas; `table`: the runs table; `buttons`: { apply, pause, csv,
    * save }, enabled by the selection; `report`: { error(message), info(message) };
    * `onWatch()`: called when the selected run or its newest policy changes.
    */
-  constructor({ plot, table, buttons, report, onWatch, store, note }) {
+  constructor({ plot, table, buttons, report, onWatch, onLens, onPick, store, note, slots }) {
+    this.#scheduler = new Scheduler(slots);
+    this.#onLens = onLens;
+    this.#onPick = onPick;
     this.#plot = new RewardPlot(plot);
     this.#table = table;
     this.#buttons = buttons;
@@ -71,7 +63,7 @@ export class Runs {
       else if (restart) this.restart(this.#runs[Number(restart.dataset.restart)]);
       else {
         const row = ev.target.closest('tr[data-i]');
-        if (row) this.select(this.#runs[Number(row.dataset.i)]);
+        if (row) { this.select(this.#runs[Number(row.dataset.i)]); this.#onPick(this.#selected); }
       }
     });
     this.#updateStats();
@@ -83,6 +75,11 @@ export class Runs {
   get count() { return this.#runs.length; }
   /** How many runs have points on the chart. */
   get curves() { return this.#plot.series.filter((s) => s.y.length > 0).length; }
+  /** How many runs may train at once, and how many do now. */
+  get slots() { return this.#scheduler.slots; }
+  get training() { return this.#scheduler.active; }
+  /** The reward chart (its ghosts are the study's curves). */
+  get plot() { return this.#plot; }
 
   select(run) {
     this.#selected = run;
@@ -94,7 +91,9 @@ export class Runs {
     b.pause.textContent = run?.paused ? 'Resume' : 'Pause';
     b.csv.disabled = !run;
     b.save.disabled = !run?.policy;
+    for (const r of this.#runs) r.worker?.postMessage({ type: 'lens', on: r === run });
     this.#onWatch();
+    this.#onLens(run);
     this.#updateStats();
   }
 
@@ -132,7 +131,10 @@ export class Runs {
     run.lastMessageAt = performance.now();
     run.crashed = null;
     run.resuming = msg.checkpoint !== undefined;
-    run.worker.postMessage({ type: 'start', ...msg });
+    run.held = true; // until the scheduler gives it a turn (at once, if a slot is free)
+    run.worker.postMessage({ type: 'start', held: true, ...msg });
+    run.worker.postMessage({ type: 'lens', on: run === this.#selected });
+    this.#scheduler.tick(null, this.#runs);
   }
 
   /** The runs saved before the page (re)loaded, back on the chart and training where they were. */
@@ -200,6 +202,7 @@ export class Runs {
     run.crashed = message;
     run.worker?.terminate();
     run.worker = null;
+    this.#scheduler.tick(null, this.#runs);
     this.#report.error(`${run.series.label}: crashed: ${message}`);
     this.#statsDirty = true;
   }
@@ -244,26 +247,6 @@ export class Runs {
     }
   }
 
-  /** The study's λ sweep: fresh agents of `cfg`'s algorithm, one per λ of the study (from Rust). */
-  sweep(cfg) {
-    const knob = knobFields(cfg.algo).lambda;
-    if (knob === null) {
-      this.#report.error(`the study's λ sweep is for the algorithms with a λ (${cfg.algo} has none): pick another`);
-      return;
-    }
-    const lambdas = [...studyLambdas()].map(short); // as written, should Rust hold them as f32
-    this.stopAll();
-    for (const lambda of lambdas) this.start({ ...cfg, overrides: { ...cfg.overrides, [knob]: lambda } });
-    this.#report.info(`the study's λ sweep: ${lambdas.length} fresh ${cfg.algo} agents, one worker each`);
-  }
-
-  /** The study's comparison: each algorithm's preset on `cfg`'s seed and terrain. */
-  compare(cfg) {
-    this.stopAll();
-    for (const algo of STUDY_ALGOS) this.start({ ...cfg, algo, overrides: {} });
-    this.#report.info("the study's comparison: Q-learning, A2C and PPO on the same seed");
-  }
-
   stopAll() {
     for (const r of this.#runs) {
       r.worker?.terminate();
@@ -279,6 +262,7 @@ export class Runs {
     this.#store?.delete(run.id).catch((e) => this.#report.error(`could not delete the saved run: ${e?.message ?? e}`));
     this.#runs.splice(this.#runs.indexOf(run), 1);
     this.#plot.series.splice(this.#plot.series.indexOf(run.series), 1);
+    this.#scheduler.tick(null, this.#runs);
     this.select(this.#runs[this.#runs.length - 1] ?? null);
   }
 
@@ -288,6 +272,7 @@ export class Runs {
     run.paused = !run.paused;
     run.worker.postMessage({ type: run.paused ? 'pause' : 'resume' });
     this.#buttons.pause.textContent = run.paused ? 'Resume' : 'Pause';
+    this.#scheduler.tick(null, this.#runs);
   }
 
   /** Sends `cfg`'s knobs to the selected run (its worker checks them and replies). */
@@ -323,9 +308,12 @@ export class Runs {
   /** Per animation frame: the chart if it changed, and the runs table at most twice a second, so a click on a row is not lost. */
   draw(now, xMode) {
     this.#plot.draw(xMode);
+    const before = this.#scheduler.active;
+    this.#scheduler.tick(now, this.#runs);
+    if (this.#scheduler.active !== before) this.#statsDirty = true;
     for (const r of this.#runs) {
       const limit = r.resuming ? RESUME_WATCHDOG_MS : WATCHDOG_MS;
-      if (r.worker && !r.paused && !r.diverged && performance.now() - r.lastMessageAt > limit) {
+      if (r.worker && !r.paused && !r.held && !r.diverged && performance.now() - r.lastMessageAt > limit) {
         this.#crash(r, `its worker stopped answering for ${limit / 1000} s`);
       }
     }
@@ -342,6 +330,7 @@ export class Runs {
     else if (m.type === 'started') {
       run.resuming = false;
       run.policy = m.policy;
+      run.config = m.config;
       run.steps = m.globalStep;
       run.iteration = m.iteration;
       this.#statsDirty = true;
@@ -352,6 +341,7 @@ export class Runs {
       this.#crash(run, m.message);
     } else if (m.type === 'set') {
       const c = m.config;
+      run.config = c;
       const { lambda, lr, gamma } = knobFields(run.cfg.algo);
       if (lambda !== null) run.cfg = { ...run.cfg, overrides: { ...run.cfg.overrides, [lambda]: short(c[lambda]) } };
       run.series.label = label(run.cfg);
@@ -388,12 +378,16 @@ export class Runs {
       if (run === this.#selected) this.#onWatch();
     }
     if (m.checkpoint) this.#save(run, m.checkpoint);
+    if (m.lens) {
+      run.lens = m.lens;
+      if (run === this.#selected) this.#onLens(run);
+    }
     this.#plot.dirty = true;
     this.#statsDirty = true;
   }
 
   #updateStats() {
     this.#statsDirty = false;
-    this.#table.innerHTML = tableHtml(this.#runs, this.#selected);
+    this.#table.innerHTML = tableHtml(this.#runs, this.#selected, this.#scheduler);
   }
 }

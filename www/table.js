@@ -2,6 +2,21 @@
 // iterations at 300 by both rules), and what became of it — diverged, crashed (with a button to
 // restart it from its last saved checkpoint), or not saved.
 import { solvedThreshold, solvedEpisodes } from './wasm.js';
+import { knobFields } from './form.js';
+
+export function label(cfg) {
+  const lambda = cfg.overrides[knobFields(cfg.algo).lambda];
+  const l = lambda !== undefined ? `, λ ${lambda}` : '';
+  return `${cfg.algo} (${cfg.preset})${l}, seed ${cfg.seed}${cfg.hardcore ? ', hardcore' : ''}`;
+}
+
+export function download(name, text) {
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(new Blob([text], { type: 'text/plain' }));
+  a.download = name;
+  a.click();
+  URL.revokeObjectURL(a.href);
+}
 
 export const escape = (text) => String(text).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
 
@@ -16,17 +31,26 @@ function status(r, i) {
   return '';
 }
 
-/** The table's HTML for `runs`, `selected` highlighted. */
-export function tableHtml(runs, selected) {
+/** What the table's caption says about turns: how many runs train at once, and why. */
+function turns(runs, scheduler) {
+  const live = runs.filter((r) => r.worker && !r.crashed && !r.diverged).length;
+  if (live <= scheduler.slots) return live > 1 ? `all ${live} runs train at once` : '';
+  const cores = navigator.hardwareConcurrency || 2;
+  return `${scheduler.active} of ${live} runs train at a time, taking turns (${scheduler.slots === cores - 1 ? `this machine has ${cores} cores, one is kept for the page` : `?parallel=${scheduler.slots}`}); each run's env steps/s counts only its turns`;
+}
+
+/** The table's HTML for `runs`, `selected` highlighted, and the scheduler's turns in its caption. */
+export function tableHtml(runs, selected, scheduler) {
   const it = (v) => (v === undefined || v === null ? '–' : String(v));
-  const rows = runs.map((r, i) => `<tr class="${r === selected ? 'sel' : ''}" data-i="${i}">
+  const rows = runs.map((r, i) => `<tr class="${r === selected ? 'sel' : ''}${r.held ? ' held' : ''}" data-i="${i}" title="click to select this run and watch its walker">
       <td><span class="swatch" style="background:${r.series.colour}"></span>${escape(r.series.label)}${status(r, i)}</td>
       <td>${r.steps.toLocaleString()}</td><td>${r.iteration}</td><td>${r.episodes}</td>
       <td>${Math.round(r.sps).toLocaleString()}</td><td>${r.seconds.toFixed(1)}</td>
       <td>${it(r.firstMax300)}</td><td>${it(r.firstMean300)}</td>
       <td><button type="button" data-remove="${i}" title="stop and remove this run">✕</button></td></tr>`);
   const solved = solvedThreshold();
-  return `<thead><tr><th>run (click to select)</th><th>env steps</th><th>iterations</th><th>episodes</th>
+  const caption = scheduler ? turns(runs, scheduler) : '';
+  return `${caption ? `<caption>${escape(caption)}</caption>` : ''}<thead><tr><th>run (click to select)</th><th>env steps</th><th>iterations</th><th>episodes</th>
       <th>env steps/s</th><th>training s</th><th>${solved} by the study's rule (iteration)</th>
       <th>${solved} by the ${solvedEpisodes()}-episode mean (iteration)</th><th></th></tr></thead>
       <tbody>${rows.join('') || '<tr><td colspan="9">no run yet: press Start</td></tr>'}</tbody>`;

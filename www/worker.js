@@ -1,27 +1,38 @@
 // One training run, off the main thread, at full speed. The page sends
 //   { type: 'start', algo, preset, overrides, hardcore, seed }  → replies 'started' or 'error'
 //   { type: 'start', checkpoint }    a saved run, resumed bit for bit → 'started' or 'error'
+//     (either may say paused: true or held: true, to start without training yet)
 //   { type: 'pause' } / { type: 'resume' }            'paused' carries a checkpoint
 //   { type: 'set', overrides }                                  → replies 'set' or 'error'
 //   { type: 'policy' }                                          → replies 'policy' (a download)
+//   { type: 'lens', on }      keep each rollout for the page's λ lens (the selected run only)
+//   { type: 'hold', on }      the page's scheduler parks a run (no reply, no checkpoint) while
+//                             others use the cores, and lets it go on
 // A run that diverges replies { type: 'diverged', message, iteration } once and stops; one whose
 // trainer fails otherwise (a wasm trap) replies { type: 'crashed', message } and stops.
 // and receives, as training runs, { type: 'progress', ... } with the episodes that ended in the
 // slice (typed arrays for the chart, CSV rows in the CLI's schema for the download), the
 // iterations at which 300 was first reached (by an iteration's best episode and by the mean of
 // the last 100; undefined until then), and every second or so the newest policy file for the
-// viewer, and every few seconds the run's checkpoint (the page saves it with the episodes so far).
+// viewer, and every few seconds the run's checkpoint (the page saves it with the episodes so far),
+// and with the lens on, after each new iteration (at most every LENS_MS) what GAE read of its
+// rollout (`Trainer.lensBatch()`, JSON for the page's `Lens`).
 // All the maths is in Rust (the wasm Trainer).
 import init, { Trainer } from './pkg/walker_lab.js';
 
 let trainer = null;
-let running = false;
+let running = false; // not paused by the user
+let held = false; // parked by the page's scheduler
+let lens = false;
+let lensIteration = -1; // the iteration whose rollout was last posted for the lens
+let lastLensPost = 0;
 let lastPolicyPost = 0;
 let policyIteration = 0; // the iteration of the last policy posted
 let preset = null; // kept in checkpoints, for the policy files of a resumed run
 let lastCheckpoint = 0;
 const SLICE = 1024; // env steps per slice: small enough to answer messages within ~0.1 s
 const CHECKPOINT_MS = 3000; // how often a running run's checkpoint is posted for saving
+const LENS_MS = 1000; // how often at most the lens's rollout is posted
 
 const checkpoint = () => trainer.checkpoint(JSON.stringify({ preset }));
 
@@ -36,8 +47,16 @@ function post(msg, transfer) {
   self.postMessage(msg, transfer ?? []);
 }
 
+let looping = false;
+/** Trains slice after slice while the run is neither paused nor held (one loop at a time). */
 async function loop() {
-  while (running && trainer) {
+  if (looping) return;
+  looping = true;
+  try { await slices(); } finally { looping = false; }
+}
+
+async function slices() {
+  while (running && !held && trainer) {
     const t0 = performance.now();
     let ended;
     try {
@@ -71,6 +90,10 @@ async function loop() {
       lastPolicyPost = now;
       policyIteration = trainer.iteration;
     }
+    if (lens && trainer.iteration - 1 !== lensIteration && now - lastLensPost > LENS_MS) {
+      msg.lens = trainer.lensBatch();
+      if (msg.lens) { lensIteration = trainer.iteration - 1; lastLensPost = now; }
+    }
     if (now - lastCheckpoint > CHECKPOINT_MS) {
       msg.checkpoint = checkpoint();
       lastCheckpoint = now;
@@ -98,11 +121,14 @@ self.onmessage = async (ev) => {
       }
       policyIteration = trainer.iteration;
       lastCheckpoint = performance.now();
+      trainer.keepLens(lens);
+      lensIteration = -1;
       post({
         type: 'started', config: JSON.parse(trainer.configJson()), policy: trainer.exportPolicy(),
         globalStep: trainer.globalStep, iteration: trainer.iteration,
       });
       running = !m.paused;
+      held = !!m.held;
       if (running) loop();
     } else if (m.type === 'pause') {
       running = false;
@@ -115,6 +141,13 @@ self.onmessage = async (ev) => {
     } else if (m.type === 'set') {
       trainer.setConfig(JSON.stringify(m.overrides));
       post({ type: 'set', config: JSON.parse(trainer.configJson()) });
+    } else if (m.type === 'lens') {
+      lens = !!m.on;
+      trainer?.keepLens(lens);
+      lensIteration = -1;
+    } else if (m.type === 'hold') {
+      held = !!m.on;
+      if (!held && running) loop();
     } else if (m.type === 'policy') {
       post({ type: 'policy', policy: trainer.exportPolicy() });
     }

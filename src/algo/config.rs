@@ -215,6 +215,11 @@ impl AlgoConfig {
                     let mut o = serde_json::to_value(k).expect("knob");
                     o["paper"] = paper.get(k.name).cloned().unwrap_or(Value::Null);
                     o["tuned"] = tuned.get(k.name).cloned().unwrap_or(Value::Null);
+                    // The knob the study swept: the values it tried.
+                    let (param, values) = algo.study_sweep();
+                    if k.name == param {
+                        o["study"] = serde_json::json!(values);
+                    }
                     o
                 })
                 .collect(),

@@ -68,8 +68,10 @@ pub const EXPONENTIAL_EPSILON_KNOBS: &[Knob] = &[
 
 /// The numeric knobs and their ranges (checked by `validate`, shown by the page).
 pub const KNOBS: &[Knob] = &[
-    Knob::real("alpha", 0.0, 1.0, false, true, "learning rate α (the study labels it λ in its plots)"),
-    Knob::real("gamma", 0.0, 1.0, false, true, "discount γ"),
+    Knob::real("alpha", 0.0, 1.0, false, true, "learning rate α (the study labels it λ in its plots)").raise(
+        "each update moves Q(s, a) further towards its new target: faster, noisier learning that forgets sooner",
+    ),
+    Knob::real("gamma", 0.0, 1.0, false, true, "discount γ").raise(crate::algo::shared_config::GAMMA_RAISE),
     Knob::int("levels", 2.0, 16.0, "action levels per joint"),
 ];
 

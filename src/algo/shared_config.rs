@@ -14,13 +14,21 @@ pub trait SharedSettings {
     fn validate(&self) -> Result<(), String>;
 }
 
+/// What raising γ does, for every algorithm's table.
+pub const GAMMA_RAISE: &str =
+    "rewards further ahead count for more (a horizon of about 1/(1 − γ) steps): longer, noisier returns to learn from";
+
 /// The numeric knobs A2C and PPO share, and their ranges (each algorithm adds its own).
 pub const KNOBS: &[Knob] = &[
-    Knob::real("gamma", 0.0, 1.0, false, true, "discount γ"),
-    Knob::real("lambda", 0.0, 1.0, true, true, "GAE λ: how far advantages look ahead (0: one-step TD, 1: Monte Carlo)"),
-    Knob::real("actor_lr", 0.0, 1.0, false, true, "actor (policy) learning rate"),
-    Knob::real("critic_lr", 0.0, 1.0, false, true, "critic (value) learning rate"),
-    Knob::real("ent_coef", 0.0, 1.0, true, true, "entropy bonus coefficient"),
+    Knob::real("gamma", 0.0, 1.0, false, true, "discount γ").raise(GAMMA_RAISE),
+    Knob::real("lambda", 0.0, 1.0, true, true, "GAE λ: how far advantages look ahead (0: one-step TD, 1: Monte Carlo)")
+        .raise("the advantages add up more of the rewards that really came and lean less on the critic: less bias while V(s) is poor, more variance from the rewards' noise"),
+    Knob::real("actor_lr", 0.0, 1.0, false, true, "actor (policy) learning rate")
+        .raise("bigger policy steps per update: faster learning, until updates overshoot and returns collapse or the run diverges"),
+    Knob::real("critic_lr", 0.0, 1.0, false, true, "critic (value) learning rate")
+        .raise("V(s) follows the returns faster, and chases their noise sooner"),
+    Knob::real("ent_coef", 0.0, 1.0, true, true, "entropy bonus coefficient")
+        .raise("a wider, more exploring policy that settles later"),
     Knob::real("critic_l2", 0.0, 1.0, true, true, "L2 penalty on the critic's parameters"),
     Knob::real("max_grad_norm", 0.0, 1e6, false, true, "actor gradient-norm clip"),
     Knob::real("critic_max_grad_norm", 0.0, 1e6, false, true, "critic gradient-norm clip (none: no clip)").optional(),

@@ -169,9 +169,14 @@ fn actor_critic(algo: Algo, name: &'static str) -> Option<&'static str> {
 /// from that algorithm's knob table: "GAE λ: lambda in [0, 1] (a2c, ppo)".
 fn knob_help(what: &str, knob_of: fn(Algo) -> Option<&'static str>) -> String {
     let mut parts: Vec<(String, Vec<&str>)> = Vec::new();
+    // What raising it does, in the knob table's words (the page's help says the same).
+    let mut raises: Vec<(&str, &str)> = Vec::new();
     for algo in Algo::ALL {
         let Some(name) = knob_of(algo) else { continue };
         let Some(k) = AlgoConfig::knobs(algo).into_iter().find(|k| k.name == name) else { continue };
+        if !k.raise.is_empty() && !raises.contains(&(name, k.raise)) {
+            raises.push((name, k.raise));
+        }
         let text = format!("{name}{}{}", if k.integer { ", " } else { " in " }, k.range_text());
         match parts.iter_mut().find(|(t, _)| *t == text) {
             Some((_, algos)) => algos.push(algo.name()),
@@ -179,7 +184,12 @@ fn knob_help(what: &str, knob_of: fn(Algo) -> Option<&'static str>) -> String {
         }
     }
     let parts: Vec<String> = parts.into_iter().map(|(t, algos)| format!("{t} ({})", algos.join(", "))).collect();
-    format!("{what}: {}", parts.join("; "))
+    let raise = match &raises[..] {
+        [] => String::new(),
+        [(_, r)] => format!(". Raise it: {r}"),
+        _ => raises.iter().map(|(name, r)| format!(". Raise {name}: {r}")).collect(),
+    };
+    format!("{what}: {}{raise}", parts.join("; "))
 }
 
 fn merge_into(base: &mut Value, patch: Value) {
