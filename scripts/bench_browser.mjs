@@ -24,6 +24,7 @@ const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-backgro
 const renderer = process.env.RENDERER ? `&renderer=${process.env.RENDERER}` : '';
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-bench-'));
 const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args });
+await ctx.addInitScript(() => localStorage.setItem('walkerLab.tour', 'done')); // the tour stays closed
 const page = ctx.pages()[0] ?? (await ctx.newPage());
 if (process.argv.includes('--milestones')) {
   const [algo = 'ppo', limit = '1800'] = argv.slice(1);

@@ -12,6 +12,7 @@ const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-backgro
   '--disable-sync', '--disable-quic'];
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-shot-'));
 const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args, viewport: { width: 1560, height: 760 } });
+await ctx.addInitScript(() => localStorage.setItem('walkerLab.tour', 'done')); // the tour stays closed
 const page = ctx.pages()[0] ?? (await ctx.newPage());
 await page.goto(`${url}?algo=ppo&preset=tuned&seed=1`);
 await page.waitForTimeout(1000);

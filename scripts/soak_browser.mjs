@@ -31,6 +31,7 @@ const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-backgro
   '--disable-sync', '--disable-quic', '--enable-precise-memory-info', '--js-flags=--expose-gc'];
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-soak-'));
 const ctx = await chromium.launchPersistentContext(dir, { executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args });
+await ctx.addInitScript(() => localStorage.setItem('walkerLab.tour', 'done')); // the tour stays closed
 const page = ctx.pages()[0] ?? (await ctx.newPage());
 const errors = [];
 page.on('pageerror', (e) => errors.push(String(e)));

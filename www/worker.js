@@ -47,16 +47,11 @@ function post(msg, transfer) {
   self.postMessage(msg, transfer ?? []);
 }
 
-let looping = false;
-/** Trains slice after slice while the run is neither paused nor held (one loop at a time). */
+let generation = 0;
+/** Trains slice after slice while the run is neither paused nor held; a newer call takes over. */
 async function loop() {
-  if (looping) return;
-  looping = true;
-  try { await slices(); } finally { looping = false; }
-}
-
-async function slices() {
-  while (running && !held && trainer) {
+  const me = ++generation;
+  while (me === generation && running && !held && trainer) {
     const t0 = performance.now();
     let ended;
     try {

@@ -21,6 +21,7 @@ const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-look-'));
 const ctx = await chromium.launchPersistentContext(dir, {
   executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args, viewport: { width: 1280, height: 720 }, acceptDownloads: true,
 });
+await ctx.addInitScript(() => localStorage.setItem('walkerLab.tour', 'done')); // the tour stays closed
 const page = ctx.pages()[0] ?? (await ctx.newPage());
 const errors = [];
 page.on('pageerror', (e) => errors.push(String(e)));

@@ -24,7 +24,9 @@ const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-backgro
   '--disable-sync', '--disable-quic'];
 if (gpu === 'webgpu') args.push('--enable-unsafe-webgpu', '--enable-features=Vulkan', '--use-vulkan=swiftshader', '--use-angle=swiftshader');
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-chromium-'));
-const launch = () => chromium.launchPersistentContext(dir, { executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args, viewport: { width: 1600, height: 900 } });
+// The guided tour is tests/browser/lesson.mjs's; here it stays closed (as after a first visit).
+const noTour = (c) => c.addInitScript(() => localStorage.setItem('walkerLab.tour', 'done'));
+const launch = async () => { const c = await chromium.launchPersistentContext(dir, { executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args, viewport: { width: 1600, height: 900 } }); await noTour(c); return c; };
 let ctx = await launch();
 let page = ctx.pages()[0] ?? (await ctx.newPage());
 const errors = [];
