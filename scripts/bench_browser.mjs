@@ -7,7 +7,8 @@
 // wall time, training time and env steps at each.
 // With --first-frame: milliseconds from navigation to the shipped walker's first frame.
 // With --fps: the viewer's frame rate while the shipped walker plays, with one PPO run training,
-// and with the study's λ sweep (six workers) training.
+// and with the study's λ sweep (six runs) training in the page's turns and all at once
+// (?parallel=6), with the env steps per second of all runs together beside each.
 // Usage (with the page served): node scripts/bench_browser.mjs http://127.0.0.1:8080/ [seconds] [--json] [--plot]
 import { chromium } from 'playwright-core';
 import fs from 'node:fs';
@@ -69,24 +70,36 @@ if (process.argv.includes('--first-frame')) {
   process.exit(0);
 }
 if (process.argv.includes('--fps')) {
+  // Frames per second and, side by side, the env steps per second of all runs together (wall
+  // clock): the page's turns (at most cores − 1 workers train at once) against ?parallel=6 (every
+  // worker at once, as before the turns).
+  const steps = () => page.evaluate(() => window.walkerLab.table.reduce((a, r) => a + r.steps, 0));
   const measure = async (what) => {
-    await page.waitForTimeout(3000); // settle
+    await page.waitForTimeout(5000); // settle
     await page.evaluate(() => window.walkerLab.takeFrameStats());
-    const t0 = Date.now();
-    await page.waitForTimeout(10000);
+    const [t0, s0] = [Date.now(), await steps()];
+    await page.waitForTimeout(Number(seconds) * 1000);
     const r = await page.evaluate(() => window.walkerLab.takeFrameStats());
-    const fps = r.count / ((Date.now() - t0) / 1000);
-    if (json) console.log(JSON.stringify({ bench: 'browser_fps', what, fps, worstGapMs: r.worstGap }));
-    else console.log(`browser fps, ${what.padEnd(34)}: ${fps.toFixed(1)} frames/s, longest frame gap ${r.worstGap.toFixed(0)} ms`);
+    const secs = (Date.now() - t0) / 1000;
+    const fps = r.count / secs, sps = ((await steps()) - s0) / secs;
+    const slots = await page.evaluate(() => window.walkerLab.slots);
+    if (json) console.log(JSON.stringify({ bench: 'browser_fps', what, fps, worstGapMs: r.worstGap, envStepsPerSecond: sps, ...slots }));
+    else console.log(`browser fps, ${what.padEnd(44)}: ${fps.toFixed(1)} frames/s, longest frame gap ${r.worstGap.toFixed(0)} ms; all runs ${Math.round(sps).toLocaleString()} env steps/s (${slots.training} training at once)`);
   };
-  await page.goto(url);
-  await page.waitForFunction(() => document.getElementById('view-status').textContent.startsWith('watching'));
-  await measure('the shipped walker, no training');
-  await page.click('#start');
-  await measure('one PPO run training');
-  await page.click('#stop');
-  await page.click('#sweep');
-  await measure("the λ sweep (6 workers) training");
+  for (const [query, how] of [['', 'in turns'], ['?parallel=6', 'all at once (?parallel=6)']]) {
+    await page.goto(`${url}${query}`);
+    await page.waitForFunction(() => document.getElementById('view-status').textContent.startsWith('watching'));
+    await page.evaluate(() => window.walkerLab && document.getElementById('forget').click());
+    if (!query) await measure('the shipped walker, no training');
+    if (!query) {
+      await page.click('#start');
+      await measure('one PPO run training');
+      await page.click('#stop');
+    }
+    await page.click('#sweep');
+    await measure(`the λ sweep (6 runs) training, ${how}`);
+    await page.click('#stop');
+  }
   await ctx.close();
   fs.rmSync(dir, { recursive: true, force: true });
   process.exit(0);
