@@ -1,5 +1,6 @@
-// Takes the README's screenshot of the playground: the study's λ sweep of the tuned PPO (six
-// workers) trained for a while, the shipped walker playing. Usage (with the page served, e.g.
+// Takes the README's screenshot of the playground, the whole page: the study's λ sweep of PPO
+// with the study's settings (six runs, each with its ghost from the report) trained for a while,
+// the λ lens on the selected run, the study's findings, the shipped walker playing. Usage (with the page served, e.g.
 // by scripts/serve.sh):
 //   node scripts/screenshot.mjs http://127.0.0.1:8080/ docs/screenshot.png [seconds]
 import { chromium } from 'playwright-core';
@@ -11,14 +12,14 @@ const [url = 'http://127.0.0.1:8080/', out = 'docs/screenshot.png', seconds = '4
 const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
   '--disable-sync', '--disable-quic'];
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-shot-'));
-const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args, viewport: { width: 1560, height: 760 } });
+const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args, viewport: { width: 1400, height: 900 } });
 await ctx.addInitScript(() => localStorage.setItem('walkerLab.tour', 'done')); // the tour stays closed
 const page = ctx.pages()[0] ?? (await ctx.newPage());
-await page.goto(`${url}?algo=ppo&preset=tuned&seed=1`);
+await page.goto(`${url}?algo=ppo&preset=paper&seed=1`);
 await page.waitForTimeout(1000);
 await page.click('#sweep');
 await page.waitForTimeout(Number(seconds) * 1000);
-await page.screenshot({ path: out });
+await page.screenshot({ path: out, fullPage: true });
 await ctx.close();
 fs.rmSync(dir, { recursive: true, force: true });
 console.log(`wrote ${out}`);

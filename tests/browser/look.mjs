@@ -62,6 +62,11 @@ async function fits(width) {
 
 const intersects = (a, b) => a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
 /** The chart's legend boxes and its 300 label are outside its data area, inside the canvas, and not on each other. */
+/** The legend's entries the page should show: one per run, and one for the ghosts if shown. */
+const entries = () => page.evaluate(async () => {
+  const { RewardPlot } = await import('./www/plot.js');
+  return window.walkerLab.runs + (RewardPlot.of(document.getElementById('plot')).showGhostLegend ? 1 : 0);
+});
 async function legendOutside(expected) {
   const l = await page.evaluate(() => window.walkerLab.plotLayout);
   if (!l) fail('the page gives no chart layout (window.walkerLab.plotLayout)');
@@ -85,11 +90,12 @@ try {
   console.log(`look: the λ sweep is running: ${labels.join(' | ')}`);
 
   await check('at 1280×720 nothing in main overflows the viewport', () => fits(1280));
-  await check('the legend and the 300 label are outside the data area', () => legendOutside(6));
+  await check('the legend and the 300 label are outside the data area', async () => legendOutside(await entries()));
   await check('the ghost curves\' legend entry and layer', async () => {
     const r = await page.evaluate(async () => {
       const { RewardPlot } = await import('./www/plot.js');
       const plot = RewardPlot.of(document.getElementById('plot'));
+      window.pageGhosts = [plot.ghosts, plot.showGhostLegend]; // the page's own, put back after
       const x = { steps: [0, 1000, 2000, 4000], episodes: [1, 5, 10, 20], iterations: [1, 2, 3, 4] };
       plot.ghosts = [{ colour: '#123456', x, mean: [-100, -90, -80, -60], lo: [-120, -110, -100, -90], hi: [-80, -70, -60, -40] }];
       plot.showGhostLegend = true;
@@ -107,7 +113,7 @@ try {
       await page.evaluate(async () => {
         const { RewardPlot } = await import('./www/plot.js');
         const plot = RewardPlot.of(document.getElementById('plot'));
-        [plot.ghosts, plot.showGhostLegend, plot.dirty] = [[], false, true];
+        [plot.ghosts, plot.showGhostLegend, plot.dirty] = [...window.pageGhosts, true];
       });
     }
   });
@@ -131,7 +137,7 @@ try {
     return `body ${small.body} → ${big.body} px, runs table ${small.stats} → ${big.stats} px, chart ${small.plot} → ${big.plot} px`;
   });
   await check('with large text, at 1280×720 nothing in main overflows the viewport', () => fits(1280));
-  await check('with large text, the legend and the 300 label are outside the data area', () => legendOutside(6));
+  await check('with large text, the legend and the 300 label are outside the data area', async () => legendOutside(await entries()));
   await check('large text is remembered after a reload', async () => {
     await page.reload();
     await page.waitForFunction(() => window.walkerLab && document.getElementById('view-status').textContent.length > 0, null, { timeout: 30000 });
