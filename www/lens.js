@@ -14,6 +14,8 @@ const POINTS = 51; // λ values in the sweep
 export class LensView {
   #lens = null;
   #run = null;
+  /** The run the slider was last put at the λ of (on its first rollout after being selected). */
+  #sliderRun = null;
 
   /** `els`: { time, sweep: canvases; slider: input[type=range]; value, status: elements } */
   constructor(els) {
@@ -30,7 +32,6 @@ export class LensView {
 
   /** Shows `run`'s latest rollout (run.lens, JSON), or says why there is none. */
   update(run) {
-    const changed = run !== this.#run;
     this.#run = run;
     this.#lens?.free();
     this.#lens = null;
@@ -42,7 +43,10 @@ export class LensView {
       }
     }
     // A newly selected run: the slider starts at its λ.
-    if (changed && this.#lens) this.els.slider.value = String(Math.round(this.#lens.lambda * 100) / 100);
+    if (this.#lens && this.#sliderRun !== run) {
+      this.els.slider.value = String(Math.round(this.#lens.lambda * 100) / 100);
+      this.#sliderRun = run;
+    }
     this.draw();
   }
 
