@@ -4,6 +4,7 @@
 //! - [`env`]: `WalkerEnv` (the bare environment) and `HeuristicController`.
 //! - [`trainer`]: `Trainer`, one training run driven a slice at a time by a web worker.
 //! - [`lens`]: `Lens`, the page's λ lens on a rollout a worker posted.
+//! - [`seed`]: `newSeed`, a fresh seed from the browser's crypto (getrandom).
 //! - [`viewer`]: `Viewer`, the env the page watches, stepped by a policy or the keyboard.
 //! - [`config`]: the knob tables, config validation, the study's values and rules, for the form.
 //! - `gpu`: `GpuView`, the wgpu renderer on a canvas.
