@@ -56,11 +56,15 @@ url="http://127.0.0.1:$port/"
 python3 -m http.server "$port" --bind 127.0.0.1 --directory dist > target/serve.log 2>&1 &
 server=$!
 trap 'kill "$server" 2>/dev/null || true' EXIT
+# The server must be ours: another one on the port (a developer's, serving another tree) would
+# answer the wait loop and the tests would run against the wrong page.
 for _ in $(seq 1 600); do
+  kill -0 "$server" 2>/dev/null || { cat target/serve.log; echo "the static server on port $port stopped (is the port taken? TEST_PORT=... picks another)"; exit 1; }
   python3 -c "import sys, urllib.request; urllib.request.urlopen(sys.argv[1])" "$url" 2>/dev/null && break
-  kill -0 "$server" 2>/dev/null || { cat target/serve.log; exit 1; }
   sleep 1
 done
+sleep 0.5
+kill -0 "$server" 2>/dev/null || { cat target/serve.log; echo "the static server on port $port stopped (is the port taken?)"; exit 1; }
 # Both GPU paths of the wgpu renderer: WebGL2 (the fallback) and WebGPU.
 node tests/browser/playground.mjs "$url" webgl2
 node tests/browser/playground.mjs "$url" webgpu
