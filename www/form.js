@@ -20,7 +20,7 @@ export const knobFields = (algo) => JSON.parse(formFields(algo));
 const fieldLabel = (id) => document.querySelector(`[data-knob="${id}"] label`).textContent.replace(/\(.*\)/, '').trim();
 
 /** The URL's keys that are not form fields, and the values each may take. */
-const URL_FLAGS = { run: ['0', '1'], renderer: ['auto', 'webgl2', 'canvas2d'], parallel: ['1', '2', '3', '4', '5', '6'], tour: ['0', '1'] };
+const URL_FLAGS = { run: ['0', '1'], renderer: ['auto', 'webgl2', 'canvas2d'], parallel: ['1', '2', '3', '4', '5', '6'], tour: ['0', '1'], large: ['0', '1'] };
 
 /** "a, b or c" */
 const orList = (xs) => (xs.length < 2 ? xs.join('') : `${xs.slice(0, -1).join(', ')} or ${xs[xs.length - 1]}`);
@@ -104,6 +104,9 @@ export class RunForm {
 
   /** `?renderer=…`: the viewer's renderer ('auto' unless forced). */
   get renderer() { return this.#params.get('renderer') ?? 'auto'; }
+
+  /** `?large=0|1`: large text (a projector link) or not, for this visit (null: as remembered). */
+  get large() { const v = this.#params.get('large'); return v === null ? null : v === '1'; }
 
   /** `?tour=0|1`: keep the guided tour closed, or open it (null: open on a first visit). */
   get tour() { return this.#params.get('tour'); }
@@ -216,7 +219,7 @@ export class RunForm {
       if (el.type === 'checkbox') { if (el.checked) p.set(el.id, '1'); } else if (el.value.trim() !== '') p.set(el.id, el.value.trim());
     }
     if (this.autorun) p.set('run', '1');
-    for (const flag of ['renderer', 'parallel']) if (this.#params.has(flag)) p.set(flag, this.#params.get(flag));
+    for (const flag of ['renderer', 'parallel', 'large']) if (this.#params.has(flag)) p.set(flag, this.#params.get(flag));
     history.replaceState(null, '', `${location.pathname}?${p}`);
   }
 

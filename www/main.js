@@ -84,7 +84,7 @@ $('csv').addEventListener('click', () => runs.downloadCsv());
 $('save').addEventListener('click', () => runs.downloadPolicy());
 $('xmode').addEventListener('change', () => runs.replot());
 // Look and feel (issue 15 §6): the large-text (projector) toggle, and the chart saved for a slide.
-largeTextToggle($('large-text'), () => runs.replot());
+largeTextToggle($('large-text'), () => runs.replot(), form.large);
 $('save-png').addEventListener('click', () => savePlot(RewardPlot.of($('plot')), 'png', $('xmode').value));
 $('save-svg').addEventListener('click', () => savePlot(RewardPlot.of($('plot')), 'svg', $('xmode').value));
 

@@ -361,7 +361,7 @@ export async function savePlot(plot, format, xMode) {
  * everywhere, the chart's too, thicker lines — remembered in localStorage; `onChange(on)` after
  * each change (the page redraws the chart).
  */
-export function largeTextToggle(button, onChange) {
+export function largeTextToggle(button, onChange, forced = null) {
   const set = (on, remember) => {
     document.body.classList.toggle('large-text', on);
     button.setAttribute('aria-pressed', String(on));
@@ -372,7 +372,7 @@ export function largeTextToggle(button, onChange) {
   };
   let saved = null;
   try { saved = localStorage.getItem(LARGE_KEY); } catch { /* storage refused: normal text */ }
-  set(saved === '1', false);
+  set(forced ?? saved === '1', false);
   button.addEventListener('click', () => set(!document.body.classList.contains('large-text'), true));
 }
 

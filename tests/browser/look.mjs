@@ -177,6 +177,15 @@ try {
     for (const t of ['solved: ', 'env steps']) if (!parsed.texts.some((s) => s.startsWith(t))) fail(`no "${t}" text`);
     return `${name}, ${bytes.length.toLocaleString()} bytes, ${parsed.texts.length} texts, all ${rows.length} runs' labels`;
   });
+  await check('a link with ?large=1 opens in large text, ?large=0 in normal text', async () => {
+    const large = [];
+    for (const v of ['1', '0']) {
+      await page.goto(`${url}?large=${v}`);
+      await page.waitForFunction(() => window.walkerLab, null, { timeout: 30000 });
+      large.push(await page.evaluate(() => document.body.classList.contains('large-text')));
+    }
+    if (large[0] !== true || large[1] !== false) fail(`large text was ${large[0]} with ?large=1 and ${large[1]} with ?large=0`);
+  });
   await check('no page errors', () => { if (errors.length) fail(errors.join('; ')); });
 } finally {
   await ctx.close();
