@@ -32,7 +32,9 @@ fn printed_seed(o: &Output) -> u64 {
     seed
 }
 
-/// A small A2C run (5 episodes end in its 1000 steps) into `out` with `--seed seed`.
+/// A small A2C run into `out` with `--seed seed`: 3,400 steps of one env, so at least two
+/// episodes end whatever the seed (an episode lasts at most 1,600 steps; with 1,000 steps a
+/// drawn seed whose walker stood still ended none, and the comparison below had nothing to compare).
 fn train(seed: &str, out: &Path) -> Output {
     let o = wl(&[
         "train",
@@ -41,7 +43,7 @@ fn train(seed: &str, out: &Path) -> Output {
         "--envs",
         "1",
         "--steps",
-        "1000",
+        "3400",
         "--eval-episodes",
         "2",
         "--seed",
