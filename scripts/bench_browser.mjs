@@ -86,7 +86,9 @@ if (process.argv.includes('--fps')) {
     if (json) console.log(JSON.stringify({ bench: 'browser_fps', what, fps, worstGapMs: r.worstGap, envStepsPerSecond: sps, ...slots }));
     else console.log(`browser fps, ${what.padEnd(44)}: ${fps.toFixed(1)} frames/s, longest frame gap ${r.worstGap.toFixed(0)} ms; all runs ${Math.round(sps).toLocaleString()} env steps/s (${slots.training} training at once)`);
   };
-  for (const [query, how] of [['', 'in turns'], ['?parallel=6', 'all at once (?parallel=6)']]) {
+  // PARALLEL=2,3 adds the sweep with that many training at once.
+  const extra = (process.env.PARALLEL ?? '').split(',').filter(Boolean).map((n) => [`?parallel=${n}`, `${n} at once (?parallel=${n})`]);
+  for (const [query, how] of [['', 'in turns'], ...extra, ['?parallel=6', 'all at once (?parallel=6)']]) {
     await page.goto(`${url}${query}`);
     await page.waitForFunction(() => document.getElementById('view-status').textContent.startsWith('watching'));
     await page.evaluate(() => window.walkerLab && document.getElementById('forget').click());

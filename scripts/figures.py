@@ -137,7 +137,12 @@ def render_tables(d):
         out.append(f"| page: first frame after navigation (headless Chromium, {ff[0]['renderer']} on SwiftShader) | {fmt(ff[0]['ms'])} ms (best of 3) | target ≤ 2 s |")
     fps = pick(r, "browser_fps")
     if fps:
-        out.append("| page frame rate: " + " / ".join(x["what"] for x in fps) + " | " + " / ".join(f"{x['fps']:.1f}" for x in fps) + " fps | 60 fps |")
+        sps = [x.get("envStepsPerSecond") for x in fps]
+        beside = "target ≥ 30 fps with six runs, 60 with one"
+        if any(v for v in sps):
+            beside = "all runs together: " + " / ".join(fmt(v) if v else "–" for v in sps) + " env steps/s; " + beside
+        when = f" ({fps[0]['measured']})" if fps[0].get("measured") else ""
+        out.append("| page frame rate" + when + ": " + " / ".join(x["what"] for x in fps) + " | " + " / ".join(f"{x['fps']:.1f}" for x in fps) + f" fps | {beside} |")
     return "\n".join(out)
 
 
