@@ -147,8 +147,10 @@ try {
     return 'on after the reload, off after a click';
   });
 
-  // The runs come back after the reload (saved in IndexedDB); wait for their curves again.
-  await page.waitForFunction(() => window.walkerLab.runs > 0 && window.walkerLab.curves > 0, null, { timeout: 60000 });
+  // The runs come back after the reload (saved in IndexedDB); wait for their curves again. Six
+  // workers first replay their checkpoints' episodes at once, then train in turns (one at a
+  // time on two cores), so on a loaded machine the first new episode can take minutes.
+  await page.waitForFunction(() => window.walkerLab.runs > 0 && window.walkerLab.curves > 0, null, { timeout: 240000 });
   await frames();
   const save = async (button) => {
     const [download] = await Promise.all([page.waitForEvent('download', { timeout: 30000 }), page.click(button)]);
