@@ -335,7 +335,7 @@ export class Runs {
       run.iteration = m.iteration;
       this.#statsDirty = true;
       if (run === this.#selected) this.select(run);
-    } else if (m.type === 'paused') {
+    } else if (m.type === 'paused' || m.type === 'held') {
       if (m.checkpoint) this.#save(run, m.checkpoint);
     } else if (m.type === 'crashed') {
       this.#crash(run, m.message);

@@ -1,7 +1,7 @@
 // Which runs train at once. Six workers on a 2-core machine leave the page's frames no core
 // (18 fps measured), so at most `slots` workers train at a time — one fewer than the machine's
 // cores (navigator.hardwareConcurrency − 1, at least 1; `?parallel=N` sets it) — and the others
-// are parked (www/worker.js 'hold': no checkpoint, no reply). Turns rotate every TURN_MS, the run
+// are parked (www/worker.js 'hold', which saves the parked run's checkpoint). Turns rotate every TURN_MS, the run
 // that waited longest going next, so every run keeps progressing; a paused, crashed or diverged
 // run takes no turn.
 export const TURN_MS = 2000;

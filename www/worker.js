@@ -6,8 +6,8 @@
 //   { type: 'set', overrides }                                  → replies 'set' or 'error'
 //   { type: 'policy' }                                          → replies 'policy' (a download)
 //   { type: 'lens', on }      keep each rollout for the page's λ lens (the selected run only)
-//   { type: 'hold', on }      the page's scheduler parks a run (no reply, no checkpoint) while
-//                             others use the cores, and lets it go on
+//   { type: 'hold', on }      the page's scheduler parks a run while others use the cores
+//                             (replies 'held' with its checkpoint), and lets it go on
 // A run that diverges replies { type: 'diverged', message, iteration } once and stops; one whose
 // trainer fails otherwise (a wasm trap) replies { type: 'crashed', message } and stops.
 // and receives, as training runs, { type: 'progress', ... } with the episodes that ended in the
@@ -141,7 +141,10 @@ self.onmessage = async (ev) => {
       trainer?.keepLens(lens);
       lensIteration = -1;
     } else if (m.type === 'hold') {
+      const was = held;
       held = !!m.on;
+      // Parked between two slices: its checkpoint now, so a reload while it waits loses nothing.
+      if (held && !was && trainer && !trainer.diverged) post({ type: 'held', checkpoint: checkpoint() });
       if (!held && running) loop();
     } else if (m.type === 'policy') {
       post({ type: 'policy', policy: trainer.exportPolicy() });

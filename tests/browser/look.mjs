@@ -150,7 +150,10 @@ try {
   // The runs come back after the reload (saved in IndexedDB); wait for their curves again. Six
   // workers first replay their checkpoints' episodes at once, then train in turns (one at a
   // time on two cores), so on a loaded machine the first new episode can take minutes.
-  await page.waitForFunction(() => window.walkerLab.runs > 0 && window.walkerLab.curves > 0, null, { timeout: 240000 });
+  await page.waitForFunction(() => window.walkerLab.runs > 0 && window.walkerLab.curves > 0, null, { timeout: 240000 }).catch(async (e) => {
+    console.log('look: after the reload:', JSON.stringify(await page.evaluate(() => ({ runs: window.walkerLab.runs, table: window.walkerLab.table, note: document.getElementById('saved-note').textContent, url: location.href }))));
+    throw e;
+  });
   await frames();
   const save = async (button) => {
     const [download] = await Promise.all([page.waitForEvent('download', { timeout: 30000 }), page.click(button)]);
