@@ -192,6 +192,7 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
         test_first_seed: batch.test_first_seed,
         threads: 1,
         progress: false,
+        until_solved: false,
         checkpoint: Some(Checkpointing {
             path: checkpoint.clone(),
             every_iterations: batch.checkpoint_every,

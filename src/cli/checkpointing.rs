@@ -57,6 +57,8 @@ pub struct StoredOptions {
     pub eval_every: u64,
     pub eval_episodes: u64,
     pub test_first_seed: u64,
+    #[serde(default)]
+    pub until_solved: bool,
 }
 
 impl RunOptions {
@@ -68,6 +70,7 @@ impl RunOptions {
             eval_every: self.eval_every,
             eval_episodes: self.eval_episodes,
             test_first_seed: self.test_first_seed,
+            until_solved: self.until_solved,
         }
     }
 

@@ -72,6 +72,16 @@ pub struct RunSummary {
     /// Env steps and training seconds at that first solving evaluation.
     pub first_eval_300_steps: Option<u64>,
     pub first_eval_300_seconds: Option<f64>,
+    /// Wall-clock seconds from the start to the end of that evaluation: training, periodic
+    /// evaluations and I/O, the time a user waits for a solving policy (`--until-solved`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_eval_300_wall_seconds: Option<f64>,
+    /// Seconds of the final evaluations on the held-out seeds (best and final policy), apart.
+    #[serde(default)]
+    pub test_eval_seconds: f64,
+    /// Whether the run stopped at its first solving evaluation (`--until-solved`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub stopped_solved: bool,
     /// Wall-clock seconds spent in periodic evaluations, apart from `train_seconds`.
     #[serde(default)]
     pub eval_seconds: f64,
@@ -138,6 +148,10 @@ pub struct RunOptions {
     pub progress: bool,
     /// Where and how often to write checkpoints (none: never).
     pub checkpoint: Option<Checkpointing>,
+    /// Stop at the first periodic evaluation that solves (mean ≥ 300 over ≥ 100 episodes on the
+    /// selection seeds), before the budget; the best policy, the solving one, is then scored on
+    /// the held-out seeds.
+    pub until_solved: bool,
 }
 
 /// What `run` hands back: the trainer at the end, what it measured (every episode, the curve
@@ -179,10 +193,13 @@ pub fn run(
     summary.seed = opts.seed;
     let mut last_checkpoint = (trainer.iteration(), Instant::now());
     loop {
-        let done = match budget {
-            Budget::Iterations(n) => trainer.iteration() >= n,
-            Budget::Steps(n) => trainer.global_step() >= n,
-        };
+        let solved_now = opts.until_solved && summary.first_iteration_eval_300.is_some();
+        let done = solved_now
+            || match budget {
+                Budget::Iterations(n) => trainer.iteration() >= n,
+                Budget::Steps(n) => trainer.global_step() >= n,
+            };
+        summary.stopped_solved = solved_now;
         let stop = checkpointing::interrupted();
         if let Some(cp) = &opts.checkpoint {
             let due = cp.due(trainer.iteration() - last_checkpoint.0, last_checkpoint.1.elapsed().as_secs_f64());
@@ -241,6 +258,12 @@ pub fn run(
             // policy as it is at the slice's end is then a conservative (later) estimate.
             if opts.eval_every > 0 && it % opts.eval_every == 0 {
                 periodic_evaluation(opts, &trainer, p.train_seconds, &bar, &mut summary, &mut best)?;
+                if summary.first_iteration_eval_300.is_some() && summary.first_eval_300_wall_seconds.is_none() {
+                    summary.first_eval_300_wall_seconds = Some(clock());
+                }
+                if opts.until_solved && summary.first_iteration_eval_300.is_some() {
+                    break; // the rest of the slice's iterations were trained after the solving policy
+                }
             }
         }
         bar.set_position(position(budget, &trainer));
@@ -354,13 +377,17 @@ pub fn finish(
             save("best-policy.json", best)?;
         }
         if let Some(b) = out.summary.best.as_mut().filter(|_| opts.eval_episodes > 0) {
+            let t = Instant::now();
             let s = held_out(&best.policy()?, opts)?;
+            out.summary.test_eval_seconds += t.elapsed().as_secs_f64();
             b.solved = solved(&s);
             b.eval = Some(s);
         }
     }
     if opts.eval_episodes > 0 && !diverged {
+        let t = Instant::now();
         let s = held_out(&out.trainer.policy(), opts)?;
+        out.summary.test_eval_seconds += t.elapsed().as_secs_f64();
         out.summary.solved = solved(&s);
         out.summary.eval = Some(s);
     }

@@ -8,7 +8,7 @@ use clap::Args;
 use serde_json::json;
 use walker_lab::algo::checkpoint::Checkpoint;
 use walker_lab::algo::policy_file::PolicyFile;
-use walker_lab::algo::{AlgoConfig, EpisodeRecord, Preset};
+use walker_lab::algo::{AlgoConfig, EpisodeRecord, Preset, SOLVED_EPISODES};
 
 use super::args::{RunArgs, SeedArg};
 use super::checkpointing::{self, Checkpointing, CurvePoint, Progress, RunFiles};
@@ -59,6 +59,12 @@ pub struct TrainArgs {
     /// held-out seeds like the final one.
     #[arg(long, default_value_t = 0)]
     pub eval_every: u64,
+    /// Stop at the first periodic evaluation that solves (mean ≥ 300 over the --eval-episodes,
+    /// at least 100, selection seeds): the time to solve. That policy (best-policy.json) is then
+    /// scored on the held-out seeds; the summary gives the wall-clock, training, evaluation and
+    /// test-evaluation seconds apart. Needs --eval-every.
+    #[arg(long, conflicts_with = "resume")]
+    pub until_solved: bool,
     /// Threads for evaluation (training itself is one thread).
     #[arg(long, default_value_t = 2)]
     pub threads: usize,
@@ -105,6 +111,15 @@ fn fresh(a: &TrainArgs) -> Result<Start, String> {
         (None, Some(s)) => Budget::Steps(s),
         (None, None) => default_budget(&config),
     };
+    if a.until_solved && a.eval_every == 0 {
+        return Err("--until-solved stops at a solving periodic evaluation: give --eval-every N (N ≥ 1)".into());
+    }
+    if a.until_solved && a.eval_episodes < SOLVED_EPISODES as u64 {
+        return Err(format!(
+            "--until-solved: solved means a mean ≥ 300 over {SOLVED_EPISODES} episodes, so --eval-episodes must be at least {SOLVED_EPISODES}, got {}",
+            a.eval_episodes
+        ));
+    }
     let checkpoint = dir.join(checkpointing::FILE);
     if checkpoint.exists() && !dir.join("summary.json").exists() {
         return Err(format!(
@@ -134,6 +149,7 @@ fn fresh(a: &TrainArgs) -> Result<Start, String> {
         threads: a.threads,
         progress: true,
         checkpoint: Some(checkpoint_at(a, &dir)),
+        until_solved: a.until_solved,
     };
     Ok((dir, opts, None, files))
 }
@@ -155,6 +171,7 @@ fn resumed(a: &TrainArgs, dir: &Path) -> Result<Start, String> {
         threads: a.threads,
         progress: true,
         checkpoint: Some(checkpoint_at(a, dir)),
+        until_solved: o.until_solved,
     };
     let files = RunFiles::resume(dir, &progress.files)?;
     eprintln!(
@@ -236,6 +253,15 @@ fn print_run_summary(s: &RunSummary) {
             100.0 * e.share_300,
             100.0 * e.share_fell,
             if s.solved { "solved (mean ≥ 300 over 100 episodes)" } else { "not solved" }
+        );
+    }
+    if let (true, Some(steps), Some(wall)) = (s.stopped_solved, s.first_eval_300_steps, s.first_eval_300_wall_seconds) {
+        println!(
+            "  solved: stopped at the first solving evaluation, {wall:.1} s of wall-clock after the start ({} env steps, {:.1} s training, {:.1} s periodic evaluation); test evaluation {:.1} s more",
+            steps,
+            s.first_eval_300_seconds.unwrap_or(0.0),
+            s.evaluations.last().map_or(0.0, |e| e.eval_seconds),
+            s.test_eval_seconds
         );
     }
     if let (Some(b), Some(first)) = (&s.best, s.first_eval_300_steps) {

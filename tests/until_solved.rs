@@ -1,0 +1,78 @@
+#![cfg(not(target_arch = "wasm32"))]
+//! `wl train --until-solved` (issue 16 §1, the time to solve): it needs periodic evaluations of
+//! at least 100 episodes (the "solved" rule's), a run that never solves trains its whole
+//! budget, and one that solves stops at its first solving evaluation with the wall-clock,
+//! training, evaluation and test-evaluation seconds apart.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn wl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_walker-lab")).args(args).output().expect("runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("walker-lab-until-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn summary(dir: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn until_solved_needs_periodic_evaluations_of_at_least_100_episodes() {
+    let out = tmp("refused");
+    let o = wl(&["train", "--algo", "a2c", "--steps", "100", "--until-solved", "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("give --eval-every N"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let args =
+        ["train", "--algo", "a2c", "--steps", "100", "--until-solved", "--eval-every", "5", "--eval-episodes", "10"];
+    let o = wl(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--eval-episodes must be at least 100, got 10"), "{err}");
+    assert!(!out.exists(), "a refused run writes nothing");
+}
+
+#[test]
+fn a_run_that_never_solves_trains_its_whole_budget() {
+    let out = tmp("budget");
+    let args = ["train", "--algo", "a2c", "--envs", "2", "--steps", "2000", "--eval-every", "60", "--until-solved"];
+    let o = wl(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    assert!(s["env_steps"].as_u64().unwrap() >= 2000, "{}", s["env_steps"]);
+    assert!(s.get("stopped_solved").is_none() && s["first_eval_300_wall_seconds"].is_null(), "{s}");
+    assert_eq!(s["evaluations"].as_array().unwrap().len(), 2, "iterations 60 and 120 of 125");
+    assert!(s["test_eval_seconds"].as_f64().unwrap() > 0.0, "the held-out evaluation is timed apart");
+    let _ = std::fs::remove_dir_all(out);
+}
+
+/// Minutes: tuned A2C on the fresh seed of the shipped walker, until a periodic evaluation solves.
+#[test]
+#[ignore]
+fn tuned_a2c_stops_at_its_first_solving_evaluation() {
+    let out = tmp("solve");
+    let args =
+        ["train", "--algo", "a2c", "--preset", "tuned", "--seed", "101", "--eval-every", "800", "--until-solved"];
+    let o = wl(&[&args[..], &["--test-first-seed", "2000000", "--out", out.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    assert_eq!(s["stopped_solved"], true, "{s}");
+    let steps = s["env_steps"].as_u64().unwrap();
+    assert!(steps < 5_000_000, "stopped before the 5M-step budget: {steps}");
+    let (wall, train) =
+        (s["first_eval_300_wall_seconds"].as_f64().unwrap(), s["first_eval_300_seconds"].as_f64().unwrap());
+    assert!(
+        wall >= train + s["evaluations"].as_array().unwrap().last().unwrap()["eval_seconds"].as_f64().unwrap() - 1e-6
+    );
+    assert!(s["best"]["eval"]["episodes"] == 100, "the solving policy is scored on the test seeds");
+    println!("{}", String::from_utf8_lossy(&o.stdout));
+    let _ = std::fs::remove_dir_all(out);
+}
