@@ -87,11 +87,13 @@ fn kill_part_way(args: &[String], dir: &Path) {
 
 /// `value` without the fields that time the run (they differ between any two runs).
 fn untimed(mut value: Value) -> Value {
-    const TIMED: [&str; 7] = [
+    const TIMED: [&str; 9] = [
         "train_seconds",
         "env_steps_per_second",
         "eval_seconds",
+        "test_eval_seconds",
         "first_eval_300_seconds",
+        "first_eval_300_wall_seconds",
         "sps",
         "wall_time",
         "timings",
