@@ -52,7 +52,10 @@ async function sample() {
 }
 
 try {
-  await page.goto(`${url}?algo=ppo&preset=tuned&renderer=canvas2d`);
+  // parallel=6: all six train at once, the load this soak is about. In the page's turns (one
+  // at a time on two cores) each run would reach in a 2-minute run a sixth of the training the
+  // warm-up assumes, and a worker's wasm memory still climbs to its high-water mark after it.
+  await page.goto(`${url}?algo=ppo&preset=tuned&renderer=canvas2d&parallel=6`);
   await page.waitForFunction(() => window.walkerLab?.renderer, null, { timeout: 60000 });
   await page.click('#sweep');
   await page.waitForFunction(() => window.walkerLab.runs === 6 && window.walkerLab.table.every((r) => r.steps > 0), null, { timeout: 120000 });
