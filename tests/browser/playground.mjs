@@ -241,6 +241,9 @@ try {
   // A browser restart (the same profile, a new browser process): the run comes back.
   await page.click('#start');
   await page.waitForFunction(() => window.walkerLab.table[0]?.saved, null, { timeout: 60000 });
+  // The row says saved when the write starts; give IndexedDB a moment to commit it before the
+  // browser is closed (closing at once lost the write on a loaded machine: no run came back).
+  await page.waitForTimeout(3000);
   const id = await page.evaluate(() => window.walkerLab.table[0].id);
   await ctx.close();
   ctx = await launch();
