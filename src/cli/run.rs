@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
 use walker_lab::algo::checkpoint::Checkpoint;
 use walker_lab::algo::policy_file::PolicyFile;
@@ -14,6 +14,7 @@ use walker_lab::env::EnvConfig;
 
 use super::checkpointing::{self, Checkpointing, CurvePoint, Progress, RunFiles};
 use super::parallel::evaluate_parallel;
+use super::print::progress_bar;
 
 /// Whether an evaluation solves BipedalWalker-v3 (the core's rule, `algo::solved`).
 pub fn solved(s: &Summary) -> bool {
@@ -287,23 +288,6 @@ fn position(budget: Budget, trainer: &Trainer) -> u64 {
         Budget::Iterations(_) => trainer.iteration(),
         Budget::Steps(_) => trainer.global_step(),
     }
-}
-
-fn progress_bar(budget: Budget, show: bool) -> ProgressBar {
-    if !show {
-        return ProgressBar::hidden();
-    }
-    let (len, unit) = match budget {
-        Budget::Iterations(n) => (n, "iterations"),
-        Budget::Steps(n) => (n, "steps"),
-    };
-    let bar = ProgressBar::new(len);
-    bar.set_style(
-        ProgressStyle::with_template(&format!("{{elapsed_precise}} [{{bar:30}}] {{pos}}/{{len}} {unit} {{msg}}"))
-            .expect("template")
-            .progress_chars("=> "),
-    );
-    bar
 }
 
 /// Scores the policy on the selection seeds: the first solving evaluation, and the best policy
