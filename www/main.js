@@ -188,8 +188,8 @@ window.walkerLab = {
   get points() { return runs.selected?.series.y.length ?? 0; },
   get curves() { return runs.curves; },
   get firstFrameMs() { return firstFrameMs; },
-  /** Every run's id, steps, crash and whether a checkpoint of it is saved. */
-  get table() { return runs.list.map((r) => ({ id: r.id, steps: r.steps, crashed: r.crashed, saved: !!r.saved?.checkpoint, savedSteps: r.saved?.row.steps ?? 0 })); },
+  /** Every run's id, steps, crash and whether a checkpoint of it is saved (written and committed). */
+  get table() { return runs.list.map((r) => ({ id: r.id, steps: r.steps, crashed: r.crashed, saved: !!r.committed?.checkpoint, savedSteps: r.committed?.row.steps ?? 0 })); },
   /** Memory in bytes: the page's JS heap (Chromium) and wasm memory, and each run's worker's. */
   memory() {
     return {

@@ -115,7 +115,7 @@ export class Runs {
     const run = {
       id, cfg, steps: 0, iteration: 0, episodes: 0, seconds: 0, sps: 0, paused: false, policy: null,
       csv: [], firstMax300: undefined, firstMean300: undefined, series: new Series(label(cfg), colour),
-      worker: null, crashed: null, diverged: null, unsaved: null, saved: null, lastMessageAt: 0,
+      worker: null, crashed: null, diverged: null, unsaved: null, saved: null, committed: null, lastMessageAt: 0,
     };
     this.#runs.push(run);
     this.#plot.series.push(run.series);
@@ -154,6 +154,7 @@ export class Runs {
       if (this.#runs.length >= MAX_RUNS || this.#runs.some((r) => r.id === rec.id)) continue;
       const run = this.#add(rec.cfg, rec.colour ?? COLOURS[this.#runs.length % COLOURS.length], rec.id);
       this.#rewind(run, rec);
+      run.committed = rec;
       run.paused = !!rec.paused;
       if (rec.row.diverged) run.diverged = rec.row.diverged;
       else if (rec.checkpoint) this.#startWorker(run, { checkpoint: rec.checkpoint, paused: run.paused });
@@ -222,6 +223,7 @@ export class Runs {
     run.saved = rec;
     try {
       const dropped = await this.#store.put(rec);
+      run.committed = rec; // on disk: what a browser restart comes back to
       for (const d of dropped) {
         const other = this.#runs.find((r) => r.id === d.id);
         if (other) { other.unsaved = 'its checkpoint was dropped: storage is full'; if (other.saved) other.saved.checkpoint = null; }

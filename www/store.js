@@ -90,7 +90,9 @@ export class RunStore {
   async clear() { await this.#write((s) => s.clear()); }
 
   async #write(action) {
-    const tx = this.#db.transaction(STORE, 'readwrite');
+    // 'strict': the transaction completes once the write is flushed to disk, so a run the page
+    // calls saved survives a browser or machine crash, not only a reload.
+    const tx = this.#db.transaction(STORE, 'readwrite', { durability: 'strict' });
     const finished = done(tx);
     action(tx.objectStore(STORE));
     await finished;

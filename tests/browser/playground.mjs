@@ -240,17 +240,21 @@ try {
 
   // A browser restart (the same profile, a new browser process): the run comes back.
   await page.click('#start');
-  await page.waitForFunction(() => window.walkerLab.table[0]?.saved, null, { timeout: 60000 });
-  // The row says saved when the write starts; give IndexedDB a moment to commit it before the
-  // browser is closed (closing at once lost the write on a loaded machine: no run came back).
-  await page.waitForTimeout(3000);
+  // `saved` is true once a checkpoint's write has committed (strict durability: on disk).
+  await page.waitForFunction(() => window.walkerLab.table[0]?.saved, null, { timeout: 60000 }).catch(async (e) => {
+    const seen = await page.evaluate(() => ({ table: window.walkerLab.table, error: document.getElementById('form-error')?.textContent }));
+    throw new Error(`the new run's checkpoint was never committed: ${JSON.stringify(seen)} (${e.message})`);
+  });
   const id = await page.evaluate(() => window.walkerLab.table[0].id);
   await ctx.close();
   ctx = await launch();
   page = ctx.pages()[0] ?? (await ctx.newPage());
   page.on('pageerror', (e) => errors.push(String(e)));
   await page.goto(url);
-  await page.waitForFunction(() => window.walkerLab?.runs === 1 && window.walkerLab.table[0].steps > 0, null, { timeout: 30000 });
+  await page.waitForFunction(() => window.walkerLab?.runs === 1 && window.walkerLab.table[0].steps > 0, null, { timeout: 30000 }).catch(async (e) => {
+    const seen = await page.evaluate(() => ({ runs: window.walkerLab?.runs, table: window.walkerLab?.table, note: document.getElementById('saved-note')?.textContent, error: document.getElementById('form-error')?.textContent }));
+    throw new Error(`after a browser restart the run is not back: ${JSON.stringify(seen)} (${e.message})`);
+  });
   assert.equal(await page.evaluate(() => window.walkerLab.table[0].id), id, 'the same run after a browser restart');
   step('after a browser restart the run is back');
   await page.click('#forget');
