@@ -13,6 +13,7 @@ pub mod env;
 pub mod hash;
 pub mod knobs;
 pub mod nn;
+pub mod par;
 pub mod random;
 pub mod render;
 pub mod seed;

@@ -60,9 +60,19 @@ fn main() {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
-    // The same matrix kernel built for the widest vectors this CPU has (same bits).
+    // The same matrix kernel built for the widest vectors this CPU has (same bits), and a pool
+    // of threads for a run's parallel steps (same bits for any number): every core, or as many
+    // as `train --threads` asks for.
     #[cfg(not(target_arch = "wasm32"))]
-    walker_lab::native::install_fastest_kernel();
+    {
+        walker_lab::native::install_fastest_kernel();
+        let wanted = match &cli.command {
+            Command::Train(a) => a.threads,
+            Command::Bench(a) => a.threads,
+            _ => 1,
+        };
+        walker_lab::native::install_threads(wanted.max(cli::parallel::threads()));
+    }
     let result = match cli.command {
         Command::Train(a) => train_cmd::train(a),
         Command::Sweep(a) => sweep::sweep(a),

@@ -11,6 +11,20 @@
 use crate::nn::kernels::{gemm_blocked, set_kernels, ALayout, Kernels};
 use crate::nn::math::tanh_slice;
 
+mod pool;
+pub use pool::Pool;
+
+/// Installs a pool of `threads` threads (the caller's included) for the core's parallel steps
+/// (`crate::par`), once per process; returns the pool's size (the first install's, if one was
+/// already made).
+pub fn install_threads(threads: usize) -> usize {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        crate::par::set_executor(Box::new(Pool::new(threads)));
+    });
+    crate::par::installed_threads()
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn gemm_avx2(layout: ALayout, m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {

@@ -284,10 +284,11 @@ impl ActorCritic {
         }
         let t1 = self.clock.now();
         self.clock.timings.policy += t1 - t0;
-        for e in 0..n {
-            let action: Action = actions[e * ACT_DIM..(e + 1) * ACT_DIM].try_into().expect("ACT_DIM");
+        let actions: Vec<Action> = actions.chunks_exact(ACT_DIM).map(|a| a.try_into().expect("ACT_DIM")).collect();
+        // The envs' physics side by side over the threads; what follows goes in env order.
+        let steps = self.pool.step_all(&actions, self.iteration).map_err(|err| err.to_string())?;
+        for (e, (s, action)) in steps.into_iter().zip(actions).enumerate() {
             let logp = log_prob(&means[e * ACT_DIM..(e + 1) * ACT_DIM], &self.nets.actor.log_std, &action);
-            let s = self.pool.step(e, &action, self.iteration).map_err(|err| err.to_string())?;
             let ended = s.step.terminated || s.step.truncated;
             let reward = if self.settings.normalize_reward {
                 self.reward_scaler.scale(e, s.step.reward, ended)

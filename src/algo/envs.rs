@@ -1,11 +1,12 @@
-//! A pool of environments stepped in lock-step by one thread, with automatic reset, episode
-//! bookkeeping and the seeds of training episodes.
+//! A pool of environments stepped in lock-step (their physics side by side over the threads,
+//! `crate::par`), with automatic reset, episode bookkeeping and the seeds of training episodes.
 
 use serde::{Deserialize, Serialize};
 
 use super::metrics::EpisodeRecord;
-use crate::env::{Action, BipedalWalker, EnvConfig, EnvError, Observation, Step};
+use crate::env::{check_action, Action, BipedalWalker, EnvConfig, EnvError, Observation, Step};
 use crate::hash::Fnv1a;
+use crate::par;
 use crate::random::splitmix64;
 
 /// Seed of training episode `k` of a run seeded `run_seed`: always ≥ 2⁶³, so training never
@@ -120,33 +121,73 @@ impl EnvPool {
     /// Steps env `e`; on the episode's end, records it and resets the env with the next seed.
     pub fn step(&mut self, e: usize, action: &Action, iteration: u64) -> Result<PoolStep, EnvError> {
         let step = self.envs[e].step(action)?;
+        let (finished, next_seed) = self.record(e, action, &step, iteration);
+        let next_obs = match next_seed {
+            Some(seed) => self.envs[e].reset(seed),
+            None => step.obs,
+        };
+        self.obs[e] = next_obs;
+        Ok(PoolStep { step, next_obs, finished })
+    }
+
+    /// Steps every env once, env `e` with `actions[e]`: the same as [`EnvPool::step`] for each
+    /// env in order, with the physics of the steps and of the resets run side by side over the
+    /// threads (`crate::par`). The bookkeeping (counters, records, the next episodes' seeds)
+    /// goes in env order, so the results do not depend on the thread count. Refused as a whole,
+    /// before anything changes, if an action is not finite.
+    pub fn step_all(&mut self, actions: &[Action], iteration: u64) -> Result<Vec<PoolStep>, EnvError> {
+        assert_eq!(actions.len(), self.len(), "step_all: one action per env");
+        for a in actions {
+            check_action(a)?;
+        }
+        let steps = par::map_mut(&mut self.envs, |e, env| env.step(&actions[e]));
+        let steps: Vec<Step> = steps.into_iter().collect::<Result<_, _>>()?;
+        let mut ends = Vec::with_capacity(steps.len());
+        for (e, step) in steps.iter().enumerate() {
+            ends.push(self.record(e, &actions[e], step, iteration));
+        }
+        let fresh = par::map_mut(&mut self.envs, |e, env| ends[e].1.map(|seed| env.reset(seed)));
+        let mut out = Vec::with_capacity(steps.len());
+        for (e, ((step, (finished, _)), fresh)) in steps.into_iter().zip(ends).zip(fresh).enumerate() {
+            let next_obs = fresh.unwrap_or(step.obs);
+            self.obs[e] = next_obs;
+            out.push(PoolStep { step, next_obs, finished });
+        }
+        Ok(out)
+    }
+
+    /// The bookkeeping of env `e`'s step: its action kept, the counters moved on, and on the
+    /// episode's end its record and the seed to reset it with (the env is not reset here).
+    fn record(
+        &mut self,
+        e: usize,
+        action: &Action,
+        step: &Step,
+        iteration: u64,
+    ) -> (Option<EpisodeRecord>, Option<u64>) {
         self.actions[e].push(*action);
         self.global_step += 1;
         self.returns[e] += step.reward;
         self.lengths[e] += 1;
-        let mut finished = None;
-        let next_obs = if step.terminated || step.truncated {
-            finished = Some(EpisodeRecord {
-                episode: self.finished,
-                global_step: self.global_step,
-                iteration,
-                episodic_return: self.returns[e],
-                episodic_length: self.lengths[e],
-                terminated: step.terminated,
-            });
-            self.finished += 1;
-            self.returns[e] = 0.0;
-            self.lengths[e] = 0;
-            let obs = self.envs[e].reset(training_episode_seed(self.run_seed, self.started));
-            self.actions[e].clear();
-            self.episodes[e] = self.started;
-            self.started += 1;
-            obs
-        } else {
-            step.obs
+        if !(step.terminated || step.truncated) {
+            return (None, None);
+        }
+        let finished = EpisodeRecord {
+            episode: self.finished,
+            global_step: self.global_step,
+            iteration,
+            episodic_return: self.returns[e],
+            episodic_length: self.lengths[e],
+            terminated: step.terminated,
         };
-        self.obs[e] = next_obs;
-        Ok(PoolStep { step, next_obs, finished })
+        self.finished += 1;
+        self.returns[e] = 0.0;
+        self.lengths[e] = 0;
+        self.actions[e].clear();
+        self.episodes[e] = self.started;
+        let seed = training_episode_seed(self.run_seed, self.started);
+        self.started += 1;
+        (Some(finished), Some(seed))
     }
 }
 

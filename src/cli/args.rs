@@ -33,6 +33,14 @@ pub fn parse_physics(text: &str) -> Result<PhysicsSettings, String> {
     serde_json::from_str(text).map_err(|e| format!("--physics {text}: {e}"))
 }
 
+/// `--threads`: a whole number of at least 1 (clap names the value refused).
+pub fn at_least_one(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!("must be a whole number of threads, at least 1 (got {text:?})")),
+    }
+}
+
 /// `--seed`: a whole number, or `random` for one drawn from the OS (`walker_lab::seed`) when the
 /// command starts, after every flag has been checked.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

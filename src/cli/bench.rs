@@ -37,11 +37,19 @@ pub struct BenchArgs {
     /// the median (a shared machine's noise only ever slows a run down), 1..=100.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100))]
     pub repeat: u32,
+    /// Threads for the training loops and the MLP figures (1: per core, the default). A run
+    /// gives the same bits on any number; this measures how much faster it goes.
+    #[arg(long, default_value_t = 1, value_parser = super::args::at_least_one)]
+    pub threads: usize,
     #[arg(long)]
     pub json: bool,
 }
 
 pub fn bench(a: BenchArgs) -> Result<(), String> {
+    walker_lab::par::with_threads(a.threads, || bench_on_threads(a))
+}
+
+fn bench_on_threads(a: BenchArgs) -> Result<(), String> {
     let all = a.only == "all";
     if all || a.only == "env" {
         bench_env(&a)?;

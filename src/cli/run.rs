@@ -143,7 +143,7 @@ pub struct RunOptions {
     pub eval_episodes: u64,
     /// The held-out evaluation's seeds are test_first_seed..test_first_seed + eval_episodes.
     pub test_first_seed: u64,
-    /// Threads for evaluation; training itself is one thread.
+    /// Threads for training (the same bits for any number, `walker_lab::par`) and evaluation.
     pub threads: usize,
     /// Show a progress bar and the periodic evaluations on stderr.
     pub progress: bool,
@@ -170,6 +170,14 @@ pub struct RunOutput {
 /// (`resume`), writing each iteration's metrics and each finished training episode to `files`,
 /// and checkpoints as `opts.checkpoint` says (also at the end and when interrupted).
 pub fn run(
+    opts: &RunOptions,
+    resume: Option<(Checkpoint, Progress)>,
+    files: &mut RunFiles,
+) -> Result<RunOutput, String> {
+    walker_lab::par::with_threads(opts.threads, || run_on_threads(opts, resume, files))
+}
+
+fn run_on_threads(
     opts: &RunOptions,
     resume: Option<(Checkpoint, Progress)>,
     files: &mut RunFiles,

@@ -65,8 +65,9 @@ pub struct TrainArgs {
     /// test-evaluation seconds apart. Needs --eval-every.
     #[arg(long, conflicts_with = "resume")]
     pub until_solved: bool,
-    /// Threads for evaluation (training itself is one thread).
-    #[arg(long, default_value_t = 2)]
+    /// Threads for training and evaluation (default: every core). Any number gives the same
+    /// run, bit for bit.
+    #[arg(long, default_value_t = super::parallel::threads(), value_parser = super::args::at_least_one)]
     pub threads: usize,
     #[arg(long)]
     pub json: bool,

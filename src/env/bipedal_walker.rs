@@ -130,6 +130,14 @@ pub enum EnvError {
     NonFiniteAction { index: usize, value: f32 },
 }
 
+/// The error [`BipedalWalker::step`] refuses `action` with, if any: its first non-finite component.
+pub fn check_action(action: &Action) -> Result<(), EnvError> {
+    match action.iter().enumerate().find(|(_, a)| !a.is_finite()) {
+        Some((index, &value)) => Err(EnvError::NonFiniteAction { index, value }),
+        None => Ok(()),
+    }
+}
+
 impl fmt::Display for EnvError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -244,9 +252,7 @@ impl BipedalWalker {
 
     /// Advances one 20 ms step. Refuses a non-finite action without changing anything.
     pub fn step(&mut self, action: &Action) -> Result<Step, EnvError> {
-        if let Some((index, &value)) = action.iter().enumerate().find(|(_, a)| !a.is_finite()) {
-            return Err(EnvError::NonFiniteAction { index, value });
-        }
+        check_action(action)?;
         self.world.set_motors(action);
         self.world.step();
         self.steps += 1;

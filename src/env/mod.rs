@@ -12,7 +12,7 @@ pub mod randomization;
 pub mod rng;
 pub mod terrain;
 
-pub use bipedal_walker::{Action, BipedalWalker, EnvConfig, EnvError, Observation, Step};
+pub use bipedal_walker::{check_action, Action, BipedalWalker, EnvConfig, EnvError, Observation, Step};
 pub use heuristic::{Heuristic, HeuristicParams};
 pub use physics::PhysicsSettings;
 pub use randomization::{Perturbation, Randomization};

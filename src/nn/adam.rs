@@ -2,7 +2,11 @@
 //! gradient-norm clipping (PyTorch's `clip_grad_norm_`).
 
 use super::math::flush;
+use crate::par;
 use serde::{Deserialize, Serialize};
+
+/// Below this many parameters an update runs on one thread.
+const MIN_PARALLEL_PARAMS: usize = 8192;
 
 /// Adam over one flat parameter vector.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -57,24 +61,43 @@ impl Adam {
         let step_size = (self.lr as f64 / bias1) as f32;
         let bias2_sqrt = bias2.sqrt() as f32;
         let (b1, b2, eps) = (self.beta1, self.beta2, self.eps);
-        // The loop is bound by its divisions. Once β₂ᵗ is too small to move 1 − β₂ᵗ in f32
-        // (t ≳ 16,600 at β₂ = 0.999), the first one divides by exactly 1, which changes nothing:
-        // dropping it then gives the same bits, faster.
-        if bias2_sqrt == 1.0 {
-            for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(&mut self.m).zip(&mut self.v) {
+        // Each parameter's update reads only its own gradient and moments, so slices of them go
+        // to the threads (`crate::par`) with the same bits as one loop.
+        let update = |params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32]| {
+            // The loop is bound by its divisions. Once β₂ᵗ is too small to move 1 − β₂ᵗ in f32
+            // (t ≳ 16,600 at β₂ = 0.999), the first one divides by exactly 1, which changes
+            // nothing: dropping it then gives the same bits, faster.
+            if bias2_sqrt == 1.0 {
+                for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(m).zip(v) {
+                    *m = b1 * *m + (1.0 - b1) * g;
+                    *v = b2 * *v + (1.0 - b2) * g * g;
+                    let denom = v.sqrt() + eps;
+                    *p = flush(*p - step_size * (*m / denom));
+                }
+                return;
+            }
+            for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(m).zip(v) {
                 *m = b1 * *m + (1.0 - b1) * g;
                 *v = b2 * *v + (1.0 - b2) * g * g;
-                let denom = v.sqrt() + eps;
+                let denom = v.sqrt() / bias2_sqrt + eps;
                 *p = flush(*p - step_size * (*m / denom));
             }
-            return;
+        };
+        let cuts = par::row_blocks(params.len(), params.len(), MIN_PARALLEL_PARAMS, 64);
+        if cuts.len() <= 2 {
+            return update(params, grads, &mut self.m, &mut self.v);
         }
-        for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(&mut self.m).zip(&mut self.v) {
-            *m = b1 * *m + (1.0 - b1) * g;
-            *v = b2 * *v + (1.0 - b2) * g * g;
-            let denom = v.sqrt() / bias2_sqrt + eps;
-            *p = flush(*p - step_size * (*m / denom));
+        let mut parts = Vec::with_capacity(cuts.len() - 1);
+        let (mut p, mut m, mut v) = (params, &mut self.m[..], &mut self.v[..]);
+        for w in cuts.windows(2) {
+            let len = w[1] - w[0];
+            let (p0, p1) = p.split_at_mut(len);
+            let (m0, m1) = m.split_at_mut(len);
+            let (v0, v1) = v.split_at_mut(len);
+            parts.push((p0, &grads[w[0]..w[1]], m0, v0));
+            (p, m, v) = (p1, m1, v1);
         }
+        par::map_mut(&mut parts, |_, (p, g, m, v)| update(p, g, m, v));
     }
 }
 

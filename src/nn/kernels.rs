@@ -6,18 +6,31 @@
 //! The core calls them through [`kernels`]: the portable builds, unless an edge installed builds
 //! of the same source for wider vectors ([`set_kernels`]; `walker_lab::native` does it for AVX2
 //! and AVX-512). No fused multiply-add anywhere, so every build gives the same bits.
+//!
+//! Where an edge installed threads (`crate::par`), [`gemm_acc`], [`gemm_acc_at`] and [`tanh`]
+//! split their output by rows over them. Each element is still computed whole, by one thread,
+//! with the same sum, so the split changes no bit.
 
 use super::math;
+use crate::par;
 
-/// How the kernel reads `a`: row-major m × k ([`gemm_acc`]), or stored transposed, k × m
-/// ([`gemm_acc_at`], for the weight gradient `xᵀ · dy` without transposing `x`).
+/// Below this many multiply-adds a product runs on one thread: splitting it would cost more in
+/// handing work over than it saves (`wl bench --only mlp` on 2 cores).
+const MIN_PARALLEL_MACS: usize = 96 * 1024;
+/// Below this many values a tanh layer runs on one thread.
+const MIN_PARALLEL_TANH: usize = 4096;
+
+/// How the kernel reads `a`: row-major m × k ([`gemm_acc`]), or stored transposed, k rows of
+/// `stride` ≥ m values of which the first m are used ([`gemm_acc_at`], for the weight gradient
+/// `xᵀ · dy` without transposing `x`; a stride above m lets a thread take a block of rows).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ALayout {
     RowMajor,
-    Transposed,
+    Transposed { stride: usize },
 }
 
-/// A matrix kernel `c += op(a) · b` (layout, m, k, n, a, b, c); see [`gemm_blocked`].
+/// A matrix kernel `c += op(a) · b` (layout, m, k, n, a, b, c); see [`gemm_blocked`]. `c` is
+/// m × n row-major, `b` k × n.
 pub type GemmKernel = fn(ALayout, usize, usize, usize, &[f32], &[f32], &mut [f32]);
 
 /// `out = transpose(a)` for row-major `a` (rows, cols); see [`transpose`].
@@ -60,13 +73,54 @@ pub fn kernels() -> Kernels {
 
 /// `c += a · b` for row-major `a` (m × k), `b` (k × n), `c` (m × n), with the installed kernel.
 pub fn gemm_acc(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
-    (kernels().gemm)(ALayout::RowMajor, m, k, n, a, b, c)
+    gemm_rows(false, m, k, n, a, b, c)
 }
 
 /// `c += aᵀ · b` where `a` is stored k × m (row-major), with the installed kernel: the same sums
 /// as `gemm_acc` on the transposed matrix.
 pub fn gemm_acc_at(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
-    (kernels().gemm)(ALayout::Transposed, m, k, n, a, b, c)
+    gemm_rows(true, m, k, n, a, b, c)
+}
+
+/// The installed kernel on blocks of c's rows, one per thread (`crate::par`); row blocks are
+/// multiples of 8 rows, so each keeps the kernel's full register blocks (4 and 8 rows high).
+fn gemm_rows(at: bool, m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
+    let gemm = kernels().gemm;
+    let layout = if at { ALayout::Transposed { stride: m } } else { ALayout::RowMajor };
+    let cuts = par::row_blocks(m, m * k * n, MIN_PARALLEL_MACS, 8);
+    if cuts.len() <= 2 {
+        return gemm(layout, m, k, n, a, b, c);
+    }
+    assert!(a.len() >= m * k && c.len() >= m * n, "gemm: operand too short");
+    let mut blocks = Vec::with_capacity(cuts.len() - 1);
+    let mut rest = &mut c[..m * n];
+    for w in cuts.windows(2) {
+        let (block, tail) = rest.split_at_mut((w[1] - w[0]) * n);
+        blocks.push((w[0], w[1], block));
+        rest = tail;
+    }
+    par::map_mut(&mut blocks, |_, (r0, r1, block)| {
+        let a_block = if at { &a[*r0..] } else { &a[*r0 * k..*r1 * k] };
+        gemm(layout, *r1 - *r0, k, n, a_block, b, block)
+    });
+}
+
+/// `out[i] = tanh(x[i])` with the installed kernel, in slices over the threads (`crate::par`).
+pub fn tanh(x: &[f32], out: &mut [f32]) {
+    let kernel = kernels().tanh;
+    assert_eq!(x.len(), out.len(), "tanh: lengths differ");
+    let cuts = par::row_blocks(x.len(), x.len(), MIN_PARALLEL_TANH, 64);
+    if cuts.len() <= 2 {
+        return kernel(x, out);
+    }
+    let mut parts: Vec<(&[f32], &mut [f32])> = Vec::with_capacity(cuts.len() - 1);
+    let mut rest = &mut out[..];
+    for w in cuts.windows(2) {
+        let (part, tail) = rest.split_at_mut(w[1] - w[0]);
+        parts.push((&x[w[0]..w[1]], part));
+        rest = tail;
+    }
+    par::map_mut(&mut parts, |_, (x, out)| kernel(x, out));
 }
 
 /// `out = transpose(a)` (row-major `a`, rows × cols; `out` cols × rows), with the installed
@@ -115,28 +169,38 @@ pub fn gemm_blocked<const NR: usize>(
     b: &[f32],
     c: &mut [f32],
 ) {
-    assert!(a.len() >= m * k && b.len() >= k * n && c.len() >= m * n, "gemm: operand too short");
+    assert!(b.len() >= k * n && c.len() >= m * n, "gemm: operand too short");
     match layout {
-        ALayout::RowMajor => panels::<false, NR>(m, k, n, a, b, c),
-        ALayout::Transposed => panels::<true, NR>(m, k, n, a, b, c),
+        ALayout::RowMajor => {
+            assert!(a.len() >= m * k, "gemm: operand too short");
+            panels::<false, NR>((m, k, n, k), a, b, c)
+        }
+        ALayout::Transposed { stride } => {
+            assert!(stride >= m && (k == 0 || a.len() >= (k - 1) * stride + m), "gemm: operand too short");
+            panels::<true, NR>((m, k, n, stride), a, b, c)
+        }
     }
 }
 
+/// A product's m, k, n and a's row stride in storage (k row-major, the stride transposed).
+type Dims = (usize, usize, usize, usize);
+
 #[inline(always)]
-fn panels<const AT: bool, const NR: usize>(m: usize, k: usize, n: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
+fn panels<const AT: bool, const NR: usize>(dims: Dims, a: &[f32], b: &[f32], c: &mut [f32]) {
+    let n = dims.2;
     let mut j0 = 0;
     while j0 < n {
         let left = n - j0;
         j0 += if left >= NR {
-            panel::<AT, 4, NR>(m, j0, k, n, a, b, c)
+            panel::<AT, 4, NR>(dims, j0, a, b, c)
         } else if left >= 16 {
-            panel::<AT, 4, 16>(m, j0, k, n, a, b, c)
+            panel::<AT, 4, 16>(dims, j0, a, b, c)
         } else if left >= 8 {
-            panel::<AT, 8, 8>(m, j0, k, n, a, b, c)
+            panel::<AT, 8, 8>(dims, j0, a, b, c)
         } else if left >= 4 {
-            narrow::<AT, NR, 4>(m, j0, k, n, a, b, c)
+            narrow::<AT, NR, 4>(dims, j0, a, b, c)
         } else {
-            narrow::<AT, NR, 1>(m, j0, k, n, a, b, c)
+            narrow::<AT, NR, 1>(dims, j0, a, b, c)
         };
     }
 }
@@ -144,20 +208,19 @@ fn panels<const AT: bool, const NR: usize>(m: usize, k: usize, n: usize, a: &[f3
 /// Columns `j0..j0 + W` of every row: blocks of R rows, then single rows. Returns W.
 #[inline(always)]
 fn panel<const AT: bool, const R: usize, const W: usize>(
-    m: usize,
+    dims: Dims,
     j0: usize,
-    k: usize,
-    n: usize,
     a: &[f32],
     b: &[f32],
     c: &mut [f32],
 ) -> usize {
+    let m = dims.0;
     let m_full = m / R * R;
     for i0 in (0..m_full).step_by(R) {
-        block::<AT, R, W>(i0, j0, (m, k, n), a, b, c);
+        block::<AT, R, W>(i0, j0, dims, a, b, c);
     }
     for i in m_full..m {
-        block::<AT, 1, W>(i, j0, (m, k, n), a, b, c);
+        block::<AT, 1, W>(i, j0, dims, a, b, c);
     }
     W
 }
@@ -168,43 +231,34 @@ fn panel<const AT: bool, const R: usize, const W: usize>(
 /// row blocks as for wider panels.
 #[inline(always)]
 fn narrow<const AT: bool, const NR: usize, const W: usize>(
-    m: usize,
+    dims: Dims,
     j0: usize,
-    k: usize,
-    n: usize,
     a: &[f32],
     b: &[f32],
     c: &mut [f32],
 ) -> usize {
     if !AT {
-        return panel::<AT, 16, W>(m, j0, k, n, a, b, c);
+        return panel::<AT, 16, W>(dims, j0, a, b, c);
     }
     // As many rows as keep W columns of accumulators in a few vector registers.
     if NR >= 64 {
-        by_columns::<32, W>(m, j0, k, n, a, b, c)
+        by_columns::<32, W>(dims, j0, a, b, c)
     } else {
-        by_columns::<8, W>(m, j0, k, n, a, b, c)
+        by_columns::<8, W>(dims, j0, a, b, c)
     }
 }
 
 /// Columns `j0..j0 + W` of every row, `a` stored transposed: blocks of R rows held by column,
 /// then single rows. Returns W.
 #[inline(always)]
-fn by_columns<const R: usize, const W: usize>(
-    m: usize,
-    j0: usize,
-    k: usize,
-    n: usize,
-    a: &[f32],
-    b: &[f32],
-    c: &mut [f32],
-) -> usize {
+fn by_columns<const R: usize, const W: usize>(dims: Dims, j0: usize, a: &[f32], b: &[f32], c: &mut [f32]) -> usize {
+    let m = dims.0;
     let m_full = m / R * R;
     for i0 in (0..m_full).step_by(R) {
-        block_by_columns::<R, W>(i0, j0, (m, k, n), a, b, c);
+        block_by_columns::<R, W>(i0, j0, dims, a, b, c);
     }
     for i in m_full..m {
-        block::<true, 1, W>(i, j0, (m, k, n), a, b, c);
+        block::<true, 1, W>(i, j0, dims, a, b, c);
     }
     W
 }
@@ -216,7 +270,7 @@ fn by_columns<const R: usize, const W: usize>(
 fn block_by_columns<const R: usize, const W: usize>(
     i0: usize,
     j0: usize,
-    (m, k, n): (usize, usize, usize),
+    (_m, k, n, sa): Dims,
     a: &[f32],
     b: &[f32],
     c: &mut [f32],
@@ -228,7 +282,7 @@ fn block_by_columns<const R: usize, const W: usize>(
         }
     }
     for kk in 0..k {
-        let av: &[f32; R] = a[kk * m + i0..kk * m + i0 + R].try_into().expect("R");
+        let av: &[f32; R] = a[kk * sa + i0..kk * sa + i0 + R].try_into().expect("R");
         let bv: &[f32; W] = b[kk * n + j0..kk * n + j0 + W].try_into().expect("W");
         for (col, &bj) in acc.iter_mut().zip(bv) {
             for r in 0..R {
@@ -248,7 +302,7 @@ fn block_by_columns<const R: usize, const W: usize>(
 fn block<const AT: bool, const R: usize, const W: usize>(
     i0: usize,
     j0: usize,
-    (m, k, n): (usize, usize, usize),
+    (_m, k, n, sa): Dims,
     a: &[f32],
     b: &[f32],
     c: &mut [f32],
@@ -258,10 +312,10 @@ fn block<const AT: bool, const R: usize, const W: usize>(
         row.copy_from_slice(&c[(i0 + r) * n + j0..(i0 + r) * n + j0 + W]);
     }
     if AT {
-        // a[i][kk] is stored at kk · m + i: the block's R values for one kk are contiguous.
+        // a[i][kk] is stored at kk · stride + i: the block's R values for one kk are contiguous.
         for kk in 0..k {
             let bv: &[f32; W] = b[kk * n + j0..kk * n + j0 + W].try_into().expect("W");
-            let av: &[f32; R] = a[kk * m + i0..kk * m + i0 + R].try_into().expect("R");
+            let av: &[f32; R] = a[kk * sa + i0..kk * sa + i0 + R].try_into().expect("R");
             for (row, &av) in acc.iter_mut().zip(av) {
                 for j in 0..W {
                     row[j] += av * bv[j];
@@ -269,7 +323,7 @@ fn block<const AT: bool, const R: usize, const W: usize>(
             }
         }
     } else {
-        let a_rows: [&[f32]; R] = std::array::from_fn(|r| &a[(i0 + r) * k..(i0 + r + 1) * k]);
+        let a_rows: [&[f32]; R] = std::array::from_fn(|r| &a[(i0 + r) * sa..(i0 + r) * sa + k]);
         for kk in 0..k {
             let bv: &[f32; W] = b[kk * n + j0..kk * n + j0 + W].try_into().expect("W");
             for (row, a_row) in acc.iter_mut().zip(&a_rows) {

@@ -5,7 +5,7 @@
 //! Every sum has a fixed order written in the source (the matrix kernel sums in increasing k,
 //! whatever its blocking), so results are bit-identical across platforms.
 
-use super::kernels::{gemm_acc, gemm_acc_at, kernels, transpose_into};
+use super::kernels::{gemm_acc, gemm_acc_at, tanh, transpose_into};
 use super::mlp::{LayerSpec, BN_EPS};
 
 /// What a batch norm layer's training forward keeps for its backward.
@@ -130,7 +130,7 @@ fn linear_backward(
 
 fn tanh_forward(x: &[f32], y: &mut Vec<f32>) {
     y.resize(x.len(), 0.0);
-    (kernels().tanh)(x, y);
+    tanh(x, y);
 }
 
 fn tanh_backward(y: &[f32], dy: &[f32], dx: &mut Vec<f32>) {
