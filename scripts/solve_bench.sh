@@ -55,24 +55,31 @@ import json, os, statistics, sys
 algo, preset, threads, sb3 = sys.argv[1:5]
 rows = []
 print(f"time to solve, {algo} {preset}, {threads} threads, on {os.uname().nodename} ({os.cpu_count()} cores)")
-print("| seed | solved (selection) | env steps | wall to solving policy, s | training s | periodic eval s | test mean, our port | Gymnasium |")
-print("|---|---|---|---|---|---|---|---|")
+print("| seed | stopped solved (selection seeds) | env steps | wall-clock to the solving policy, s | of which training s | periodic evaluation s | test block, our port | test block, Gymnasium | solved in both |")
+print("|---|---|---|---|---|---|---|---|---|")
+both = ours_solved = 0
 for d in sys.argv[5:]:
     s = json.load(open(os.path.join(d, "summary.json")))
     best = (s.get("best") or {}).get("eval") or {}
     g = None
     gp = os.path.join(d, "gymnasium.json")
-    if os.path.exists(gp):
+    if os.path.exists(gp) and os.path.getsize(gp) > 0:
         g = json.load(open(gp))
     wall = s.get("first_eval_300_wall_seconds")
     rows.append((s, wall))
-    gtxt = f"{g['result']['mean']:.1f} ({'solved' if g.get('solved') else 'not solved'})" if g else "–"
+    ours_ok = best.get("episodes", 0) >= 100 and best.get("mean", float("-inf")) >= 300  # the one rule, as `wl eval`
+    ours = f"{best['mean']:.1f} ({'solved' if ours_ok else 'not solved'})" if best else "–"
+    gym_ok = bool(g and g.get("solved"))
+    gtxt = f"{g['result']['mean']:.1f} ({'solved' if gym_ok else 'not solved'})" if g else "–"
+    both += ours_ok and gym_ok
+    ours_solved += ours_ok
     print(f"| {s['seed']} | {'yes' if s.get('stopped_solved') else 'no'} | {s['env_steps']:,} | "
-          f"{wall if wall is None else round(wall, 1)} | {s['train_seconds']:.1f} | {s.get('eval_seconds', 0):.1f} | "
-          f"{best.get('mean', float('nan')):.1f} | {gtxt} |")
+          f"{'–' if wall is None else round(wall, 1)} | {s['train_seconds']:.1f} | {s.get('eval_seconds', 0):.1f} | "
+          f"{ours} | {gtxt} | {'yes' if ours_ok and gym_ok else 'no'} |")
+print(f"solved on the test block in our port: {ours_solved} of {len(rows)}; in both envs: {both} of {len(rows)}")
 walls = [w for _, w in rows if w is not None]
 if walls:
-    print(f"solved {len(walls)} of {len(rows)}; wall-clock to the solving policy: median {statistics.median(walls):.1f} s, "
+    print(f"stopped solved {len(walls)} of {len(rows)}; wall-clock to the solving policy: median {statistics.median(walls):.1f} s, "
           f"min {min(walls):.1f}, max {max(walls):.1f}")
     steps = statistics.median([s["env_steps"] for s, w in rows if w is not None])
     if sb3:
