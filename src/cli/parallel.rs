@@ -13,8 +13,9 @@ pub fn threads() -> usize {
     std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
 }
 
-/// Runs `run(env, seed)` for every seed, the seeds split across `threads` threads (each with
-/// its own env), results in seed order.
+/// Runs `run(env, seed)` for every seed on `threads` threads (each with its own env), each
+/// thread taking the next seed when it is free (episodes differ in length: a fall ends one in a
+/// few dozen steps, a walk lasts 1,600), results in seed order.
 pub fn parallel_map<T: Send>(
     config: &EnvConfig,
     seeds: &[u64],
@@ -22,20 +23,21 @@ pub fn parallel_map<T: Send>(
     run: impl Fn(&mut BipedalWalker, u64) -> T + Sync,
 ) -> Vec<T> {
     let threads = threads.clamp(1, seeds.len().max(1));
-    let chunk = seeds.len().div_ceil(threads);
+    let next = AtomicUsize::new(0);
+    let slots: Vec<Mutex<Option<T>>> = seeds.iter().map(|_| Mutex::new(None)).collect();
     std::thread::scope(|s| {
-        let handles: Vec<_> = seeds
-            .chunks(chunk.max(1))
-            .map(|part| {
-                let run = &run;
-                s.spawn(move || {
-                    let mut env = BipedalWalker::new(config.clone());
-                    part.iter().map(|&seed| run(&mut env, seed)).collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles.into_iter().flat_map(|h| h.join().expect("episode thread")).collect()
-    })
+        for _ in 0..threads {
+            s.spawn(|| {
+                let mut env = BipedalWalker::new(config.clone());
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&seed) = seeds.get(i) else { break };
+                    *slots[i].lock().expect("slot") = Some(run(&mut env, seed));
+                }
+            });
+        }
+    });
+    slots.into_iter().map(|s| s.into_inner().expect("slot").expect("every seed ran")).collect()
 }
 
 /// Runs episodes for `seeds` on `threads` threads, in seed order.
