@@ -65,6 +65,7 @@ fn a_ppo_run_of_several_iterations_is_the_same_on_1_and_2_threads() {
 #[test]
 fn products_split_over_threads_sum_like_a_naive_loop() {
     let _turn = install();
+    let before = walker_lab::par::parallel_steps();
     with_threads(8, || {
         check_gemm_against_naive_loop();
         check_transpose_against_definition();
@@ -92,6 +93,7 @@ fn products_split_over_threads_sum_like_a_naive_loop() {
             assert!(got_t.iter().zip(&want).all(|(p, q)| p.to_bits() == q.to_bits()), "gemm_acc_at at {m}×{k}×{n}");
         }
     });
+    assert!(walker_lab::par::parallel_steps() > before, "no product was split");
 }
 
 /// A task that panics on a worker: the panic reaches the caller, and the pool goes on working.

@@ -169,12 +169,12 @@ impl Executor for Pool {
         s.done.store(0, Ordering::Release);
         s.joined.store(0, Ordering::Release);
         let epoch = s.epoch.load(Ordering::Acquire) + 1;
-        *lock(&s.step) = Some(Step { task, tasks, helpers, epoch });
+        let step = Step { task, tasks, helpers, epoch };
+        *lock(&s.step) = Some(step);
         s.epoch.store(epoch, Ordering::Release);
         if *lock(&s.sleeping) > 0 {
             s.wake.notify_all();
         }
-        let step = Step { task, tasks, helpers, epoch };
         work(s, &step);
         while s.done.load(Ordering::Acquire) < tasks {
             std::hint::spin_loop();
