@@ -223,6 +223,8 @@ export class Runs {
     run.saved = rec;
     try {
       const dropped = await this.#store.put(rec);
+      // Removed (or forgotten) while the write was in flight: it must not come back.
+      if (!this.#runs.includes(run)) return void (await this.#store.delete(run.id));
       run.committed = rec; // on disk: what a browser restart comes back to
       for (const d of dropped) {
         const other = this.#runs.find((r) => r.id === d.id);
