@@ -5,7 +5,9 @@
 # (OUT/index.html, OUT/www/...) so no path in the page changes. Beside each compressible file go a
 # `gzip -9 -n` and a `brotli -q 11` copy (.gz, .br) for hosts that serve them as they are (nginx
 # gzip_static / brotli_static, Apache MultiViews), and OUT/.nojekyll so GitHub Pages serves the
-# tree untouched. Cargo runs offline: once the crates are fetched (the first run does that, the
+# tree untouched. OUT/sw.js (the service worker that isolates the page where the host sends no
+# COOP/COEP headers) and OUT/_headers (the headers, for hosts that read that file) sit beside
+# index.html. Cargo runs offline: once the crates are fetched (the first run does that, the
 # only network step) the build needs no network.
 # Usage: scripts/build-site.sh [OUT]   (default dist/; OUT is replaced as a whole)
 set -euo pipefail
@@ -36,7 +38,10 @@ wasm-pack build --target web --release --out-dir www/pkg --no-pack
 # Build beside OUT, then swap it in, so a server already serving OUT never sees half a site.
 tmp=$(mktemp -d "$out.new.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
-cp index.html "$tmp/"
+cp index.html sw.js "$tmp/"
+# Hosts that read a _headers file (Netlify, Cloudflare Pages) isolate the page with it; the rest
+# get the same headers from sw.js (www/isolation.js).
+printf '/*\n  Cross-Origin-Opener-Policy: same-origin\n  Cross-Origin-Embedder-Policy: require-corp\n  Cross-Origin-Resource-Policy: same-origin\n' > "$tmp/_headers"
 find www -type f \( -name '*.js' -o -name '*.css' -o -name '*.json' -o -name '*.html' \
     -o -name '*.wasm' -o -name '*.png' -o -name '*.svg' \) \
   ! -path '*/.*' ! -path 'www/pkg/package.json' ! -name '*.test.*' ! -name '*.spec.*' -print0 \

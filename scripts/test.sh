@@ -4,7 +4,8 @@
 # Gymnasium scorer against the CLI in Box2D's own env (a pinned venv from PyPI, made on first
 # use), the static site scripts/build-site.sh writes (tests/node/site.mjs), and the playground end
 # to end in headless Chromium, on its WebGL2 and its WebGPU path, then every other
-# tests/browser/*.mjs, against that site (dist/) served by a plain static server.
+# tests/browser/*.mjs, against that site (dist/) served by a static server that sends the COOP/COEP
+# headers (scripts/static_server.py), and one that does not (tests/browser/workers.mjs).
 #
 # `--slow` runs only the slow learning checks instead (the `#[ignore]`d tests: e.g. tuned PPO
 # lifting its return well above random within 400k env steps; a few minutes on 2 cores).
@@ -43,6 +44,8 @@ wasm-pack build --target nodejs --release --out-dir target/pkg-node --no-pack
 node tests/node/smoke.mjs target/pkg-node
 step "Node: a checkpoint from the native CLI resumes in the wasm build to the same bits"
 node tests/node/checkpoint.mjs target/pkg-node target/debug/walker-lab
+step "Node: a run's envs shared across worker threads over SharedArrayBuffers give the bits of one"
+node tests/node/shards.mjs target/pkg-node
 step "Gymnasium: scripts/gymnasium_eval.py against wl act and wl eval, in Box2D's own env"
 # The pinned venv is made on first use (scripts/gymnasium.sh); target/debug/walker-lab is the
 # binary cargo test built for tests/cli.rs.
@@ -50,21 +53,30 @@ bash scripts/gymnasium.sh tests/gymnasium/eval_test.py target/debug/walker-lab
 step "the static site: scripts/build-site.sh writes dist/, tests/node/site.mjs checks it"
 bash scripts/build-site.sh dist
 node tests/node/site.mjs dist
-step "browser: the playground in headless Chromium (dist/ served by a plain static server)"
+step "browser: the playground in headless Chromium (dist/ served as a host would, cross-origin isolating)"
 port=${TEST_PORT:-8799}
 url="http://127.0.0.1:$port/"
-python3 -m http.server "$port" --bind 127.0.0.1 --directory dist > target/serve.log 2>&1 &
-server=$!
-trap 'kill "$server" 2>/dev/null || true' EXIT
-# The server must be ours: another one on the port (a developer's, serving another tree) would
+# And beside it a plain server (no headers, as GitHub Pages), where the page's service worker
+# isolates it (tests/browser/workers.mjs).
+plain_url="http://127.0.0.1:$((port + 1))/"
+servers=()
+trap 'kill "${servers[@]}" 2>/dev/null || true' EXIT
+# The servers must be ours: another one on the port (a developer's, serving another tree) would
 # answer the wait loop and the tests would run against the wrong page.
-for _ in $(seq 1 600); do
-  kill -0 "$server" 2>/dev/null || { cat target/serve.log; echo "the static server on port $port stopped (is the port taken? TEST_PORT=... picks another)"; exit 1; }
-  python3 -c "import sys, urllib.request; urllib.request.urlopen(sys.argv[1])" "$url" 2>/dev/null && break
-  sleep 1
-done
-sleep 0.5
-kill -0 "$server" 2>/dev/null || { cat target/serve.log; echo "the static server on port $port stopped (is the port taken?)"; exit 1; }
+serve() { # PORT LOG [--plain]
+  python3 scripts/static_server.py dist "$1" "${@:3}" > "$2" 2>&1 &
+  servers+=($!)
+  local pid=$!
+  for _ in $(seq 1 600); do
+    kill -0 "$pid" 2>/dev/null || { cat "$2"; echo "the static server on port $1 stopped (is the port taken? TEST_PORT=... picks another)"; exit 1; }
+    python3 -c "import sys, urllib.request; urllib.request.urlopen(sys.argv[1])" "http://127.0.0.1:$1/" 2>/dev/null && break
+    sleep 1
+  done
+  sleep 0.5
+  kill -0 "$pid" 2>/dev/null || { cat "$2"; echo "the static server on port $1 stopped (is the port taken?)"; exit 1; }
+}
+serve "$port" target/serve.log
+serve "$((port + 1))" target/serve-plain.log --plain
 # Both GPU paths of the wgpu renderer: WebGL2 (the fallback) and WebGPU.
 node tests/browser/playground.mjs "$url" webgl2
 node tests/browser/playground.mjs "$url" webgpu
@@ -73,7 +85,7 @@ node tests/browser/playground.mjs "$url" webgpu
 for file in tests/browser/*.mjs; do
   [[ "$file" == tests/browser/playground.mjs ]] && continue
   step "browser: $file"
-  node "$file" "$url"
+  node "$file" "$url" "$plain_url"
 done
 step "browser: a 2-minute soak (six runs; memory must stay flat; the 30-minute one is scripts/soak_browser.mjs)"
 node scripts/soak_browser.mjs "$url" --minutes 2

@@ -110,3 +110,100 @@ fn a_panic_on_a_worker_reaches_the_caller_and_the_pool_goes_on() {
     assert_eq!(squares, (0..64).map(|i| i * i).collect::<Vec<_>>());
     assert!(walker_lab::par::parallel_steps() > before, "after the panic the pool ran the next step alone");
 }
+
+/// Envs handed over to another thread (`RemoteEnvs`, as the browser hands them to helper
+/// workers) while the pool steps its own: the same run, byte for byte, and refusals that name
+/// the counts.
+#[test]
+fn envs_handed_over_to_a_remote_give_the_same_run() {
+    use std::sync::mpsc::{channel, Receiver, Sender};
+    use walker_lab::algo::envs::{rebuild_envs, RemoteEnvs};
+    use walker_lab::env::{Action, Observation, Step};
+
+    enum Job {
+        Step(Vec<Action>),
+        Reset(Vec<Option<u64>>),
+    }
+    enum Done {
+        Steps(Vec<Step>),
+        Resets(Vec<Option<Observation>>),
+    }
+    /// Envs on a thread of their own, answering over channels.
+    struct Remote {
+        n: usize,
+        jobs: Sender<Job>,
+        done: Receiver<Done>,
+    }
+    impl RemoteEnvs for Remote {
+        fn count(&self) -> usize {
+            self.n
+        }
+        fn start_step(&mut self, actions: &[Action]) {
+            self.jobs.send(Job::Step(actions.to_vec())).unwrap();
+        }
+        fn finish_step(&mut self) -> Result<Vec<Step>, String> {
+            match self.done.recv().map_err(|e| e.to_string())? {
+                Done::Steps(s) => Ok(s),
+                Done::Resets(_) => Err("a reset's answer to a step".into()),
+            }
+        }
+        fn start_reset(&mut self, seeds: &[Option<u64>]) {
+            self.jobs.send(Job::Reset(seeds.to_vec())).unwrap();
+        }
+        fn finish_reset(&mut self) -> Result<Vec<Option<Observation>>, String> {
+            match self.done.recv().map_err(|e| e.to_string())? {
+                Done::Resets(r) => Ok(r),
+                Done::Steps(_) => Err("a step's answer to a reset".into()),
+            }
+        }
+    }
+    fn hand_over(t: &mut Trainer, env: &EnvConfig, from: usize) {
+        let pool = t.env_pool();
+        let state = pool.snapshot();
+        let mut envs: Vec<_> =
+            rebuild_envs(env, &state, from..pool.len()).unwrap().into_iter().map(|(e, _)| e).collect();
+        let (jobs, rx) = channel::<Job>();
+        let (tx, done) = channel::<Done>();
+        std::thread::spawn(move || {
+            for job in rx {
+                let answer = match job {
+                    Job::Step(a) => Done::Steps(envs.iter_mut().zip(&a).map(|(e, a)| e.step(a).unwrap()).collect()),
+                    Job::Reset(s) => Done::Resets(envs.iter_mut().zip(s).map(|(e, s)| s.map(|s| e.reset(s))).collect()),
+                };
+                if tx.send(answer).is_err() {
+                    return;
+                }
+            }
+        });
+        let n = pool.len() - from;
+        pool.hand_over(from, Box::new(Remote { n, jobs, done })).unwrap();
+        assert_eq!(t.env_pool().local_envs(), from);
+    }
+
+    let _turn = install();
+    let env = EnvConfig::default();
+    let config = AlgoConfig::from_preset(walker_lab::algo::Algo::A2c, Preset::Tuned, &serde_json::json!({})).unwrap();
+    let steps = 16 * 8 * 30; // episodes end and envs reset on both sides of the cut
+    let core = |t: &Trainer| {
+        let mut c = serde_json::to_value(t.checkpoint(&env, 4).unwrap()).unwrap();
+        c.as_object_mut().unwrap().remove("checksum");
+        c.to_string()
+    };
+    let mut one = Trainer::new(&config, &env, 4).unwrap();
+    one.train(steps).unwrap();
+    let mut shared = Trainer::new(&config, &env, 4).unwrap();
+    hand_over(&mut shared, &env, 10);
+    shared.train(steps).unwrap();
+    assert_eq!(core(&shared), core(&one), "six envs on another thread: the same run");
+
+    // Counts that do not add up, env 0 handed over, a second hand-over: refused, naming them.
+    let mut t = Trainer::new(&config, &env, 4).unwrap();
+    let (jobs, _) = channel();
+    let (_, done) = channel();
+    let err = t.env_pool().hand_over(0, Box::new(Remote { n: 16, jobs: jobs.clone(), done })).unwrap_err();
+    assert!(err.contains("handing envs 0.. of 16 over to a remote holding 16"), "{err}");
+    let (_, done) = channel();
+    let err = t.env_pool().hand_over(8, Box::new(Remote { n: 7, jobs, done })).unwrap_err();
+    assert!(err.contains("envs 8.. of 16 over to a remote holding 7"), "{err}");
+    assert_eq!(t.env_pool().local_envs(), 16, "a refused hand-over changes nothing");
+}

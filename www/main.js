@@ -12,6 +12,11 @@ import { sweep, compare, loadStudy, ghostsFor, drawFindings } from './study.js';
 import { defaultSlots } from './scheduler.js';
 import { Tour } from './tour.js';
 import { RewardPlot, largeTextToggle, savePlot } from './plot.js'; // look and feel (issue 15 §6)
+import { isolate, workersPerRun } from './isolation.js';
+
+// Before anything else: cross-origin isolation, for a run's envs across workers. Where only the
+// service worker can give it, this reloads the page once (and never resolves).
+const notIsolated = await isolate();
 
 const $ = (id) => document.getElementById(id);
 const PRETRAINED = 'www/pretrained/walker.json';
@@ -40,6 +45,7 @@ const runs = new Runs({
   store,
   note: $('saved-note'),
 });
+runs.workers = workersPerRun(form.workers);
 
 // What the page says about the study, in Rust's numbers.
 $('sweep').title = `Fresh agents of this algorithm, one per λ of the study: ${[...studyLambdas()].join(', ')}`;
@@ -189,7 +195,9 @@ window.walkerLab = {
   get curves() { return runs.curves; },
   get firstFrameMs() { return firstFrameMs; },
   /** Every run's id, steps, crash and whether a checkpoint of it is saved (written and committed). */
-  get table() { return runs.list.map((r) => ({ id: r.id, steps: r.steps, crashed: r.crashed, saved: !!r.committed?.checkpoint, savedSteps: r.committed?.row.steps ?? 0 })); },
+  get table() { return runs.list.map((r) => ({ id: r.id, steps: r.steps, crashed: r.crashed, saved: !!r.committed?.checkpoint, savedSteps: r.committed?.row.steps ?? 0, workers: r.workers, workersNote: r.workersNote })); },
+  /** Whether the page is cross-origin isolated (why not, if not), and how many workers a new run asks for. */
+  get isolation() { return { isolated: self.crossOriginIsolated, why: notIsolated, workers: runs.workers }; },
   /** Memory in bytes: the page's JS heap (Chromium) and wasm memory, and each run's worker's. */
   memory() {
     return {

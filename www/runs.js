@@ -32,6 +32,8 @@ export class Runs {
   #onWatch;
   /** The saved runs (null: not saved) and the element that says what is saved. */
   #store;
+  /** How many workers share each new run's envs (www/isolation.js's `workersPerRun`). */
+  workers = 1;
   #note;
   /** Whether the runs table is out of date, and when it was last rebuilt (ms). */
   #statsDirty = true;
@@ -132,7 +134,7 @@ export class Runs {
     run.crashed = null;
     run.resuming = msg.checkpoint !== undefined;
     run.held = true; // until the scheduler gives it a turn (at once, if a slot is free)
-    run.worker.postMessage({ type: 'start', held: true, ...msg });
+    run.worker.postMessage({ type: 'start', held: true, workers: this.workers, ...msg });
     run.worker.postMessage({ type: 'lens', on: run === this.#selected });
     this.#scheduler.tick(null, this.#runs);
   }
@@ -337,6 +339,7 @@ export class Runs {
       run.config = m.config;
       run.steps = m.globalStep;
       run.iteration = m.iteration;
+      [run.workers, run.workersNote] = [m.workers, m.workersNote];
       this.#statsDirty = true;
       if (run === this.#selected) this.select(run);
     } else if (m.type === 'paused' || m.type === 'held') {

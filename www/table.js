@@ -39,13 +39,19 @@ function turns(runs, scheduler) {
   return `${scheduler.active} of ${live} runs train at a time, taking turns (${scheduler.slots === cores - 1 ? `this machine has ${cores} cores, one is kept for the page` : `?parallel=${scheduler.slots}`}); each run's env steps/s counts only its turns`;
 }
 
+/** How many workers step a run's envs, where more than one or fewer than asked (the why in its title). */
+function workers(r) {
+  if (r.workersNote) return ` <small title="${escape(r.workersNote)}">(${r.workers ?? 1} worker${r.workers > 1 ? 's' : ''}: why?)</small>`;
+  return r.workers > 1 ? ` <small>(${r.workers} workers)</small>` : '';
+}
+
 /** The table's HTML for `runs`, `selected` highlighted, and the scheduler's turns in its caption. */
 export function tableHtml(runs, selected, scheduler) {
   const it = (v) => (v === undefined || v === null ? '–' : String(v));
   const rows = runs.map((r, i) => `<tr class="${r === selected ? 'sel' : ''}${r.held ? ' held' : ''}" data-i="${i}" title="click to select this run and watch its walker">
       <td><span class="swatch" style="background:${r.series.colour}"></span>${escape(r.series.label)}${status(r, i)}</td>
       <td>${r.steps.toLocaleString()}</td><td>${r.iteration}</td><td>${r.episodes}</td>
-      <td>${Math.round(r.sps).toLocaleString()}</td><td>${r.seconds.toFixed(1)}</td>
+      <td>${Math.round(r.sps).toLocaleString()}${workers(r)}</td><td>${r.seconds.toFixed(1)}</td>
       <td>${it(r.firstMax300)}</td><td>${it(r.firstMean300)}</td>
       <td><button type="button" data-remove="${i}" title="stop and remove this run">✕</button></td></tr>`);
   const solved = solvedThreshold();

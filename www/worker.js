@@ -1,7 +1,10 @@
 // One training run, off the main thread, at full speed. The page sends
 //   { type: 'start', algo, preset, overrides, hardcore, seed }  → replies 'started' or 'error'
 //   { type: 'start', checkpoint }    a saved run, resumed bit for bit → 'started' or 'error'
-//     (either may say paused: true or held: true, to start without training yet)
+//     (either may say paused: true or held: true, to start without training yet, and
+//     workers: N to share the run's envs with N − 1 helper workers, www/shard.js: the same bits,
+//     faster; only where the page is cross-origin isolated, else one worker, and 'started'
+//     says so: { workers, workersNote })
 //   { type: 'pause' } / { type: 'resume' }            'paused' carries a checkpoint
 //   { type: 'set', overrides }                                  → replies 'set' or 'error'
 //   { type: 'policy' }                                          → replies 'policy' (a download)
@@ -18,7 +21,7 @@
 // and with the lens on, after each new iteration (at most every LENS_MS) what GAE read of its
 // rollout (`Trainer.lensBatch()`, JSON for the page's `Lens`).
 // All the maths is in Rust (the wasm Trainer).
-import init, { Trainer } from './pkg/walker_lab.js';
+import init, { Trainer, envShardBufferBytes } from './pkg/walker_lab.js';
 
 let trainer = null;
 let running = false; // not paused by the user
@@ -42,6 +45,48 @@ ready.then((exports) => { wasm = exports; });
 
 /** This worker's memory: the wasm module's linear memory and, where the browser says, the JS heap. */
 const memory = () => ({ wasm: wasm?.memory.buffer.byteLength ?? 0, heap: self.performance?.memory?.usedJSHeapSize ?? null });
+
+let helpers = []; // the helper workers (www/shard.js), kept from run to run
+
+/** One helper's answer to its share: resolves on 'ready', rejects naming the helper. */
+function shareWith(h, msg) {
+  return new Promise((resolve, reject) => {
+    const w = helpers[h];
+    w.onmessage = (e) => {
+      if (e.data.type === 'ready') resolve();
+      else if (e.data.type === 'error') reject(new Error(`env worker ${h + 1}: ${e.data.message}`));
+    };
+    w.onerror = (e) => { e.preventDefault?.(); reject(new Error(`env worker ${h + 1} failed: ${e.message ?? 'no message'}`)); };
+    w.postMessage(msg);
+  });
+}
+
+/**
+ * Shares the new trainer's envs with helpers so that `workers` workers step them (this one
+ * included). Returns { workers, workersNote }: how many step them, and why fewer than asked.
+ */
+async function shareEnvs(workers) {
+  if (workers <= 1) return { workers: 1, workersNote: null };
+  if (!self.crossOriginIsolated) {
+    return { workers: 1, workersNote: `one worker, not ${workers}: the page is not cross-origin isolated (no SharedArrayBuffer)` };
+  }
+  const shares = Array.from(trainer.envShares(workers));
+  if (shares.length < 2) return { workers: 1, workersNote: 'one worker: the run has a single env' };
+  while (helpers.length < shares.length - 1) helpers.push(new Worker(new URL('./shard.js', import.meta.url), { type: 'module' }));
+  const env = trainer.envConfigJson();
+  const pool = trainer.envPoolJson();
+  const buffers = shares.slice(1).map(() => new SharedArrayBuffer(envShardBufferBytes()));
+  let from = shares[0];
+  const ready = shares.slice(1).map((n, h) => {
+    const msg = { type: 'shard', env, pool, from, to: from + n, buffer: buffers[h] };
+    from += n;
+    return shareWith(h, msg);
+  });
+  await Promise.all(ready);
+  trainer.shareEnvs(buffers, Uint32Array.from(shares));
+  const note = shares.length < workers ? `${shares.length} workers, not ${workers}: one env each at most` : null;
+  return { workers: shares.length, workersNote: note };
+}
 
 function post(msg, transfer) {
   self.postMessage(msg, transfer ?? []);
@@ -99,9 +144,11 @@ async function loop() {
   }
 }
 
-self.onmessage = async (ev) => {
-  await ready;
-  const m = ev.data;
+// Messages are handled one after another: a start waits for its helpers before the next message.
+let queue = ready;
+self.onmessage = (ev) => { queue = queue.then(() => handle(ev.data)); };
+
+async function handle(m) {
   try {
     if (m.type === 'start') {
       running = false;
@@ -114,13 +161,22 @@ self.onmessage = async (ev) => {
         trainer = new Trainer(m.algo, m.preset, JSON.stringify(m.overrides ?? {}), !!m.hardcore, m.seed);
         preset = m.preset;
       }
+      let sharing;
+      try {
+        sharing = await shareEnvs(Math.max(1, Math.floor(m.workers ?? 1)));
+      } catch (e) {
+        // Helpers that took their share serve it until stopped: start afresh without them.
+        for (const w of helpers) w.terminate();
+        helpers = [];
+        sharing = { workers: 1, workersNote: `one worker: ${e.message ?? e}` };
+      }
       policyIteration = trainer.iteration;
       lastCheckpoint = performance.now();
       trainer.keepLens(lens);
       lensIteration = -1;
       post({
         type: 'started', config: JSON.parse(trainer.configJson()), policy: trainer.exportPolicy(),
-        globalStep: trainer.globalStep, iteration: trainer.iteration,
+        globalStep: trainer.globalStep, iteration: trainer.iteration, ...sharing,
       });
       running = !m.paused;
       held = !!m.held;
@@ -152,4 +208,4 @@ self.onmessage = async (ev) => {
   } catch (e) {
     post({ type: 'error', where: m.type, message: String(e.message ?? e) });
   }
-};
+}

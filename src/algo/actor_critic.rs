@@ -50,6 +50,10 @@ impl<C: ActorCriticConfig> Learner<C> {
         self.core.pool.global_step
     }
 
+    pub fn env_pool(&mut self) -> &mut EnvPool {
+        &mut self.core.pool
+    }
+
     pub fn iteration(&self) -> u64 {
         self.core.iteration
     }
@@ -286,7 +290,7 @@ impl ActorCritic {
         self.clock.timings.policy += t1 - t0;
         let actions: Vec<Action> = actions.chunks_exact(ACT_DIM).map(|a| a.try_into().expect("ACT_DIM")).collect();
         // The envs' physics side by side over the threads; what follows goes in env order.
-        let steps = self.pool.step_all(&actions, self.iteration).map_err(|err| err.to_string())?;
+        let steps = self.pool.step_all(&actions, self.iteration)?;
         for (e, (s, action)) in steps.into_iter().zip(actions).enumerate() {
             let logp = log_prob(&means[e * ACT_DIM..(e + 1) * ACT_DIM], &self.nets.actor.log_std, &action);
             let ended = s.step.terminated || s.step.truncated;

@@ -1,5 +1,6 @@
 //! A pool of environments stepped in lock-step (their physics side by side over the threads,
-//! `crate::par`), with automatic reset, episode bookkeeping and the seeds of training episodes.
+//! `crate::par`, and optionally in part elsewhere: [`RemoteEnvs`]), with automatic reset, episode
+//! bookkeeping and the seeds of training episodes.
 
 use serde::{Deserialize, Serialize};
 
@@ -25,8 +26,27 @@ pub struct PoolStep {
     pub finished: Option<EpisodeRecord>,
 }
 
+/// The physics of a pool's last envs, run somewhere else (the browser's helper workers): what
+/// [`EnvPool::hand_over`] gives them to. Each `start_` starts the work and returns at once; its
+/// `finish_` waits for it, so the pool steps its own envs in between. Results are in env order,
+/// the bits of [`BipedalWalker::step`] and [`BipedalWalker::reset`] on those envs; an `Err` is a
+/// transport failure (a worker that stopped answering), after which the pool is not usable.
+pub trait RemoteEnvs: Send {
+    /// How many envs it runs.
+    fn count(&self) -> usize;
+    /// Steps env `i` with `actions[i]` (the pool has checked that they are finite).
+    fn start_step(&mut self, actions: &[Action]);
+    fn finish_step(&mut self) -> Result<Vec<Step>, String>;
+    /// Resets env `i` with `seeds[i]` where it is `Some`.
+    fn start_reset(&mut self, seeds: &[Option<u64>]);
+    fn finish_reset(&mut self) -> Result<Vec<Option<Observation>>, String>;
+}
+
 pub struct EnvPool {
+    /// The envs whose physics runs here: the first `envs.len()` of the pool; the rest are
+    /// `remote`'s.
     envs: Vec<BipedalWalker>,
+    remote: Option<Box<dyn RemoteEnvs>>,
     obs: Vec<Observation>,
     returns: Vec<f64>,
     lengths: Vec<u32>,
@@ -80,6 +100,7 @@ impl EnvPool {
         }
         let mut pool = Self {
             envs: Vec::with_capacity(count),
+            remote: None,
             obs: Vec::with_capacity(count),
             returns: vec![0.0; count],
             lengths: vec![0; count],
@@ -102,11 +123,36 @@ impl EnvPool {
     }
 
     pub fn len(&self) -> usize {
-        self.envs.len()
+        self.obs.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.envs.is_empty()
+        self.obs.is_empty()
+    }
+
+    /// Hands the physics of envs `from..` to `remote`, which must hold those envs exactly as
+    /// they stand: rebuilt from this pool's [`EnvPool::snapshot`] by [`rebuild_envs`]. The pool
+    /// keeps everything else (observations, records, seeds), so its results do not change. Refused
+    /// if `from` is 0 (env 0 stays here, for [`EnvPool::step`]) or the counts do not add up.
+    pub fn hand_over(&mut self, from: usize, remote: Box<dyn RemoteEnvs>) -> Result<(), String> {
+        if self.remote.is_some() {
+            return Err("the pool's envs are already handed over".into());
+        }
+        if from == 0 || from >= self.len() || from + remote.count() != self.len() {
+            return Err(format!(
+                "handing envs {from}.. of {} over to a remote holding {}: env 0 stays, and the rest must add up",
+                self.len(),
+                remote.count()
+            ));
+        }
+        self.envs.truncate(from);
+        self.remote = Some(remote);
+        Ok(())
+    }
+
+    /// How many envs run their physics here (the rest were handed over).
+    pub fn local_envs(&self) -> usize {
+        self.envs.len()
     }
 
     /// Current observation of env `e`.
@@ -118,8 +164,10 @@ impl EnvPool {
         self.finished
     }
 
-    /// Steps env `e`; on the episode's end, records it and resets the env with the next seed.
+    /// Steps env `e` (one that runs here); on the episode's end, records it and resets the env
+    /// with the next seed.
     pub fn step(&mut self, e: usize, action: &Action, iteration: u64) -> Result<PoolStep, EnvError> {
+        assert!(e < self.envs.len(), "EnvPool::step: env {e} was handed over; step_all steps it");
         let step = self.envs[e].step(action)?;
         let (finished, next_seed) = self.record(e, action, &step, iteration);
         let next_obs = match next_seed {
@@ -132,21 +180,42 @@ impl EnvPool {
 
     /// Steps every env once, env `e` with `actions[e]`: the same as [`EnvPool::step`] for each
     /// env in order, with the physics of the steps and of the resets run side by side over the
-    /// threads (`crate::par`). The bookkeeping (counters, records, the next episodes' seeds)
-    /// goes in env order, so the results do not depend on the thread count. Refused as a whole,
-    /// before anything changes, if an action is not finite.
-    pub fn step_all(&mut self, actions: &[Action], iteration: u64) -> Result<Vec<PoolStep>, EnvError> {
+    /// threads (`crate::par`) and, for envs handed over, elsewhere at the same time. The
+    /// bookkeeping (counters, records, the next episodes' seeds) goes in env order, so the results
+    /// do not depend on the thread or worker count. Refused as a whole, before anything changes, if
+    /// an action is not finite.
+    pub fn step_all(&mut self, actions: &[Action], iteration: u64) -> Result<Vec<PoolStep>, String> {
         assert_eq!(actions.len(), self.len(), "step_all: one action per env");
         for a in actions {
-            check_action(a)?;
+            check_action(a).map_err(|e| e.to_string())?;
         }
-        let steps = par::map_mut(&mut self.envs, |e, env| env.step(&actions[e]));
-        let steps: Vec<Step> = steps.into_iter().collect::<Result<_, _>>()?;
+        let here = self.envs.len();
+        if let Some(r) = &mut self.remote {
+            r.start_step(&actions[here..]);
+        }
+        let local = par::map_mut(&mut self.envs, |e, env| env.step(&actions[e]));
+        let mut steps: Vec<Step> = local.into_iter().collect::<Result<_, _>>().map_err(|e| e.to_string())?;
+        if let Some(r) = &mut self.remote {
+            steps.extend(r.finish_step()?);
+        }
         let mut ends = Vec::with_capacity(steps.len());
         for (e, step) in steps.iter().enumerate() {
             ends.push(self.record(e, &actions[e], step, iteration));
         }
-        let fresh = par::map_mut(&mut self.envs, |e, env| ends[e].1.map(|seed| env.reset(seed)));
+        let seeds: Vec<Option<u64>> = ends.iter().map(|end| end.1).collect();
+        if let Some(r) = &mut self.remote {
+            if seeds[here..].iter().any(Option::is_some) {
+                r.start_reset(&seeds[here..]);
+            }
+        }
+        let mut fresh = par::map_mut(&mut self.envs, |e, env| seeds[e].map(|seed| env.reset(seed)));
+        if let Some(r) = &mut self.remote {
+            if seeds[here..].iter().any(Option::is_some) {
+                fresh.extend(r.finish_reset()?);
+            } else {
+                fresh.extend(std::iter::repeat_n(None, seeds.len() - here));
+            }
+        }
         let mut out = Vec::with_capacity(steps.len());
         for (e, ((step, (finished, _)), fresh)) in steps.into_iter().zip(ends).zip(fresh).enumerate() {
             let next_obs = fresh.unwrap_or(step.obs);
@@ -218,51 +287,64 @@ impl EnvPool {
         if state.envs.is_empty() {
             return Err("the checkpoint's env pool has no environments".into());
         }
-        let mut pool = Self {
-            envs: Vec::with_capacity(state.envs.len()),
-            obs: Vec::with_capacity(state.envs.len()),
-            returns: Vec::with_capacity(state.envs.len()),
-            lengths: Vec::with_capacity(state.envs.len()),
-            episodes: Vec::with_capacity(state.envs.len()),
-            actions: Vec::with_capacity(state.envs.len()),
+        let rebuilt = rebuild_envs(config, state, 0..state.envs.len())?;
+        let (envs, obs) = rebuilt.into_iter().unzip();
+        Ok(Self {
+            envs,
+            remote: None,
+            obs,
+            returns: state.envs.iter().map(|s| s.episodic_return).collect(),
+            lengths: state.envs.iter().map(|s| s.length).collect(),
+            episodes: state.envs.iter().map(|s| s.episode).collect(),
+            actions: state.envs.iter().map(|s| s.actions.clone()).collect(),
             run_seed: state.run_seed,
             started: state.started,
             finished: state.finished,
             global_step: state.global_step,
-        };
-        for (e, slot) in state.envs.iter().enumerate() {
-            if slot.episode >= state.started || slot.actions.len() != slot.length as usize {
-                return Err(format!(
-                    "env {e}: episode {} of {} started, {} actions for a length of {}: not a consistent env pool",
-                    slot.episode,
-                    state.started,
-                    slot.actions.len(),
-                    slot.length
-                ));
-            }
-            let mut env = BipedalWalker::try_new(config.clone())?;
-            let mut obs = env.reset(training_episode_seed(state.run_seed, slot.episode));
-            for (t, a) in slot.actions.iter().enumerate() {
-                let step = env.step(a).map_err(|err| format!("env {e}, replayed step {t}: {err}"))?;
-                if step.terminated || step.truncated {
-                    return Err(format!("env {e}: its episode ended at replayed step {t}, before the checkpoint"));
-                }
-                obs = step.obs;
-            }
-            if obs_hash(&obs) != slot.obs_hash {
-                return Err(format!(
-                    "env {e}: replaying its {} actions does not give the checkpoint's observation (the env or its \
-                     config differ from the run's)",
-                    slot.actions.len()
-                ));
-            }
-            pool.envs.push(env);
-            pool.obs.push(obs);
-            pool.returns.push(slot.episodic_return);
-            pool.lengths.push(slot.length);
-            pool.episodes.push(slot.episode);
-            pool.actions.push(slot.actions.clone());
-        }
-        Ok(pool)
+        })
     }
+}
+
+/// Envs `range` of a pool snapshot, rebuilt (reset with their episode's seed, their actions
+/// replayed) with their current observations: what [`EnvPool::restore`] does for every env, and
+/// what a worker that takes envs over ([`RemoteEnvs`]) does for its own. Refused as `restore`
+/// refuses.
+pub fn rebuild_envs(
+    config: &EnvConfig,
+    state: &PoolState,
+    range: std::ops::Range<usize>,
+) -> Result<Vec<(BipedalWalker, Observation)>, String> {
+    let slots = state.envs.get(range.clone()).ok_or_else(|| {
+        format!("envs {}..{} of a pool of {}: out of range", range.start, range.end, state.envs.len())
+    })?;
+    let mut out = Vec::with_capacity(slots.len());
+    for (e, slot) in range.zip(slots) {
+        if slot.episode >= state.started || slot.actions.len() != slot.length as usize {
+            return Err(format!(
+                "env {e}: episode {} of {} started, {} actions for a length of {}: not a consistent env pool",
+                slot.episode,
+                state.started,
+                slot.actions.len(),
+                slot.length
+            ));
+        }
+        let mut env = BipedalWalker::try_new(config.clone())?;
+        let mut obs = env.reset(training_episode_seed(state.run_seed, slot.episode));
+        for (t, a) in slot.actions.iter().enumerate() {
+            let step = env.step(a).map_err(|err| format!("env {e}, replayed step {t}: {err}"))?;
+            if step.terminated || step.truncated {
+                return Err(format!("env {e}: its episode ended at replayed step {t}, before the checkpoint"));
+            }
+            obs = step.obs;
+        }
+        if obs_hash(&obs) != slot.obs_hash {
+            return Err(format!(
+                "env {e}: replaying its {} actions does not give the checkpoint's observation (the env or its \
+                 config differ from the run's)",
+                slot.actions.len()
+            ));
+        }
+        out.push((env, obs));
+    }
+    Ok(out)
 }

@@ -232,6 +232,10 @@ impl QLearning {
         self.pool.global_step
     }
 
+    pub fn env_pool(&mut self) -> &mut EnvPool {
+        &mut self.pool
+    }
+
     pub fn iteration(&self) -> u64 {
         self.iteration
     }

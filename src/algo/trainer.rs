@@ -5,6 +5,7 @@
 use super::a2c::A2c;
 use super::checkpoint::{Checkpoint, LearnerState};
 use super::config::AlgoConfig;
+use super::envs::EnvPool;
 use super::lens::GaeBatch;
 use super::metrics::{Clock, TrainReport};
 use super::policy::Policy;
@@ -81,6 +82,12 @@ impl Trainer {
 
     pub fn global_step(&self) -> u64 {
         with_agent!(&self.agent, a => a.global_step())
+    }
+
+    /// The run's envs, for an edge that runs part of their physics in other workers
+    /// ([`EnvPool::hand_over`]; the results stay the same).
+    pub fn env_pool(&mut self) -> &mut EnvPool {
+        with_agent!(&mut self.agent, a => a.env_pool())
     }
 
     /// Iterations finished (Q-learning: episodes).

@@ -4,6 +4,7 @@
 //! - [`env`]: `WalkerEnv` (the bare environment) and `HeuristicController`.
 //! - [`trainer`]: `Trainer`, one training run driven a slice at a time by a web worker.
 //! - [`lens`]: `Lens`, the page's λ lens on a rollout a worker posted.
+//! - [`shards`]: `EnvShard`, a helper worker's share of a run's envs (`Trainer.shareEnvs`).
 //! - [`seed`]: `newSeed`, a fresh seed from the browser's crypto (getrandom).
 //! - [`viewer`]: `Viewer`, the env the page watches, stepped by a policy or the keyboard.
 //! - [`config`]: the knob tables, config validation, the study's values and rules, for the form.
@@ -18,6 +19,7 @@ pub mod env;
 mod gpu;
 pub mod lens;
 pub mod seed;
+pub mod shards;
 pub mod trainer;
 pub mod viewer;
 
@@ -28,6 +30,7 @@ pub use env::{HeuristicController, WalkerEnv};
 pub use gpu::GpuView;
 pub use lens::Lens;
 pub use seed::new_seed;
+pub use shards::EnvShard;
 pub use trainer::JsTrainer;
 pub use viewer::Viewer;
 

@@ -196,6 +196,55 @@ impl JsTrainer {
         self.inner.gae_batch().map(|b| serde_json::to_string(b).expect("a batch serialises"))
     }
 
+    /// How this run's envs would be shared by `workers` workers (this one first): the counts, as
+    /// `shareEnvs` takes them. One worker for Q-learning's single env.
+    #[wasm_bindgen(js_name = envShares)]
+    pub fn env_shares(&mut self, workers: u32) -> Result<Vec<u32>, JsError> {
+        let shares = super::shards::shares(self.inner.env_pool().len(), workers as usize).map_err(js_err)?;
+        Ok(shares.into_iter().map(|n| n as u32).collect())
+    }
+
+    /// The run's env pool as it stands (JSON), for helper workers' `new EnvShard(...)`.
+    #[wasm_bindgen(js_name = envPoolJson)]
+    pub fn env_pool_json(&mut self) -> String {
+        serde_json::to_string(&self.inner.env_pool().snapshot()).expect("a pool serialises")
+    }
+
+    /// The run's env config (JSON), for helper workers' `new EnvShard(...)`.
+    #[wasm_bindgen(js_name = envConfigJson)]
+    pub fn env_config_json(&self) -> String {
+        serde_json::to_string(&self.env).expect("an env config serialises")
+    }
+
+    /// Hands the physics of this run's envs after the first `shares[0]` to helper workers, helper
+    /// `h` taking the next `shares[h + 1]` over `buffers[h]` (each serving an `EnvShard` built
+    /// from `envPoolJson()` for its envs). Training gives the same bits as on one worker; a
+    /// helper that stops answering fails the next slice, naming it. Throws, changing nothing, if
+    /// the shares do not add up or a buffer is not an env shard's.
+    #[wasm_bindgen(js_name = shareEnvs)]
+    pub fn share_envs(&mut self, buffers: js_sys::Array, shares: Vec<u32>) -> Result<(), JsError> {
+        let buffers: Vec<js_sys::SharedArrayBuffer> = buffers
+            .iter()
+            .map(|b| b.dyn_into().map_err(|_| JsError::new("shareEnvs: every buffer must be a SharedArrayBuffer")))
+            .collect::<Result<_, _>>()?;
+        if shares.len() != buffers.len() + 1 {
+            return Err(JsError::new(&format!(
+                "shareEnvs: {} shares for this worker and {} helpers",
+                shares.len(),
+                buffers.len()
+            )));
+        }
+        let counts: Vec<usize> = shares[1..].iter().map(|&n| n as usize).collect();
+        let remote = super::shards::SharedEnvs::new(&buffers, counts).map_err(js_err)?;
+        self.inner.env_pool().hand_over(shares[0] as usize, Box::new(remote)).map_err(js_err)
+    }
+
+    /// How many of the run's envs this worker steps itself (all, unless `shareEnvs` shared them).
+    #[wasm_bindgen(getter, js_name = localEnvs)]
+    pub fn local_envs(&mut self) -> u32 {
+        self.inner.env_pool().local_envs() as u32
+    }
+
     /// Why training stopped, if the run diverged ("diverged at iteration N: … is not finite");
     /// `train` then refuses with the same message.
     #[wasm_bindgen(getter)]

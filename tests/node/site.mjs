@@ -20,7 +20,7 @@ const repo = path.resolve(process.argv[3] ?? '.');
 const SHIPPED = /\.(html|js|css|json|wasm|png|svg)$/;
 const COMPRESSIBLE = /\.(html|js|css|json|wasm|svg)$/;
 // The files the brief of the site names; if the crawl below misses one, the crawl is broken.
-const MUST_LOAD = ['index.html', 'www/style.css', 'www/main.js', 'www/wasm.js', 'www/worker.js',
+const MUST_LOAD = ['index.html', 'sw.js', 'www/style.css', 'www/main.js', 'www/wasm.js', 'www/worker.js', 'www/shard.js',
   'www/pkg/walker_lab.js', 'www/pkg/walker_lab_bg.wasm', 'www/pretrained/walker.json'];
 
 /** Every file under `dir`, as '/'-separated paths relative to it (dot files included). */
@@ -95,7 +95,11 @@ function problems(dir) {
   for (const f of files) {
     const base = f.replace(/\.(gz|br)$/, '');
     if (f === '.nojekyll') continue;
-    if (base !== 'index.html' && !base.startsWith('www/')) out.push(`${f} is outside index.html and www/`);
+    if (f === '_headers') {
+      if (!/Cross-Origin-Embedder-Policy: require-corp/.test(fs.readFileSync(path.join(dir, f), 'utf8'))) out.push('_headers does not isolate the page');
+      continue;
+    }
+    if (!['index.html', 'sw.js'].includes(base) && !base.startsWith('www/')) out.push(`${f} is outside index.html, sw.js and www/`);
     if (/\.map$|\.d\.ts$|\.ts$|(^|\/)package(-lock)?\.json$|(^|\/)\.|\.test\.|\.spec\.|(^|\/)tests?\//.test(base)) {
       out.push(`${f} should not be on the site`);
     } else if (!SHIPPED.test(base)) {
@@ -121,6 +125,7 @@ function problems(dir) {
     }
   }
   if (!present.has('.nojekyll')) out.push('no .nojekyll (GitHub Pages would run Jekyll over the site)');
+  if (!present.has('_headers')) out.push('no _headers (the COOP/COEP headers for hosts that read it)');
   return out;
 }
 
@@ -139,6 +144,7 @@ try {
   const at = (f) => path.join(copy, f);
   fs.rmSync(at('www/worker.js')); // loaded only through new Worker(new URL(...))
   fs.rmSync(at('www/pretrained/walker.json.gz'));
+  fs.rmSync(at('_headers'));
   fs.writeFileSync(at('www/pkg/walker_lab_bg.wasm.br'), zlib.brotliCompressSync(Buffer.from('not the wasm')));
   fs.writeFileSync(at('www/main.js.gz'), fs.readFileSync(at('www/main.js.gz')).subarray(0, 40));
   fs.writeFileSync(at('www/pkg/walker_lab.d.ts'), 'export {};\n');
@@ -148,11 +154,12 @@ try {
   const planted = [
     /^missing www\/worker\.js, which the page loads$/,
     /^www\/pretrained\/walker\.json has no \.gz beside it$/,
+    /^no _headers /,
     /^www\/pkg\/walker_lab_bg\.wasm\.br does not decompress to /,
     /^www\/main\.js\.gz does not decompress: /,
     /^www\/pkg\/walker_lab\.d\.ts should not be on the site$/,
     /^www\/main\.js\.map should not be on the site$/,
-    /^tests\/site\.mjs is outside index\.html and www\/$/,
+    /^tests\/site\.mjs is outside index\.html, sw\.js and www\/$/,
   ];
   const caught = problems(copy);
   for (const re of planted) assert.ok(caught.some((p) => re.test(p)), `a planted defect went unnoticed (${re}); found:\n  ${caught.join('\n  ')}`);

@@ -1,0 +1,383 @@
+//! One run's envs across several web workers: `EnvShard` (a helper worker's envs, served over
+//! a `SharedArrayBuffer`) and `Trainer.shareEnvs` (the trainer's side, `RemoteEnvs`).
+//!
+//! Each helper has a buffer of its own: [`CONTROL_BYTES`] of `Int32` control words, then the
+//! payload. The trainer writes a request (its op and payload), bumps `REQUEST` and notifies;
+//! the helper, blocked in `Atomics.wait` on `REQUEST`, does it, writes the reply, sets `REPLY`
+//! to the request's number and notifies. Steps and resets run the same wasm code on the same
+//! envs as in one worker, and their bits cross the buffer unchanged, so a run is the same bit
+//! for bit on one worker or several (`tests/node/shards.mjs`).
+
+use std::cell::RefCell;
+
+use js_sys::{Atomics, Int32Array, SharedArrayBuffer, Uint8Array};
+use wasm_bindgen::prelude::*;
+
+use super::{js_err, parse_json};
+use crate::algo::envs::{rebuild_envs, PoolState, RemoteEnvs};
+use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
+use crate::env::{Action, BipedalWalker, EnvConfig, Observation, Step};
+
+/// Bytes of control words at the start of each helper's buffer.
+pub const CONTROL_BYTES: u32 = 32;
+/// Bytes of a helper's buffer, control words and payload (enough for 512 envs' steps).
+pub const BUFFER_BYTES: u32 = 64 * 1024;
+const REQUEST: u32 = 0; // the number of the newest request
+const OP: u32 = 1;
+const LEN: u32 = 2; // the request's payload bytes
+const REPLY: u32 = 3; // the number of the request last answered
+const REPLY_LEN: u32 = 4;
+const STATUS: u32 = 5; // 0: done; 1: failed (the payload is the message)
+const OP_STEP: i32 = 1;
+const OP_RESET: i32 = 2;
+const OP_STOP: i32 = 3;
+const STEP_BYTES: usize = OBS_DIM * 4 + 8 + 2;
+/// How long the trainer waits for a helper before calling the run broken.
+const TIMEOUT_MS: f64 = 30_000.0;
+
+/// The bytes per env of a step's reply, for the page to size its buffers (`envShardBufferBytes`).
+#[wasm_bindgen(js_name = envShardBufferBytes)]
+pub fn env_shard_buffer_bytes() -> u32 {
+    BUFFER_BYTES
+}
+
+/// A helper's two views of its buffer.
+struct Link {
+    control: Int32Array,
+    payload: Uint8Array,
+}
+
+impl Link {
+    fn new(buffer: &SharedArrayBuffer) -> Result<Link, String> {
+        if buffer.byte_length() != BUFFER_BYTES {
+            return Err(format!("an env shard's buffer must be {BUFFER_BYTES} bytes, got {}", buffer.byte_length()));
+        }
+        Ok(Link {
+            control: Int32Array::new_with_byte_offset_and_length(buffer, 0, CONTROL_BYTES / 4),
+            payload: Uint8Array::new_with_byte_offset(buffer, CONTROL_BYTES),
+        })
+    }
+
+    fn get(&self, word: u32) -> i32 {
+        Atomics::load(&self.control, word).expect("an Int32Array on a SharedArrayBuffer")
+    }
+
+    fn put(&self, word: u32, value: i32) {
+        Atomics::store(&self.control, word, value).expect("an Int32Array on a SharedArrayBuffer");
+    }
+
+    fn write(&self, bytes: &[u8]) -> Result<(), String> {
+        if bytes.len() > self.payload.length() as usize {
+            return Err(format!(
+                "{} bytes do not fit an env shard's {}-byte buffer",
+                bytes.len(),
+                self.payload.length()
+            ));
+        }
+        self.payload.subarray(0, bytes.len() as u32).copy_from(bytes);
+        Ok(())
+    }
+
+    fn read(&self, len: i32) -> Vec<u8> {
+        let mut out = vec![0u8; len.max(0) as usize];
+        self.payload.subarray(0, out.len() as u32).copy_to(&mut out);
+        out
+    }
+
+    /// The trainer's side: sends a request.
+    fn request(&self, op: i32, payload: &[u8]) -> Result<(), String> {
+        self.write(payload)?;
+        self.put(OP, op);
+        self.put(LEN, payload.len() as i32);
+        Atomics::add(&self.control, REQUEST, 1).expect("Atomics.add");
+        Atomics::notify(&self.control, REQUEST).expect("Atomics.notify");
+        Ok(())
+    }
+
+    /// The trainer's side: waits for the reply to the newest request.
+    fn reply(&self, who: usize) -> Result<Vec<u8>, String> {
+        let want = self.get(REQUEST);
+        loop {
+            let got = self.get(REPLY);
+            if got == want {
+                break;
+            }
+            let r = Atomics::wait_with_timeout(&self.control, REPLY, got, TIMEOUT_MS)
+                .map_err(|e| format!("env worker {who}: Atomics.wait is not allowed here ({e:?})"))?;
+            if r == "timed-out" {
+                return Err(format!("env worker {who} did not answer within {} s", TIMEOUT_MS / 1000.0));
+            }
+        }
+        let body = self.read(self.get(REPLY_LEN));
+        if self.get(STATUS) != 0 {
+            return Err(format!("env worker {who}: {}", String::from_utf8_lossy(&body)));
+        }
+        Ok(body)
+    }
+}
+
+fn encode_steps(steps: &[Step]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(steps.len() * STEP_BYTES);
+    for s in steps {
+        out.extend(s.obs.iter().flat_map(|x| x.to_le_bytes()));
+        out.extend(s.reward.to_le_bytes());
+        out.push(s.terminated as u8);
+        out.push(s.truncated as u8);
+    }
+    out
+}
+
+fn obs_of(bytes: &[u8]) -> Observation {
+    std::array::from_fn(|i| f32::from_le_bytes(bytes[i * 4..i * 4 + 4].try_into().expect("4 bytes")))
+}
+
+fn decode_steps(bytes: &[u8], n: usize) -> Result<Vec<Step>, String> {
+    if bytes.len() != n * STEP_BYTES {
+        return Err(format!("a step reply of {} bytes for {n} envs", bytes.len()));
+    }
+    Ok(bytes
+        .chunks_exact(STEP_BYTES)
+        .map(|b| Step {
+            obs: obs_of(b),
+            reward: f64::from_le_bytes(b[OBS_DIM * 4..OBS_DIM * 4 + 8].try_into().expect("8 bytes")),
+            terminated: b[STEP_BYTES - 2] != 0,
+            truncated: b[STEP_BYTES - 1] != 0,
+        })
+        .collect())
+}
+
+/// Seeds as a flag byte and 8 bytes each; observations as a flag byte and the observation.
+fn encode_seeds(seeds: &[Option<u64>]) -> Vec<u8> {
+    seeds.iter().flat_map(|s| std::iter::once(s.is_some() as u8).chain(s.unwrap_or(0).to_le_bytes())).collect()
+}
+
+fn decode_seeds(bytes: &[u8]) -> Vec<Option<u64>> {
+    bytes
+        .chunks_exact(9)
+        .map(|b| (b[0] != 0).then(|| u64::from_le_bytes(b[1..].try_into().expect("8 bytes"))))
+        .collect()
+}
+
+fn encode_resets(obs: &[Option<Observation>]) -> Vec<u8> {
+    let mut out = Vec::new();
+    for o in obs {
+        out.push(o.is_some() as u8);
+        if let Some(o) = o {
+            out.extend(o.iter().flat_map(|x| x.to_le_bytes()));
+        }
+    }
+    out
+}
+
+fn decode_resets(bytes: &[u8], n: usize) -> Result<Vec<Option<Observation>>, String> {
+    let (mut out, mut at) = (Vec::with_capacity(n), 0);
+    while out.len() < n {
+        let flag = *bytes.get(at).ok_or("a reset reply cut short")?;
+        at += 1;
+        if flag == 0 {
+            out.push(None);
+        } else {
+            let b = bytes.get(at..at + OBS_DIM * 4).ok_or("a reset reply cut short")?;
+            out.push(Some(obs_of(b)));
+            at += OBS_DIM * 4;
+        }
+    }
+    Ok(out)
+}
+
+/// A helper worker's envs: `new EnvShard(envConfigJson, poolJson, from, to)` rebuilds envs
+/// `from..to` of the trainer's pool (its `envPoolJson()`), then `serve(buffer)` answers the
+/// trainer's steps and resets until `Trainer.shareEnvs`' run stops it (it blocks the worker).
+#[wasm_bindgen]
+pub struct EnvShard {
+    envs: Vec<BipedalWalker>,
+}
+
+#[wasm_bindgen]
+impl EnvShard {
+    #[wasm_bindgen(constructor)]
+    pub fn new(env_config: &str, pool: &str, from: u32, to: u32) -> Result<EnvShard, JsError> {
+        let config: EnvConfig = serde_json::from_value(parse_json(env_config, "env config")?).map_err(js_err)?;
+        let state: PoolState = serde_json::from_value(parse_json(pool, "env pool")?).map_err(js_err)?;
+        let envs = rebuild_envs(&config, &state, from as usize..to as usize).map_err(js_err)?;
+        Ok(EnvShard { envs: envs.into_iter().map(|(env, _)| env).collect() })
+    }
+
+    /// Answers requests on `buffer` until a stop; returns then. Throws if `buffer` is not an
+    /// env shard's (see `envShardBufferBytes`).
+    pub fn serve(&mut self, buffer: &SharedArrayBuffer) -> Result<(), JsError> {
+        let link = Link::new(buffer).map_err(js_err)?;
+        loop {
+            let seen = link.get(REPLY);
+            while link.get(REQUEST) == seen {
+                Atomics::wait(&link.control, REQUEST, seen).map_err(|e| JsError::new(&format!("{e:?}")))?;
+            }
+            let body = link.read(link.get(LEN));
+            let op = link.get(OP);
+            if op == OP_STOP {
+                link.put(REPLY_LEN, 0);
+                link.put(STATUS, 0);
+                link.put(REPLY, link.get(REQUEST));
+                Atomics::notify(&link.control, REPLY).expect("Atomics.notify");
+                return Ok(());
+            }
+            let reply = self.answer(op, &body);
+            let (status, bytes) = match reply {
+                Ok(bytes) => (0, bytes),
+                Err(why) => (1, why.into_bytes()),
+            };
+            let (status, bytes) = match link.write(&bytes) {
+                Ok(()) => (status, bytes.len()),
+                Err(why) => {
+                    let _ = link.write(why.as_bytes());
+                    (1, why.len())
+                }
+            };
+            link.put(REPLY_LEN, bytes as i32);
+            link.put(STATUS, status);
+            link.put(REPLY, link.get(REQUEST));
+            Atomics::notify(&link.control, REPLY).expect("Atomics.notify");
+        }
+    }
+}
+
+impl EnvShard {
+    fn answer(&mut self, op: i32, body: &[u8]) -> Result<Vec<u8>, String> {
+        match op {
+            OP_STEP => {
+                if body.len() != self.envs.len() * ACT_DIM * 4 {
+                    return Err(format!("{} bytes of actions for {} envs", body.len(), self.envs.len()));
+                }
+                let mut steps = Vec::with_capacity(self.envs.len());
+                for (env, a) in self.envs.iter_mut().zip(body.chunks_exact(ACT_DIM * 4)) {
+                    let action: Action =
+                        std::array::from_fn(|i| f32::from_le_bytes(a[i * 4..i * 4 + 4].try_into().expect("4 bytes")));
+                    steps.push(env.step(&action).map_err(|e| e.to_string())?);
+                }
+                Ok(encode_steps(&steps))
+            }
+            OP_RESET => {
+                let seeds = decode_seeds(body);
+                if seeds.len() != self.envs.len() {
+                    return Err(format!("{} seeds for {} envs", seeds.len(), self.envs.len()));
+                }
+                let obs: Vec<_> = self.envs.iter_mut().zip(seeds).map(|(env, s)| s.map(|s| env.reset(s))).collect();
+                Ok(encode_resets(&obs))
+            }
+            _ => Err(format!("unknown request {op}")),
+        }
+    }
+}
+
+thread_local! {
+    /// The trainer's links to its helpers (JS values stay on this thread; `SharedEnvs` is `Send`
+    /// for the core's sake and only names them).
+    static LINKS: RefCell<Vec<Option<Link>>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The trainer's side: envs `from..` of its pool, `counts[h]` of them on helper `h`.
+pub(crate) struct SharedEnvs {
+    links: Vec<usize>,
+    counts: Vec<usize>,
+    /// A request that could not be sent, reported by the matching `finish_`.
+    failed: Option<String>,
+}
+
+impl SharedEnvs {
+    pub(crate) fn new(buffers: &[SharedArrayBuffer], counts: Vec<usize>) -> Result<SharedEnvs, String> {
+        let links: Vec<Link> = buffers.iter().map(Link::new).collect::<Result<_, _>>()?;
+        let ids = LINKS.with(|l| {
+            let mut l = l.borrow_mut();
+            links
+                .into_iter()
+                .map(|link| {
+                    l.push(Some(link));
+                    l.len() - 1
+                })
+                .collect()
+        });
+        Ok(SharedEnvs { links: ids, counts, failed: None })
+    }
+
+    fn each<T>(&self, mut f: impl FnMut(usize, &Link) -> Result<T, String>) -> Result<Vec<T>, String> {
+        LINKS.with(|l| {
+            let l = l.borrow();
+            self.links.iter().enumerate().map(|(h, &id)| f(h, l[id].as_ref().expect("a live link"))).collect()
+        })
+    }
+
+    /// Ends the helpers' `serve`, without waiting (they can then be given other envs, or closed).
+    fn stop(&self) {
+        let _ = self.each(|_, link| link.request(OP_STOP, &[]));
+    }
+}
+
+impl Drop for SharedEnvs {
+    fn drop(&mut self) {
+        self.stop();
+        LINKS.with(|l| {
+            for &id in &self.links {
+                l.borrow_mut()[id] = None;
+            }
+        });
+    }
+}
+
+impl RemoteEnvs for SharedEnvs {
+    fn count(&self) -> usize {
+        self.counts.iter().sum()
+    }
+
+    fn start_step(&mut self, actions: &[Action]) {
+        let mut at = 0;
+        let counts = self.counts.clone();
+        let sent = self.each(|h, link| {
+            let bytes: Vec<u8> = actions[at..at + counts[h]].iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
+            at += counts[h];
+            link.request(OP_STEP, &bytes)
+        });
+        self.failed = sent.err();
+    }
+
+    fn finish_step(&mut self) -> Result<Vec<Step>, String> {
+        if let Some(why) = self.failed.take() {
+            return Err(why);
+        }
+        let counts = self.counts.clone();
+        Ok(self.each(|h, link| decode_steps(&link.reply(h + 1)?, counts[h]))?.into_iter().flatten().collect())
+    }
+
+    fn start_reset(&mut self, seeds: &[Option<u64>]) {
+        let mut at = 0;
+        let counts = self.counts.clone();
+        let sent = self.each(|h, link| {
+            let bytes = encode_seeds(&seeds[at..at + counts[h]]);
+            at += counts[h];
+            link.request(OP_RESET, &bytes)
+        });
+        self.failed = sent.err();
+    }
+
+    fn finish_reset(&mut self) -> Result<Vec<Option<Observation>>, String> {
+        if let Some(why) = self.failed.take() {
+            return Err(why);
+        }
+        let counts = self.counts.clone();
+        Ok(self.each(|h, link| decode_resets(&link.reply(h + 1)?, counts[h]))?.into_iter().flatten().collect())
+    }
+}
+
+/// How a pool of `envs` envs is shared by `workers` workers (the trainer's first): as evenly as
+/// can be, the trainer's share the largest, each helper's within what its buffer holds. Fewer
+/// workers than asked when there are fewer envs.
+pub(crate) fn shares(envs: usize, workers: usize) -> Result<Vec<usize>, String> {
+    let workers = workers.clamp(1, envs.max(1));
+    let per = envs.div_ceil(workers);
+    let max = (BUFFER_BYTES - CONTROL_BYTES) as usize / STEP_BYTES;
+    if per > max {
+        return Err(format!("{per} envs per worker: an env worker takes at most {max}"));
+    }
+    let mut out: Vec<usize> = (0..workers).map(|w| envs / workers + usize::from(w < envs % workers)).collect();
+    out.retain(|&n| n > 0);
+    Ok(out)
+}

@@ -1,0 +1,111 @@
+// A run whose envs are shared across workers (Trainer.shareEnvs, helpers serving EnvShard over
+// SharedArrayBuffers, as the page's www/shard.js does) gives the same bits as on one worker:
+// from the start, after a resume from a checkpoint, for A2C and PPO. Bad shares are refused.
+// Usage: node tests/node/shards.mjs <pkg dir>
+import { createRequire } from 'node:module';
+import { Worker } from 'node:worker_threads';
+import path from 'node:path';
+import assert from 'node:assert/strict';
+
+const require = createRequire(import.meta.url);
+const dir = path.resolve(process.argv[2] ?? 'target/pkg-node');
+const pkg = require(path.join(dir, 'walker_lab.js'));
+
+// A helper thread: takes one share, serves it until stopped, then takes the next.
+const HELPER = `
+const { parentPort, workerData } = require('node:worker_threads');
+const pkg = require(workerData);
+parentPort.on('message', (m) => {
+  let shard;
+  try {
+    shard = new pkg.EnvShard(m.env, m.pool, m.from, m.to);
+    parentPort.postMessage({ type: 'ready' });
+    shard.serve(m.buffer);
+    parentPort.postMessage({ type: 'stopped' });
+  } catch (e) {
+    parentPort.postMessage({ type: 'error', message: String(e.message ?? e) });
+  } finally {
+    shard?.free();
+  }
+});`;
+const helpers = [];
+const helper = (h) => {
+  while (helpers.length <= h) helpers.push(new Worker(HELPER, { eval: true, workerData: path.join(dir, 'walker_lab.js') }));
+  return helpers[h];
+};
+
+/** Shares `t`'s envs over `workers` workers (as www/worker.js does); resolves when the helpers serve. */
+async function share(t, workers) {
+  const shares = Array.from(t.envShares(workers));
+  const env = t.envConfigJson();
+  const pool = t.envPoolJson();
+  const buffers = shares.slice(1).map(() => new SharedArrayBuffer(pkg.envShardBufferBytes()));
+  let from = shares[0];
+  await Promise.all(shares.slice(1).map((n, h) => new Promise((resolve, reject) => {
+    const w = helper(h);
+    w.removeAllListeners('message');
+    w.on('message', (m) => (m.type === 'ready' ? resolve() : m.type === 'error' ? reject(new Error(m.message)) : null));
+    w.postMessage({ env, pool, from, to: from + n, buffer: buffers[h] });
+    from += n;
+  })));
+  t.shareEnvs(buffers, Uint32Array.from(shares));
+  return shares;
+}
+
+const core = (t) => {
+  const c = JSON.parse(t.checkpoint(''));
+  delete c.checksum;
+  return JSON.stringify(c);
+};
+
+const cases = [
+  { algo: 'a2c', preset: 'tuned', overrides: {}, steps: 16 * 8 * 40, seed: 5 },
+  { algo: 'ppo', preset: 'tuned', overrides: { rollout_steps: 16, total_steps: 5000000 }, steps: 16 * 16 * 3, seed: 6 },
+];
+for (const c of cases) {
+  const make = () => new pkg.Trainer(c.algo, c.preset, JSON.stringify(c.overrides), false, c.seed);
+  const one = make();
+  let t0 = performance.now();
+  one.train(c.steps);
+  const oneMs = performance.now() - t0;
+
+  const shared = make();
+  const shares = await share(shared, 3);
+  assert.deepEqual(shares, [6, 5, 5], 'sixteen envs over three workers');
+  assert.equal(shared.localEnvs, 6);
+  t0 = performance.now();
+  shared.train(c.steps);
+  const sharedMs = performance.now() - t0;
+  assert.equal(shared.globalStep, one.globalStep);
+  assert.equal(core(shared), core(one), `${c.algo}: three workers give the bits of one`);
+  shared.free(); // stops its helpers' serving, so they can take the next run's shares
+
+  // Half-way, a checkpoint; resumed on two workers, it ends where the run on one worker ends.
+  const half = make();
+  half.train(c.steps / 2);
+  const resumed = pkg.Trainer.fromCheckpoint(half.checkpoint(''));
+  half.free();
+  assert.deepEqual(await share(resumed, 2), [8, 8]);
+  resumed.train(one.globalStep - resumed.globalStep);
+  assert.equal(core(resumed), core(one), `${c.algo}: resumed on two workers, the same bits`);
+  console.log(`${c.algo} ${c.preset}: ${one.globalStep} env steps, the same checkpoint on 1, 3 and (resumed) 2 workers; ${oneMs.toFixed(0)} ms on one, ${sharedMs.toFixed(0)} ms on three (this machine, not a benchmark)`);
+  one.free();
+  resumed.free();
+}
+
+// Refusals name what is wrong, and change nothing.
+const t = new pkg.Trainer('a2c', 'tuned', '{}', false, 1);
+assert.throws(() => t.shareEnvs([new SharedArrayBuffer(pkg.envShardBufferBytes())], Uint32Array.from([8, 7])), /must add up/);
+assert.throws(() => t.shareEnvs([new SharedArrayBuffer(64)], Uint32Array.from([8, 8])), /must be 65536 bytes, got 64/);
+assert.throws(() => t.shareEnvs([new ArrayBuffer(8)], Uint32Array.from([8, 8])), /must be a SharedArrayBuffer/);
+assert.throws(() => t.shareEnvs([], Uint32Array.from([8, 8])), /2 shares for this worker and 0 helpers/);
+assert.equal(t.localEnvs, 16);
+assert.throws(() => new pkg.EnvShard(t.envConfigJson(), t.envPoolJson(), 10, 20), /envs 10\.\.20 of a pool of 16: out of range/);
+assert.throws(() => new pkg.EnvShard('{', t.envPoolJson(), 0, 1), /env config: not JSON/);
+t.train(256);
+assert.equal(t.globalStep, 256, 'a run whose sharing was refused trains on one worker');
+const q = new pkg.Trainer('q-learning', 'paper', '{}', false, 1);
+assert.deepEqual(Array.from(q.envShares(4)), [1], "Q-learning's single env stays on one worker");
+
+for (const w of helpers) await w.terminate();
+console.log('shards: ok');
