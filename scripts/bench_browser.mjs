@@ -1,5 +1,9 @@
-// Training throughput in the browser: for each algorithm × preset, one run in its worker for
-// a fixed wall time, then the page's own env steps/s (steps / seconds inside Trainer.train).
+// Training throughput in the browser: for each algorithm × preset, one run for a fixed wall time
+// on each worker count of WORKERS (default 1,2: `?workers=N`, the page cross-origin isolated),
+// then the page's own env steps/s (steps / seconds inside Trainer.train).
+// With --solve SEED [limit-s]: tuned A2C on seed SEED with `?eval=1` (an evaluation on the 100
+// selection seeds every 204,800 env steps, the CLI's `--eval-every 1600`) until the page says
+// solved: wall-clock from Start, training and evaluation seconds, env steps, per WORKERS count.
 // With --plot instead: the reward chart with 6 runs × 100,000 episodes each — the time to add
 // them and the median and worst time of a full redraw, per x mode.
 // With --milestones [algo] [limit-s]: one run of the tuned preset (PPO by default) in one worker
@@ -48,6 +52,33 @@ if (process.argv.includes('--milestones')) {
     }
   }
   if (found.length < marks.length) console.log(`browser ${algo} tuned: mean > ${marks[found.length]} not reached within ${limit} s`);
+  await ctx.close();
+  fs.rmSync(dir, { recursive: true, force: true });
+  process.exit(0);
+}
+if (process.argv.includes('--solve')) {
+  const [seed = '201', limit = '900'] = argv.slice(1);
+  for (const w of (process.env.WORKERS ?? '2').split(',')) {
+    await page.goto(`${url}?algo=a2c&preset=tuned&seed=${seed}&eval=1&workers=${w}${renderer}`);
+    await page.waitForFunction(() => document.getElementById('view-status').textContent.length > 0, null, { timeout: 60000 });
+    await page.evaluate(() => document.getElementById('forget').click());
+    await page.waitForFunction(() => window.walkerLab.runs === 0);
+    await page.click('#start');
+    const t0 = Date.now();
+    let r = null;
+    while ((Date.now() - t0) / 1000 < Number(limit)) {
+      await page.waitForTimeout(1000);
+      r = await page.evaluate(() => window.walkerLab.table[0]);
+      if (r?.solvedAt) break;
+    }
+    const wall = (Date.now() - t0) / 1000;
+    const s = r?.solvedAt;
+    const out = { bench: 'browser_solve', algo: 'a2c', preset: 'tuned', seed: Number(seed), workers: r?.workers, wallSeconds: s ? wall : null, ...(s ?? {}), last: r?.evaluation };
+    if (json) console.log(JSON.stringify(out));
+    else if (s) console.log(`browser solve a2c tuned seed ${seed}, ${r.workers} worker(s): solved (selection mean ${s.mean.toFixed(1)}) at ${s.steps.toLocaleString()} env steps, ${wall.toFixed(0)} s of wall-clock after Start (${s.trainSeconds.toFixed(1)} s training, ${s.evalSeconds.toFixed(1)} s evaluation)`);
+    else console.log(`browser solve a2c tuned seed ${seed}, ${r?.workers} worker(s): not solved within ${limit} s (last evaluation ${r?.evaluation?.mean?.toFixed(1) ?? 'none'} at ${r?.steps} env steps)`);
+    await page.click('#stop').catch(() => {});
+  }
   await ctx.close();
   fs.rmSync(dir, { recursive: true, force: true });
   process.exit(0);
@@ -145,13 +176,21 @@ if (process.argv.includes('--plot')) {
   fs.rmSync(dir, { recursive: true, force: true });
   process.exit(0);
 }
-for (const algo of ['q-learning', 'a2c', 'ppo']) {
+const ALGOS = (process.env.ALGOS ?? 'q-learning,a2c,ppo').split(',');
+for (const algo of ALGOS) {
   for (const preset of ['paper', 'tuned']) {
-    await page.goto(`${url}?algo=${algo}&preset=${preset}&seed=1&run=1${renderer}`);
-    await page.waitForTimeout(Number(seconds) * 1000);
-    const r = await page.evaluate(() => ({ steps: window.walkerLab.run.steps, seconds: window.walkerLab.run.seconds, sps: window.walkerLab.run.sps }));
-    if (json) console.log(JSON.stringify({ bench: 'browser_train', algo, preset, ...r }));
-    else console.log(`browser train ${algo.padEnd(10)} ${preset.padEnd(5)}: ${r.steps} env steps in ${r.seconds.toFixed(1)} s of training: ${Math.round(r.sps)} env steps/s (one worker)`);
+    for (const w of (process.env.WORKERS ?? '1,2').split(',')) {
+      await page.goto(`${url}?algo=${algo}&preset=${preset}&seed=1&workers=${w}${renderer}`);
+      await page.waitForFunction(() => document.getElementById('view-status').textContent.length > 0, null, { timeout: 60000 });
+      await page.evaluate(() => document.getElementById('forget').click());
+      await page.waitForFunction(() => window.walkerLab.runs === 0);
+      await page.click('#start');
+      await page.waitForTimeout(Number(seconds) * 1000);
+      const r = await page.evaluate(() => ({ steps: window.walkerLab.run.steps, seconds: window.walkerLab.run.seconds, sps: window.walkerLab.run.sps, workers: window.walkerLab.table[0].workers }));
+      if (json) console.log(JSON.stringify({ bench: 'browser_train', algo, preset, ...r }));
+      else console.log(`browser train ${algo.padEnd(10)} ${preset.padEnd(5)}: ${r.steps} env steps in ${r.seconds.toFixed(1)} s of training: ${Math.round(r.sps)} env steps/s (${r.workers} worker${r.workers > 1 ? 's' : ''})`);
+      await page.click('#stop').catch(() => {});
+    }
   }
 }
 await ctx.close();

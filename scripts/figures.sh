@@ -49,7 +49,7 @@ else
 fi
 if ((browser)); then
   port=${FIGURES_PORT:-8797}
-  python3 -m http.server "$port" --bind 127.0.0.1 > "$out/serve.log" 2>&1 &
+  python3 scripts/static_server.py . "$port" > "$out/serve.log" 2>&1 &
   server=$!
   trap 'kill "$server" 2>/dev/null || true' EXIT
   for _ in $(seq 1 50); do
@@ -58,7 +58,7 @@ if ((browser)); then
   done
   url="http://127.0.0.1:$port/"
   note "Chromium: training in one worker, frame rate, first frame"
-  node scripts/bench_browser.mjs "$url" 20 --json >> "$raw"
+  WORKERS=1 node scripts/bench_browser.mjs "$url" 20 --json >> "$raw"
   node scripts/bench_browser.mjs "$url" --fps --json >> "$raw"
   node scripts/bench_browser.mjs "$url" --first-frame --json >> "$raw"
 fi

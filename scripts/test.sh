@@ -45,7 +45,7 @@ node tests/node/smoke.mjs target/pkg-node
 step "Node: a checkpoint from the native CLI resumes in the wasm build to the same bits"
 node tests/node/checkpoint.mjs target/pkg-node target/debug/walker-lab
 step "Node: a run's envs shared across worker threads over SharedArrayBuffers give the bits of one"
-node tests/node/shards.mjs target/pkg-node
+node tests/node/shards.mjs target/pkg-node target/debug/walker-lab
 step "Gymnasium: scripts/gymnasium_eval.py against wl act and wl eval, in Box2D's own env"
 # The pinned venv is made on first use (scripts/gymnasium.sh); target/debug/walker-lab is the
 # binary cargo test built for tests/cli.rs.

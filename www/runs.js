@@ -11,6 +11,7 @@ import { knobFields, short } from './form.js';
 import { checkRecord, episodesOf } from './store.js';
 import { tableHtml, label, download } from './table.js';
 import { Scheduler } from './scheduler.js';
+import { EVAL_STEPS, noteEvaluation } from './evaluation.js';
 
 const MAX_RUNS = COLOURS.length;
 /** A running worker silent this long is taken for crashed (a slice takes seconds even with six
@@ -32,8 +33,9 @@ export class Runs {
   #onWatch;
   /** The saved runs (null: not saved) and the element that says what is saved. */
   #store;
-  /** How many workers share each new run's envs (www/isolation.js's `workersPerRun`). */
+  /** How many workers share each new run's envs (www/isolation.js's `workersPerRun`), and whether they evaluate (`?eval=1`). */
   workers = 1;
+  evaluate = false;
   #note;
   /** Whether the runs table is out of date, and when it was last rebuilt (ms). */
   #statsDirty = true;
@@ -134,7 +136,7 @@ export class Runs {
     run.crashed = null;
     run.resuming = msg.checkpoint !== undefined;
     run.held = true; // until the scheduler gives it a turn (at once, if a slot is free)
-    run.worker.postMessage({ type: 'start', held: true, workers: this.workers, ...msg });
+    run.worker.postMessage({ type: 'start', held: true, workers: this.workers, evaluate: this.evaluate ? EVAL_STEPS : 0, ...msg });
     run.worker.postMessage({ type: 'lens', on: run === this.#selected });
     this.#scheduler.tick(null, this.#runs);
   }
@@ -377,6 +379,7 @@ export class Runs {
     run.episodes += m.returns.length;
     run.series.add(m.returns, m.steps, m.episodeIterations);
     if (m.csv) run.csv.push(m.csv);
+    if (m.evaluation) noteEvaluation(run, m.evaluation);
     run.firstMax300 = m.firstMax300;
     run.firstMean300 = m.firstMean300;
     if (m.policy) {

@@ -3,6 +3,7 @@
 // restart it from its last saved checkpoint), or not saved.
 import { solvedThreshold, solvedEpisodes } from './wasm.js';
 import { knobFields } from './form.js';
+import { evaluationHtml } from './evaluation.js';
 
 export function label(cfg) {
   const lambda = cfg.overrides[knobFields(cfg.algo).lambda];
@@ -28,7 +29,7 @@ function status(r, i) {
     return ` <strong class="diverged">crashed: ${escape(r.crashed)}</strong> <button type="button" data-restart="${i}">Restart from ${from}</button>`;
   }
   if (r.unsaved) return ` <em class="unsaved">${escape(r.unsaved)}</em>`;
-  return '';
+  return evaluationHtml(r);
 }
 
 /** What the table's caption says about turns: how many runs train at once, and why. */

@@ -4,7 +4,9 @@
 //     (either may say paused: true or held: true, to start without training yet, and
 //     workers: N to share the run's envs with N − 1 helper workers, www/shard.js: the same bits,
 //     faster; only where the page is cross-origin isolated, else one worker, and 'started'
-//     says so: { workers, workersNote })
+//     says so: { workers, workersNote }; and evaluate: N to score the policy every N env steps
+//     as the CLI's --eval-every does, on the 100 selection seeds: the slice's 'progress' then
+//     carries evaluation: { steps, iteration, mean, solved, seconds })
 //   { type: 'pause' } / { type: 'resume' }            'paused' carries a checkpoint
 //   { type: 'set', overrides }                                  → replies 'set' or 'error'
 //   { type: 'policy' }                                          → replies 'policy' (a download)
@@ -21,7 +23,7 @@
 // and with the lens on, after each new iteration (at most every LENS_MS) what GAE read of its
 // rollout (`Trainer.lensBatch()`, JSON for the page's `Lens`).
 // All the maths is in Rust (the wasm Trainer).
-import init, { Trainer, envShardBufferBytes } from './pkg/walker_lab.js';
+import init, { Trainer, envShardBufferBytes, selectionSeeds, solvedEpisodes } from './pkg/walker_lab.js';
 
 let trainer = null;
 let running = false; // not paused by the user
@@ -33,6 +35,8 @@ let lastPolicyPost = 0;
 let policyIteration = 0; // the iteration of the last policy posted
 let preset = null; // kept in checkpoints, for the policy files of a resumed run
 let lastCheckpoint = 0;
+let evalEvery = 0; // env steps between evaluations (0: none)
+let nextEval = Infinity; // the env step at or after which the next evaluation comes
 const SLICE = 1024; // env steps per slice: small enough to answer messages within ~0.1 s
 const CHECKPOINT_MS = 3000; // how often a running run's checkpoint is posted for saving
 const LENS_MS = 1000; // how often at most the lens's rollout is posted
@@ -92,15 +96,25 @@ function post(msg, transfer) {
   self.postMessage(msg, transfer ?? []);
 }
 
+/** Scores the policy as it is now on the selection seeds (shared with the helpers). */
+function evaluate() {
+  const t0 = performance.now();
+  const r = trainer.evaluate(selectionSeeds(), solvedEpisodes());
+  nextEval = (Math.floor(trainer.globalStep / evalEvery) + 1) * evalEvery;
+  return { steps: trainer.globalStep, iteration: trainer.iteration, mean: r.mean, solved: r.solved, seconds: (performance.now() - t0) / 1000 };
+}
+
 let generation = 0;
 /** Trains slice after slice while the run is neither paused nor held; a newer call takes over. */
 async function loop() {
   const me = ++generation;
   while (me === generation && running && !held && trainer) {
     const t0 = performance.now();
-    let ended;
+    let ended, seconds, evaluation;
     try {
       ended = trainer.train(SLICE);
+      seconds = (performance.now() - t0) / 1000; // training only: an evaluation is timed apart
+      if (trainer.globalStep >= nextEval) evaluation = evaluate();
     } catch (e) {
       running = false;
       // A diverged run (a non-finite loss, gradient, parameter or action) stops for good.
@@ -109,7 +123,6 @@ async function loop() {
       else post({ type: 'crashed', message: String(e.message ?? e) });
       return;
     }
-    const seconds = (performance.now() - t0) / 1000;
     const msg = {
       type: 'progress',
       globalStep: trainer.globalStep,
@@ -123,6 +136,7 @@ async function loop() {
       firstMax300: trainer.firstMax300,
       firstMean300: trainer.firstMean300,
       memory: memory(),
+      evaluation,
     };
     const now = performance.now();
     if (trainer.iteration !== policyIteration && now - lastPolicyPost > 1000) {
@@ -172,6 +186,8 @@ async function handle(m) {
       }
       policyIteration = trainer.iteration;
       lastCheckpoint = performance.now();
+      evalEvery = Math.max(0, Math.floor(m.evaluate ?? 0));
+      nextEval = evalEvery > 0 ? (Math.floor(trainer.globalStep / evalEvery) + 1) * evalEvery : Infinity;
       trainer.keepLens(lens);
       lensIteration = -1;
       post({

@@ -13,6 +13,16 @@ pub const SOLVED_RETURN: f64 = crate::env::bipedal_walker::REWARD_THRESHOLD;
 /// Over how many episodes the mean is taken.
 pub const SOLVED_EPISODES: usize = 100;
 
+/// Periodic evaluations use these seeds (the CLI's and the page's), apart from the final
+/// evaluation's (0..n unless a run says otherwise) and from training's (≥ 2^63), so choosing the
+/// best policy on them does not bias its reported score.
+pub const SELECTION_SEEDS: u64 = 1_000_000;
+
+/// A block of test seeds that nothing looked at while the presets and the physics were tuned
+/// (those used 0..100 and the development block 1000..1050): the report's fresh-seed runs are
+/// scored here, in both envs.
+pub const TEST_SEEDS: u64 = 2_000_000;
+
 /// Gymnasium's rule: at least [`SOLVED_EPISODES`] episodes whose mean return is at least
 /// [`SOLVED_RETURN`].
 pub fn solved(episodes: usize, mean: f64) -> bool {

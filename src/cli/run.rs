@@ -21,15 +21,7 @@ pub fn solved(s: &Summary) -> bool {
     algo::solved(s.episodes, s.mean)
 }
 
-/// Periodic evaluations use these seeds, apart from the final evaluation's (0..n unless a run
-/// says otherwise) and from training's (≥ 2^63), so choosing the best policy on them does not
-/// bias its reported score.
-pub const SELECTION_SEEDS: u64 = 1_000_000;
-
-/// A block of test seeds that nothing looked at while the presets and the physics were tuned
-/// (those used 0..100 and the development block 1000..1050): the report's fresh-seed runs are
-/// scored here, in both envs.
-pub const TEST_SEEDS: u64 = 2_000_000;
+pub use walker_lab::algo::solved::{SELECTION_SEEDS, TEST_SEEDS};
 
 /// How a run ends.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

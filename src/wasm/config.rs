@@ -70,6 +70,12 @@ pub fn solved_threshold() -> f64 {
     SOLVED_RETURN
 }
 
+/// The first of the seeds periodic evaluations use (the CLI's `--eval-every` and the page's).
+#[wasm_bindgen(js_name = selectionSeeds)]
+pub fn selection_seeds() -> f64 {
+    crate::algo::solved::SELECTION_SEEDS as f64
+}
+
 #[wasm_bindgen(js_name = solvedEpisodes)]
 pub fn solved_episodes() -> u32 {
     SOLVED_EPISODES as u32

@@ -1,5 +1,6 @@
 //! One run's envs across several web workers: `EnvShard` (a helper worker's envs, served over
-//! a `SharedArrayBuffer`) and `Trainer.shareEnvs` (the trainer's side, `RemoteEnvs`).
+//! a `SharedArrayBuffer`) and `Trainer.shareEnvs` (the trainer's side, `RemoteEnvs`); between
+//! training slices the helpers also take a share of an evaluation's episodes (`Trainer.evaluate`).
 //!
 //! Each helper has a buffer of its own: [`CONTROL_BYTES`] of `Int32` control words, then the
 //! payload. The trainer writes a request (its op and payload), bumps `REQUEST` and notifies;
@@ -15,13 +16,16 @@ use wasm_bindgen::prelude::*;
 
 use super::{js_err, parse_json};
 use crate::algo::envs::{rebuild_envs, PoolState, RemoteEnvs};
+use crate::algo::policy_file::PolicyData;
+use crate::algo::{evaluate, Policy};
 use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
 use crate::env::{Action, BipedalWalker, EnvConfig, Observation, Step};
 
 /// Bytes of control words at the start of each helper's buffer.
 pub const CONTROL_BYTES: u32 = 32;
-/// Bytes of a helper's buffer, control words and payload (enough for 512 envs' steps).
-pub const BUFFER_BYTES: u32 = 64 * 1024;
+/// Bytes of a helper's buffer, control words and payload (a policy to evaluate, or the steps of
+/// up to ~10,000 envs).
+pub const BUFFER_BYTES: u32 = 1 << 20;
 const REQUEST: u32 = 0; // the number of the newest request
 const OP: u32 = 1;
 const LEN: u32 = 2; // the request's payload bytes
@@ -31,11 +35,12 @@ const STATUS: u32 = 5; // 0: done; 1: failed (the payload is the message)
 const OP_STEP: i32 = 1;
 const OP_RESET: i32 = 2;
 const OP_STOP: i32 = 3;
+const OP_EVAL: i32 = 4;
 const STEP_BYTES: usize = OBS_DIM * 4 + 8 + 2;
 /// How long the trainer waits for a helper before calling the run broken.
 const TIMEOUT_MS: f64 = 30_000.0;
 
-/// The bytes per env of a step's reply, for the page to size its buffers (`envShardBufferBytes`).
+/// The bytes of the `SharedArrayBuffer` each helper needs (`Trainer.shareEnvs`).
 #[wasm_bindgen(js_name = envShardBufferBytes)]
 pub fn env_shard_buffer_bytes() -> u32 {
     BUFFER_BYTES
@@ -191,6 +196,8 @@ fn decode_resets(bytes: &[u8], n: usize) -> Result<Vec<Option<Observation>>, Str
 #[wasm_bindgen]
 pub struct EnvShard {
     envs: Vec<BipedalWalker>,
+    /// The run's env config, whose nominal env evaluations use.
+    config: EnvConfig,
 }
 
 #[wasm_bindgen]
@@ -200,7 +207,7 @@ impl EnvShard {
         let config: EnvConfig = serde_json::from_value(parse_json(env_config, "env config")?).map_err(js_err)?;
         let state: PoolState = serde_json::from_value(parse_json(pool, "env pool")?).map_err(js_err)?;
         let envs = rebuild_envs(&config, &state, from as usize..to as usize).map_err(js_err)?;
-        Ok(EnvShard { envs: envs.into_iter().map(|(env, _)| env).collect() })
+        Ok(EnvShard { envs: envs.into_iter().map(|(env, _)| env).collect(), config })
     }
 
     /// Answers requests on `buffer` until a stop; returns then. Throws if `buffer` is not an
@@ -264,9 +271,72 @@ impl EnvShard {
                 let obs: Vec<_> = self.envs.iter_mut().zip(seeds).map(|(env, s)| s.map(|s| env.reset(s))).collect();
                 Ok(encode_resets(&obs))
             }
+            OP_EVAL => {
+                let (seeds, policy) = decode_eval(body)?;
+                Ok(encode_returns(&evaluate_here(&policy, &self.config, seeds)?))
+            }
             _ => Err(format!("unknown request {op}")),
         }
     }
+}
+
+/// An evaluation request: the first seed, the count, and the policy (`PolicyData` as JSON).
+fn encode_eval(seeds: std::ops::Range<u64>, policy: &str) -> Vec<u8> {
+    let mut out = seeds.start.to_le_bytes().to_vec();
+    out.extend((seeds.end - seeds.start).to_le_bytes());
+    out.extend(policy.as_bytes());
+    out
+}
+
+fn decode_eval(bytes: &[u8]) -> Result<(std::ops::Range<u64>, Policy), String> {
+    if bytes.len() < 16 {
+        return Err("an evaluation request cut short".into());
+    }
+    let first = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes"));
+    let count = u64::from_le_bytes(bytes[8..16].try_into().expect("8 bytes"));
+    let data: PolicyData = serde_json::from_slice(&bytes[16..]).map_err(|e| format!("the policy to evaluate: {e}"))?;
+    Ok((first..first + count, data.to_policy()?))
+}
+
+fn encode_returns(returns: &[f64]) -> Vec<u8> {
+    returns.iter().flat_map(|r| r.to_le_bytes()).collect()
+}
+
+fn decode_returns(bytes: &[u8]) -> Vec<f64> {
+    bytes.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes"))).collect()
+}
+
+/// The returns of `policy`'s deterministic episodes on `seeds`, in the nominal env of `config`.
+fn evaluate_here(policy: &Policy, config: &EnvConfig, seeds: std::ops::Range<u64>) -> Result<Vec<f64>, String> {
+    let mut env = BipedalWalker::try_new(config.nominal())?;
+    Ok(evaluate(policy, &mut env, seeds)?.into_iter().map(|e| e.ret).collect())
+}
+
+/// The returns of `policy` on `seeds`, in seed order: a block on each helper of `links` (link
+/// ids, as `SharedEnvs` holds them), the first block here, side by side. The same numbers on
+/// any number of helpers: each episode is computed whole by one of them.
+pub(crate) fn evaluate_shared(
+    policy: &Policy,
+    config: &EnvConfig,
+    seeds: std::ops::Range<u64>,
+    links: &[usize],
+) -> Result<Vec<f64>, String> {
+    let n = seeds.end - seeds.start;
+    let parts = (links.len() as u64 + 1).min(n.max(1));
+    let cut = |k: u64| seeds.start + n * k / parts;
+    let data = serde_json::to_string(&PolicyData::from_policy(policy)?).expect("a policy serialises");
+    LINKS.with(|l| -> Result<Vec<f64>, String> {
+        let l = l.borrow();
+        let link = |h: usize| l[links[h]].as_ref().expect("a live link");
+        for h in 1..parts as usize {
+            link(h - 1).request(OP_EVAL, &encode_eval(cut(h as u64)..cut(h as u64 + 1), &data))?;
+        }
+        let mut out = evaluate_here(policy, config, cut(0)..cut(1))?;
+        for h in 1..parts as usize {
+            out.extend(decode_returns(&link(h - 1).reply(h)?));
+        }
+        Ok(out)
+    })
 }
 
 thread_local! {
@@ -277,7 +347,7 @@ thread_local! {
 
 /// The trainer's side: envs `from..` of its pool, `counts[h]` of them on helper `h`.
 pub(crate) struct SharedEnvs {
-    links: Vec<usize>,
+    pub(crate) links: Vec<usize>,
     counts: Vec<usize>,
     /// A request that could not be sent, reported by the matching `finish_`.
     failed: Option<String>,

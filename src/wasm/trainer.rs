@@ -22,6 +22,8 @@ pub struct JsTrainer {
     last: TrainReport,
     /// The driver's part of the checkpoint this run was resumed from (`checkpointRun`).
     resumed_run: Option<serde_json::Value>,
+    /// The helpers `shareEnvs` shared the envs with (their link ids), for `evaluate`.
+    helpers: Vec<usize>,
 }
 
 #[wasm_bindgen(js_class = Trainer)]
@@ -42,7 +44,15 @@ impl JsTrainer {
         let seed = seed(seed_value)?;
         let mut inner = Trainer::new(&config, &env, seed).map_err(js_err)?;
         inner.set_clock(Box::new(|| js_sys::Date::now() / 1000.0));
-        Ok(JsTrainer { inner, preset: Some(preset), env, seed, last: TrainReport::default(), resumed_run: None })
+        Ok(JsTrainer {
+            inner,
+            preset: Some(preset),
+            env,
+            seed,
+            last: TrainReport::default(),
+            resumed_run: None,
+            helpers: vec![],
+        })
     }
 
     /// The run a checkpoint file holds (written by `checkpoint()` or by the CLI's `wl train`),
@@ -58,7 +68,15 @@ impl JsTrainer {
             let name = r.get("preset").or_else(|| r.get("options")?.get("preset"))?;
             Preset::parse(name.as_str()?).ok()
         });
-        Ok(JsTrainer { inner, preset, env: c.env, seed: c.seed, last: TrainReport::default(), resumed_run: c.run })
+        Ok(JsTrainer {
+            inner,
+            preset,
+            env: c.env,
+            seed: c.seed,
+            last: TrainReport::default(),
+            resumed_run: c.run,
+            helpers: vec![],
+        })
     }
 
     /// The run's whole state as a checkpoint file (the CLI's format: `wl train --resume` and
@@ -236,7 +254,29 @@ impl JsTrainer {
         }
         let counts: Vec<usize> = shares[1..].iter().map(|&n| n as usize).collect();
         let remote = super::shards::SharedEnvs::new(&buffers, counts).map_err(js_err)?;
-        self.inner.env_pool().hand_over(shares[0] as usize, Box::new(remote)).map_err(js_err)
+        let links = remote.links.clone();
+        self.inner.env_pool().hand_over(shares[0] as usize, Box::new(remote)).map_err(js_err)?;
+        self.helpers = links;
+        Ok(())
+    }
+
+    /// Scores the current policy as the CLI's periodic evaluations do: one deterministic episode
+    /// per seed of `episodes` seeds from `firstSeed` (`selectionSeeds()` for the CLI's), in the
+    /// run's env without domain randomisation, the episodes shared with the helpers of
+    /// `shareEnvs`. Returns `{ returns: Float64Array (in seed order), mean, solved }`, `solved`
+    /// by the core's rule (a mean ≥ 300 over ≥ 100 episodes). The same numbers on any number of
+    /// workers. Throws on a policy that acts with a non-finite action.
+    pub fn evaluate(&self, first_seed: f64, episodes: u32) -> Result<js_sys::Object, JsError> {
+        let first = seed(first_seed)?;
+        let seeds = first..first + episodes as u64;
+        let returns =
+            super::shards::evaluate_shared(&self.inner.policy(), &self.env, seeds, &self.helpers).map_err(js_err)?;
+        let mean = returns.iter().sum::<f64>() / returns.len().max(1) as f64;
+        let out = js_sys::Object::new();
+        super::set(&out, "returns", Float64Array::from(&returns[..]).into());
+        super::set(&out, "mean", mean.into());
+        super::set(&out, "solved", crate::algo::solved(returns.len(), mean).into());
+        Ok(out)
     }
 
     /// How many of the run's envs this worker steps itself (all, unless `shareEnvs` shared them).

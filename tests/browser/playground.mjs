@@ -177,7 +177,7 @@ try {
   await page.waitForFunction((s) => window.walkerLab.table[0].steps > s + 4096, back.row.steps, { timeout: 120000 });
   await page.click('#pause');
   await page.waitForTimeout(500);
-  const reloaded = await page.evaluate(() => ({ csv: window.walkerLab.csv, steps: window.walkerLab.table[0].steps }));
+  const reloaded = await page.evaluate(() => ({ csv: window.walkerLab.csv, steps: window.walkerLab.table[0].steps, iteration: window.walkerLab.run.iteration }));
   step(`reload mid-run: the run came back at ${back.row.steps} env steps (saved at ${saved.savedSteps}) and trained on to ${reloaded.steps}`);
 
   // The same run never interrupted, to the same step: the same episodes, bit for bit.
@@ -188,8 +188,10 @@ try {
   await page.click('#pause');
   await page.waitForTimeout(500);
   const straight = await page.evaluate(() => window.walkerLab.csv);
-  const upTo = (csv, s) => csv.split('\n').filter((l) => l && Number(l.split(',')[1]) <= s);
-  const a = upTo(reloaded.csv, reloaded.steps), b = upTo(straight, reloaded.steps);
+  // An iteration's episodes are posted when it ends, so compare those of the iterations the
+  // reloaded run finished (the uninterrupted one, paused at least as far on, finished them too).
+  const upTo = (csv, it) => csv.split('\n').filter((l) => l && Number(l.split(',')[2]) < it);
+  const a = upTo(reloaded.csv, reloaded.iteration), b = upTo(straight, reloaded.iteration);
   assert.ok(a.length > 10, `enough episodes to compare (${a.length})`);
   assert.deepEqual(a, b, 'the reloaded run has the episodes of the uninterrupted one');
   step(`its ${a.length} episodes equal the uninterrupted run's, row for row`);

@@ -1,15 +1,21 @@
 // A run whose envs are shared across workers (Trainer.shareEnvs, helpers serving EnvShard over
 // SharedArrayBuffers, as the page's www/shard.js does) gives the same bits as on one worker:
-// from the start, after a resume from a checkpoint, for A2C and PPO. Bad shares are refused.
-// Usage: node tests/node/shards.mjs <pkg dir>
+// from the start, after a resume from a checkpoint, for A2C and PPO. An evaluation shared with
+// the helpers gives the returns of one on a single worker, and those of the native CLI's
+// `wl eval` for the same policy. Bad shares are refused.
+// Usage: node tests/node/shards.mjs <pkg dir> [walker-lab binary]
 import { createRequire } from 'node:module';
 import { Worker } from 'node:worker_threads';
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import os from 'node:os';
 import path from 'node:path';
 import assert from 'node:assert/strict';
 
 const require = createRequire(import.meta.url);
 const dir = path.resolve(process.argv[2] ?? 'target/pkg-node');
 const pkg = require(path.join(dir, 'walker_lab.js'));
+const wl = process.argv[3] ?? 'target/debug/walker-lab';
 
 // A helper thread: takes one share, serves it until stopped, then takes the next.
 const HELPER = `
@@ -78,6 +84,23 @@ for (const c of cases) {
   const sharedMs = performance.now() - t0;
   assert.equal(shared.globalStep, one.globalStep);
   assert.equal(core(shared), core(one), `${c.algo}: three workers give the bits of one`);
+  // Five episodes over three workers (blocks of 1, 2 and 2): the returns of one worker, in seed
+  // order, and of the native evaluation of the same policy file.
+  const first = pkg.selectionSeeds();
+  const [e1, e3] = [one.evaluate(first, 5), shared.evaluate(first, 5)];
+  assert.equal(e1.returns.length, 5);
+  assert.deepEqual(Array.from(e3.returns), Array.from(e1.returns), `${c.algo}: an evaluation shared by three workers`);
+  assert.equal(e3.solved, false);
+  const tmp = mkdtempSync(path.join(os.tmpdir(), 'walker-lab-shards-'));
+  try {
+    writeFileSync(path.join(tmp, 'policy.json'), shared.exportPolicy());
+    const lines = execFileSync(wl, ['eval', '--policy', path.join(tmp, 'policy.json'), '--episodes', '5',
+      '--first-seed', String(first), '--json'], { encoding: 'utf8' }).trim().split('\n').map((l) => JSON.parse(l));
+    const returns = lines.filter((l) => l.seed !== undefined).map((l) => l.return);
+    assert.deepEqual(returns, Array.from(e3.returns), `${c.algo}: the native CLI's returns for the same policy`);
+  } finally {
+    rmSync(tmp, { recursive: true, force: true });
+  }
   shared.free(); // stops its helpers' serving, so they can take the next run's shares
 
   // Half-way, a checkpoint; resumed on two workers, it ends where the run on one worker ends.
@@ -96,7 +119,7 @@ for (const c of cases) {
 // Refusals name what is wrong, and change nothing.
 const t = new pkg.Trainer('a2c', 'tuned', '{}', false, 1);
 assert.throws(() => t.shareEnvs([new SharedArrayBuffer(pkg.envShardBufferBytes())], Uint32Array.from([8, 7])), /must add up/);
-assert.throws(() => t.shareEnvs([new SharedArrayBuffer(64)], Uint32Array.from([8, 8])), /must be 65536 bytes, got 64/);
+assert.throws(() => t.shareEnvs([new SharedArrayBuffer(64)], Uint32Array.from([8, 8])), new RegExp(`must be ${pkg.envShardBufferBytes()} bytes, got 64`));
 assert.throws(() => t.shareEnvs([new ArrayBuffer(8)], Uint32Array.from([8, 8])), /must be a SharedArrayBuffer/);
 assert.throws(() => t.shareEnvs([], Uint32Array.from([8, 8])), /2 shares for this worker and 0 helpers/);
 assert.equal(t.localEnvs, 16);

@@ -1,0 +1,27 @@
+// A run's periodic evaluation, as the CLI's `--eval-every`: with `?eval=1` every new run's worker
+// scores its policy every EVAL_STEPS env steps on the 100 selection seeds (the CLI's, from Rust),
+// shared with its helper workers (www/worker.js), and the run's row shows the last score and when
+// the run first solved by Rust's rule — its training and evaluation seconds to then, and env
+// steps. Evaluations cost time (a few seconds each on one core), so they are off by default.
+import { solvedThreshold } from './wasm.js';
+
+/** Env steps between evaluations: the CLI's cadence for tuned A2C (1600 iterations of 128 steps). */
+export const EVAL_STEPS = 204800;
+
+/** Takes in an evaluation a run's 'progress' carried. */
+export function noteEvaluation(run, e) {
+  run.evalSeconds = (run.evalSeconds ?? 0) + e.seconds;
+  run.evaluation = e;
+  if (e.solved && !run.solvedAt) run.solvedAt = { steps: e.steps, mean: e.mean, trainSeconds: run.seconds, evalSeconds: run.evalSeconds };
+}
+
+/** What a run's row says of its evaluations ('' without any). */
+export function evaluationHtml(r) {
+  const s = r.solvedAt;
+  if (s) {
+    const total = s.trainSeconds + s.evalSeconds;
+    return ` <strong class="solved" title="a mean of ${s.mean.toFixed(1)} over the 100 selection seeds, after ${s.trainSeconds.toFixed(1)} s of training and ${s.evalSeconds.toFixed(1)} s of evaluation">solved after ${total.toFixed(0)} s (${s.steps.toLocaleString()} env steps)</strong>`;
+  }
+  const e = r.evaluation;
+  return e ? ` <em class="eval">evaluated ${e.mean.toFixed(1)} (${solvedThreshold()} solves) at ${e.steps.toLocaleString()} env steps</em>` : '';
+}
