@@ -38,9 +38,10 @@ export async function isolate() {
 
 /**
  * How many workers share a run's envs: `asked` (the form's `?workers=N`), else the machine's
- * cores, at most 4 (past that the update, which one worker does, dominates). A page that is not
- * isolated still asks: www/worker.js then trains on one and says why in the run's row.
+ * cores less one for the page (as www/scheduler.js keeps), at most 4: past that the update, which
+ * one worker does, dominates. So 1 on a 2-core machine, where the page's drawing takes the other
+ * core. A page that is not isolated still asks: www/worker.js then trains on one and says why.
  */
 export function workersPerRun(asked) {
-  return asked ?? Math.max(1, Math.min(4, navigator.hardwareConcurrency || 1));
+  return asked ?? Math.max(1, Math.min(4, (navigator.hardwareConcurrency || 2) - 1));
 }

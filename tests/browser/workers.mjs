@@ -2,7 +2,7 @@
 // (scripts/static_server.py) a run asked for two workers trains on two, and its episodes are
 // those of the same run on one worker, bit for bit (the CSV rows the page keeps); on a plain
 // server (a host without headers, like GitHub Pages) the page's service worker isolates it after
-// one reload and the run again shares its envs; with `?isolate=0` the run trains on one worker
+// one reload and the run again shares its envs; by default a run asks for the cores less one; with `?isolate=0` the run trains on one worker
 // and its row says why.
 // Usage: node tests/browser/workers.mjs ISOLATING_URL PLAIN_URL
 import { chromium } from 'playwright-core';
@@ -72,10 +72,10 @@ try {
 }
 
 // 2. A plain server: the service worker isolates the page after one reload.
-const sw = await open(`${plain}?${RUN}`, trained);
+const sw = await open(`${plain}?${RUN}&workers=2`, trained);
 try {
   assert.equal(sw.state.isolation.isolated, true, `the service worker isolates the page (${sw.state.isolation.why})`);
-  assert.ok(sw.state.row.workers >= 2, `a run shares its envs by default (${sw.state.row.workers}: ${sw.state.row.workersNote ?? ''})`);
+  assert.equal(sw.state.row.workers, 2, `the run shares its envs (${sw.state.row.workersNote ?? ''})`);
   assert.deepEqual(sw.errors, []);
   step(`a plain server: isolated by sw.js after one reload, the run on ${sw.state.row.workers} workers`);
 } finally {
