@@ -61,8 +61,6 @@ if (process.argv.includes('--solve')) {
   for (const w of (process.env.WORKERS ?? '2').split(',')) {
     await page.goto(`${url}?algo=a2c&preset=tuned&seed=${seed}&eval=1&workers=${w}${renderer}`);
     await page.waitForFunction(() => document.getElementById('view-status').textContent.length > 0, null, { timeout: 60000 });
-    await page.evaluate(() => document.getElementById('forget').click());
-    await page.waitForFunction(() => window.walkerLab.runs === 0);
     await page.click('#start');
     const t0 = Date.now();
     let r = null;
@@ -77,7 +75,8 @@ if (process.argv.includes('--solve')) {
     if (json) console.log(JSON.stringify(out));
     else if (s) console.log(`browser solve a2c tuned seed ${seed}, ${r.workers} worker(s): solved (selection mean ${s.mean.toFixed(1)}) at ${s.steps.toLocaleString()} env steps, ${wall.toFixed(0)} s of wall-clock after Start (${s.trainSeconds.toFixed(1)} s training, ${s.evalSeconds.toFixed(1)} s evaluation)`);
     else console.log(`browser solve a2c tuned seed ${seed}, ${r?.workers} worker(s): not solved within ${limit} s (last evaluation ${r?.evaluation?.mean?.toFixed(1) ?? 'none'} at ${r?.steps} env steps)`);
-    await page.click('#stop').catch(() => {});
+    await page.evaluate(() => document.getElementById('forget').click()); // stopped and deleted: the next page restores no saved run
+    await page.waitForFunction(() => window.walkerLab.runs === 0);
   }
   await ctx.close();
   fs.rmSync(dir, { recursive: true, force: true });
@@ -182,14 +181,14 @@ for (const algo of ALGOS) {
     for (const w of (process.env.WORKERS ?? '1,2').split(',')) {
       await page.goto(`${url}?algo=${algo}&preset=${preset}&seed=1&workers=${w}${renderer}`);
       await page.waitForFunction(() => document.getElementById('view-status').textContent.length > 0, null, { timeout: 60000 });
-      await page.evaluate(() => document.getElementById('forget').click());
-      await page.waitForFunction(() => window.walkerLab.runs === 0);
       await page.click('#start');
       await page.waitForTimeout(Number(seconds) * 1000);
       const r = await page.evaluate(() => ({ steps: window.walkerLab.run.steps, seconds: window.walkerLab.run.seconds, sps: window.walkerLab.run.sps, workers: window.walkerLab.table[0].workers }));
       if (json) console.log(JSON.stringify({ bench: 'browser_train', algo, preset, ...r }));
       else console.log(`browser train ${algo.padEnd(10)} ${preset.padEnd(5)}: ${r.steps} env steps in ${r.seconds.toFixed(1)} s of training: ${Math.round(r.sps)} env steps/s (${r.workers} worker${r.workers > 1 ? 's' : ''})`);
-      await page.click('#stop').catch(() => {});
+      // Forget it (stopped and deleted), so that the next page restores no saved run.
+      await page.evaluate(() => document.getElementById('forget').click());
+      await page.waitForFunction(() => window.walkerLab.runs === 0);
     }
   }
 }

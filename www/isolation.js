@@ -37,11 +37,13 @@ export async function isolate() {
 }
 
 /**
- * How many workers share a run's envs: `asked` (the form's `?workers=N`), else the machine's
- * cores less one for the page (as www/scheduler.js keeps), at most 4: past that the update, which
- * one worker does, dominates. So 1 on a 2-core machine, where the page's drawing takes the other
- * core. A page that is not isolated still asks: www/worker.js then trains on one and says why.
+ * How many workers share a run's envs: `asked` (the form's `?workers=N`), else 1. A second
+ * worker speeds up the env-bound presets only where a core is free for it: on this project's
+ * 2-core host the page's drawing takes the other core and tuned A2C trained slower on two workers
+ * than on one, and with several runs training at once (the λ sweep) the cores are better spent
+ * one run each (docs/browser/README.md). A page that is not isolated still asks: www/worker.js
+ * then trains on one and says why in the run's row.
  */
 export function workersPerRun(asked) {
-  return asked ?? Math.max(1, Math.min(4, (navigator.hardwareConcurrency || 2) - 1));
+  return asked ?? 1;
 }

@@ -41,7 +41,7 @@ const runs = new Runs({
   onLens: (run) => lens.update(run),
   // A click on a run's row: watch that run's walker, in its colour.
   onPick: () => { $('watch').value = 'run'; watchSelected(); },
-  slots: form.parallel ?? defaultSlots(),
+  slots: form.parallel ?? defaultSlots(workersPerRun(form.workers)),
   store,
   note: $('saved-note'),
 });

@@ -1,13 +1,14 @@
 // Which runs train at once. Six workers on a 2-core machine leave the page's frames no core
 // (18 fps measured), so at most `slots` workers train at a time — one fewer than the machine's
-// cores (navigator.hardwareConcurrency − 1, at least 1; `?parallel=N` sets it) — and the others
+// cores (navigator.hardwareConcurrency − 1, divided by the workers of a run, `?workers=N`; at least 1;
+// `?parallel=N` sets it) — and the others
 // are parked (www/worker.js 'hold', which saves the parked run's checkpoint). Turns rotate every TURN_MS, the run
 // that waited longest going next, so every run keeps progressing; a paused, crashed or diverged
 // run takes no turn.
 export const TURN_MS = 2000;
 
-/** The slots for this machine: its cores less one for the page, at least one. */
-export const defaultSlots = () => Math.max(1, (navigator.hardwareConcurrency || 2) - 1);
+/** The slots for this machine: its cores less one for the page, shared by runs of `workers` workers each, at least one. */
+export const defaultSlots = (workers = 1) => Math.max(1, Math.floor(((navigator.hardwareConcurrency || 2) - 1) / workers));
 
 export class Scheduler {
   #turnAt = -Infinity;

@@ -37,7 +37,7 @@ function turns(runs, scheduler) {
   const live = runs.filter((r) => r.worker && !r.crashed && !r.diverged).length;
   if (live <= scheduler.slots) return live > 1 ? `all ${live} runs train at once` : '';
   const cores = navigator.hardwareConcurrency || 2;
-  return `${scheduler.active} of ${live} runs train at a time, taking turns (${scheduler.slots === cores - 1 ? `this machine has ${cores} cores, one is kept for the page` : `?parallel=${scheduler.slots}`}); each run's env steps/s counts only its turns`;
+  return `${scheduler.active} of ${live} runs train at a time, taking turns (${new URLSearchParams(location.search).has('parallel') ? `?parallel=${scheduler.slots}` : `this machine has ${cores} cores, one is kept for the page${scheduler.slots < cores - 1 ? ', and each run has several workers (?workers)' : ''}`}); each run's env steps/s counts only its turns`;
 }
 
 /** How many workers step a run's envs, where more than one or fewer than asked (the why in its title). */

@@ -39,9 +39,6 @@ const OP_EVAL: i32 = 4;
 const STEP_BYTES: usize = OBS_DIM * 4 + 8 + 2;
 /// How long the trainer waits for a helper before calling the run broken.
 const TIMEOUT_MS: f64 = 30_000.0;
-/// Loads of a control word before `Atomics.wait`: a step's answer usually comes within tens of
-/// microseconds, sooner than a sleeping thread wakes (on the order of 50 µs).
-const SPIN: u32 = 4000;
 
 /// The bytes of the `SharedArrayBuffer` each helper needs (`Trainer.shareEnvs`).
 #[wasm_bindgen(js_name = envShardBufferBytes)]
@@ -68,11 +65,6 @@ impl Link {
 
     fn get(&self, word: u32) -> i32 {
         Atomics::load(&self.control, word).expect("an Int32Array on a SharedArrayBuffer")
-    }
-
-    /// Spins a little while `word` holds `value`; returns whether it changed.
-    fn spin_while(&self, word: u32, value: i32) -> bool {
-        (0..SPIN).any(|_| self.get(word) != value)
     }
 
     fn put(&self, word: u32, value: i32) {
@@ -112,7 +104,7 @@ impl Link {
         let want = self.get(REQUEST);
         loop {
             let got = self.get(REPLY);
-            if got == want || self.spin_while(REPLY, got) && self.get(REPLY) == want {
+            if got == want {
                 break;
             }
             let r = Atomics::wait_with_timeout(&self.control, REPLY, got, TIMEOUT_MS)
@@ -224,7 +216,6 @@ impl EnvShard {
         let link = Link::new(buffer).map_err(js_err)?;
         loop {
             let seen = link.get(REPLY);
-            link.spin_while(REQUEST, seen);
             while link.get(REQUEST) == seen {
                 Atomics::wait(&link.control, REQUEST, seen).map_err(|e| JsError::new(&format!("{e:?}")))?;
             }
