@@ -1,0 +1,44 @@
+"""The table of docs/browser/README.md: each browser --solve line of the given files beside the
+native run of the same seed (docs/solve/every1600/a2c-tuned-SEED/summary.json), and the median.
+
+Usage: python3 scripts/browser_solve_table.py docs/browser/solve-201.txt docs/browser/solve-202-205.txt
+"""
+
+import json
+import re
+import statistics
+import sys
+
+LINE = re.compile(
+    r"seed (\d+), (\d+) worker\(s\): solved \(selection mean ([\d.]+)\) at ([\d,]+) env steps, (\d+) s of wall-clock"
+    r" after Start \(([\d.]+) s training, ([\d.]+) s evaluation\)"
+)
+
+
+def main(paths):
+    rows = []
+    for path in paths:
+        for line in open(path):
+            m = LINE.search(line)
+            if m:
+                seed, workers, mean, steps, wall, train, ev = m.groups()
+                rows.append((int(seed), int(workers), float(mean), int(steps.replace(",", "")), int(wall), float(train), float(ev)))
+    print("| seed | workers | env steps (native's) | selection mean (native's) | wall-clock to solved, s | training s | evaluation s | native wall-clock, s (both cores) | browser / native, training env steps/s |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for seed, workers, mean, steps, wall, train, ev in sorted(rows):
+        native = json.load(open(f"docs/solve/every1600/a2c-tuned-{seed}/summary.json"))
+        same = "same" if native["first_eval_300_steps"] == steps else f"native {native['first_eval_300_steps']:,}"
+        point = next(e for e in native["evaluations"] if e["global_step"] == native["first_eval_300_steps"])
+        n_train = point["train_seconds"]
+        ratio = (steps / train) / (steps / n_train)
+        print(
+            f"| {seed} | {workers} | {steps:,} ({same}) | {mean:.1f} ({point['mean']:.1f}) | **{wall}** | {train:.1f} | {ev:.1f} "
+            f"| {native['first_eval_300_wall_seconds']:.1f} | {ratio:.0%} |"
+        )
+    for w in sorted({r[1] for r in rows}):
+        walls = [r[4] for r in rows if r[1] == w]
+        print(f"\n{w} worker(s): {len(walls)} seeds, wall-clock to solved median {statistics.median(walls):.0f} s (min {min(walls)}, max {max(walls)})")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
