@@ -81,12 +81,12 @@ async function shareEnvs(workers) {
   const pool = trainer.envPoolJson();
   const buffers = shares.slice(1).map(() => new SharedArrayBuffer(envShardBufferBytes()));
   let from = shares[0];
-  const ready = shares.slice(1).map((n, h) => {
+  const answers = shares.slice(1).map((n, h) => {
     const msg = { type: 'shard', env, pool, from, to: from + n, buffer: buffers[h] };
     from += n;
     return shareWith(h, msg);
   });
-  await Promise.all(ready);
+  await Promise.all(answers);
   trainer.shareEnvs(buffers, Uint32Array.from(shares));
   const note = shares.length < workers ? `${shares.length} workers, not ${workers}: one env each at most` : null;
   return { workers: shares.length, workersNote: note };
