@@ -76,9 +76,17 @@ try {
   // Growth after the warm-up, per figure.
   const base = samples.filter((s) => s.t >= warmup)[0] ?? samples[0];
   const last = samples[samples.length - 1];
+  // The six runs have the same networks and envs, so the wasm memory one worker had reached by
+  // the warm-up's end is a plateau the others reach as they get their turns: a worker's growth is
+  // counted from the larger of its own and that (a worker that had fewer turns is not leaking).
+  const isWorker = (k) => k.startsWith('worker') && k.endsWith('wasm');
+  const plateau = Math.max(0, ...Object.keys(base).filter((k) => isWorker(k) && base[k] !== null).map((k) => base[k]));
   const growth = Object.keys(base)
     .filter((k) => k !== 't' && k !== 'steps' && base[k] !== null && last[k] !== null)
-    .map((k) => ({ figure: k, from: base[k], to: last[k], growth: (last[k] - base[k]) / base[k] }));
+    .map((k) => {
+      const from = isWorker(k) ? Math.max(base[k], plateau) : base[k];
+      return { figure: k, from, to: last[k], growth: (last[k] - from) / from };
+    });
   const worst = growth.reduce((a, g) => (g.growth > a.growth ? g : a), { growth: -Infinity });
   if (json) console.log(JSON.stringify({ soak: 'summary', minutes, warmupSeconds: warmup, growth, worst, errors }));
   else {
