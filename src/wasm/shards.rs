@@ -400,10 +400,10 @@ impl RemoteEnvs for SharedEnvs {
 
     fn start_step(&mut self, actions: &[Action]) {
         let mut at = 0;
-        let counts = self.counts.clone();
         let sent = self.each(|h, link| {
-            let bytes: Vec<u8> = actions[at..at + counts[h]].iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
-            at += counts[h];
+            let bytes: Vec<u8> =
+                actions[at..at + self.counts[h]].iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
+            at += self.counts[h];
             link.request(OP_STEP, &bytes)
         });
         self.failed = sent.err();
@@ -413,16 +413,14 @@ impl RemoteEnvs for SharedEnvs {
         if let Some(why) = self.failed.take() {
             return Err(why);
         }
-        let counts = self.counts.clone();
-        Ok(self.each(|h, link| decode_steps(&link.reply(h + 1)?, counts[h]))?.into_iter().flatten().collect())
+        Ok(self.each(|h, link| decode_steps(&link.reply(h + 1)?, self.counts[h]))?.into_iter().flatten().collect())
     }
 
     fn start_reset(&mut self, seeds: &[Option<u64>]) {
         let mut at = 0;
-        let counts = self.counts.clone();
         let sent = self.each(|h, link| {
-            let bytes = encode_seeds(&seeds[at..at + counts[h]]);
-            at += counts[h];
+            let bytes = encode_seeds(&seeds[at..at + self.counts[h]]);
+            at += self.counts[h];
             link.request(OP_RESET, &bytes)
         });
         self.failed = sent.err();
@@ -432,8 +430,7 @@ impl RemoteEnvs for SharedEnvs {
         if let Some(why) = self.failed.take() {
             return Err(why);
         }
-        let counts = self.counts.clone();
-        Ok(self.each(|h, link| decode_resets(&link.reply(h + 1)?, counts[h]))?.into_iter().flatten().collect())
+        Ok(self.each(|h, link| decode_resets(&link.reply(h + 1)?, self.counts[h]))?.into_iter().flatten().collect())
     }
 }
 
