@@ -8,6 +8,7 @@ use walker_lab::nn::gaussian::{entropy, log_prob, log_prob_grad, HALF_LN_2PI};
 use walker_lab::nn::init::orthogonal;
 use walker_lab::random::Rng;
 
+use walker_lab::nn::mlp::CHUNK_ROWS;
 use walker_lab::nn::{init_mlp, Adam, GaussianPolicy, Init, LayerSpec, Mlp};
 
 include!("common/gemm_oracle.rs");
@@ -138,6 +139,78 @@ fn batch_norm_gradients_match_finite_differences_in_training_and_eval_mode() {
     eval.buffers[..at].copy_from_slice(&[0.3, -0.2, 0.1, 0.5]);
     eval.buffers[at..].copy_from_slice(&[0.5, 2.0, 1.5, 0.8]);
     check_gradients(eval, 6, 15);
+}
+
+#[test]
+fn gradients_over_several_chunks_match_finite_differences() {
+    // Two full chunks of CHUNK_ROWS and a short one; a training batch norm keeps one pass.
+    let batch = 2 * CHUNK_ROWS + 6;
+    let layers =
+        vec![LayerSpec::Linear { inputs: 5, outputs: 7 }, LayerSpec::Tanh, LayerSpec::Linear { inputs: 7, outputs: 3 }];
+    check_gradients(net(5, layers, 21), batch, 31);
+    let affine = vec![
+        LayerSpec::Linear { inputs: 3, outputs: 6 },
+        LayerSpec::Affine { features: 6 },
+        LayerSpec::Tanh,
+        LayerSpec::Linear { inputs: 6, outputs: 2 },
+        LayerSpec::Tanh,
+    ];
+    check_gradients(net(3, affine, 22), batch, 32);
+    let batch_norm = vec![
+        LayerSpec::Linear { inputs: 3, outputs: 4 },
+        LayerSpec::BatchNorm { features: 4, momentum: 0.1, eps: 1e-5 },
+        LayerSpec::Tanh,
+        LayerSpec::Linear { inputs: 4, outputs: 2 },
+    ];
+    check_gradients(net(3, batch_norm, 23), batch, 33);
+}
+
+#[test]
+fn a_chunked_pass_is_its_chunks_passes_with_their_gradients_added_in_order() {
+    // The oracle: each chunk's rows through a network of their own in one pass (at most
+    // CHUNK_ROWS rows, so not chunked), its gradients summed from zero, the sums added in chunk
+    // order. Outputs and input gradients must be those rows' bits, parameter gradients the sums'.
+    let layers = vec![
+        LayerSpec::Linear { inputs: 24, outputs: 64 },
+        LayerSpec::Tanh,
+        LayerSpec::Linear { inputs: 64, outputs: 64 },
+        LayerSpec::Tanh,
+        LayerSpec::Linear { inputs: 64, outputs: 4 },
+    ];
+    let base = net(24, layers, 7);
+    let mut rng = Rng::new(8);
+    for batch in [CHUNK_ROWS + 1, 4 * CHUNK_ROWS, 5 * CHUNK_ROWS - 3] {
+        let x = random_vec(&mut rng, batch * 24, 1.0);
+        let dy = random_vec(&mut rng, batch * 4, 1.0);
+        let mut whole = base.clone();
+        whole.grads.fill(0.5); // backward adds into what is there
+        let y = whole.forward(&x, batch).to_vec();
+        let dx = whole.backward(&dy).to_vec();
+        let (mut y_oracle, mut dx_oracle, mut g_oracle) = (Vec::new(), Vec::new(), vec![0.5f32; base.params.len()]);
+        for rows in (0..batch).step_by(CHUNK_ROWS).map(|r| r..batch.min(r + CHUNK_ROWS)) {
+            let mut part = base.clone();
+            part.zero_grad();
+            y_oracle.extend_from_slice(part.forward(&x[rows.start * 24..rows.end * 24], rows.len()));
+            dx_oracle.extend_from_slice(part.backward(&dy[rows.start * 4..rows.end * 4]));
+            for (g, &p) in g_oracle.iter_mut().zip(&part.grads) {
+                *g += p;
+            }
+        }
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&y), bits(&y_oracle), "outputs, batch {batch}");
+        assert_eq!(bits(&dx), bits(&dx_oracle), "input gradients, batch {batch}");
+        assert_eq!(bits(&whole.grads), bits(&g_oracle), "parameter gradients, batch {batch}");
+        // And the chunks change the gradient's summation order, not its value.
+        let mut one_sum = base.clone();
+        one_sum.grads.fill(0.5);
+        for rows in (0..batch).map(|r| r..r + 1) {
+            one_sum.forward(&x[rows.start * 24..rows.end * 24], 1);
+            one_sum.backward(&dy[rows.start * 4..rows.end * 4]);
+        }
+        for (k, (&a, &b)) in whole.grads.iter().zip(&one_sum.grads).enumerate() {
+            assert!((a - b).abs() <= 1e-4 * (1.0 + b.abs()), "param {k}: chunked {a}, row by row {b}");
+        }
+    }
 }
 
 #[test]

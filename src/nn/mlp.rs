@@ -21,14 +21,29 @@
 //!
 //! Each layer's forward and backward pass live side by side in [`super::layers`]; here is one
 //! loop over the layers per pass.
+//!
+//! A training pass over more than [`CHUNK_ROWS`] rows runs in chunks of that many rows, each
+//! through the whole forward and backward on its own, side by side over the threads
+//! (`crate::par`). A chunk's rows give the same outputs and input gradients as they would in one
+//! pass (no layer mixes rows, except a training batch norm, which keeps the one pass); the
+//! parameter gradient is each chunk's sum over its rows, the chunks' sums added in chunk order.
+//! The chunks are fixed by the row count alone, so 1, 2 or 8 threads, natively or in wasm, give
+//! the same bits.
 
 use serde::{Deserialize, Serialize};
 
 use super::layers::{BnCache, Running, Scratch};
 use super::math::flush;
+use crate::par;
 
 /// `BatchNorm1d`'s ε in the study (PyTorch's default).
 pub const BN_EPS: f32 = 1e-5;
+
+/// Rows per chunk of a pass (see the module's notes): a multiple of the matrix kernel's row
+/// blocks. On the 2-core host, 64 trained A2C `tuned` (128 rows a step, so two chunks) at
+/// 63.8k env steps/s and PPO `tuned` (minibatches of 256) at 19.1k, against 57.9k and 18.3k
+/// with 32 (`wl bench --only train --preset tuned --threads 2 --repeat 5`).
+pub const CHUNK_ROWS: usize = 64;
 
 /// One layer of an [`Mlp`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -107,6 +122,20 @@ pub struct Mlp {
     /// Training mode: batch norm uses batch statistics and updates its running statistics.
     pub training: bool,
     cache: Cache,
+    /// The chunks of the last pass, if it ran in chunks (`chunked` of them); spare ones stay
+    /// allocated for the next pass.
+    chunks: Vec<Chunk>,
+    chunked: usize,
+    /// The last chunked pass's output and input gradient, gathered in row order.
+    output: Vec<f32>,
+    input_grad: Vec<f32>,
+}
+
+/// One chunk of a pass: its rows' cache and its sum of their parameter gradients.
+#[derive(Clone, Debug, Default)]
+struct Chunk {
+    cache: Cache,
+    grads: Vec<f32>,
 }
 
 /// What a forward pass keeps (for `backward`, after a training-mode `forward`).
@@ -175,6 +204,10 @@ impl Mlp {
             outputs: width,
             training: true,
             cache,
+            chunks: Vec::new(),
+            chunked: 0,
+            output: Vec::new(),
+            input_grad: Vec::new(),
         })
     }
 
@@ -204,9 +237,15 @@ impl Mlp {
     }
 
     /// Forward pass over `batch` rows of `inputs` values each; keeps what `backward` needs and
-    /// returns the `batch × outputs` result.
+    /// returns the `batch × outputs` result. Over more than [`CHUNK_ROWS`] rows it runs in
+    /// chunks (the module's notes), with the same outputs.
     pub fn forward(&mut self, x: &[f32], batch: usize) -> &[f32] {
         assert_eq!(x.len(), batch * self.inputs, "forward: input is not batch × inputs");
+        let batch_stats = self.training && self.layers.iter().any(|l| matches!(l, LayerSpec::BatchNorm { .. }));
+        if batch > CHUNK_ROWS && !batch_stats {
+            return self.forward_chunked(x, batch);
+        }
+        self.chunked = 0;
         // What the pass writes is taken out for it (pointer swaps): it reads the rest.
         let mut cache = std::mem::take(&mut self.cache);
         cache.batch = batch;
@@ -223,6 +262,35 @@ impl Mlp {
         &self.cache.acts[self.layers.len()]
     }
 
+    /// [`Mlp::forward`] in chunks of [`CHUNK_ROWS`] rows, side by side over the threads. No
+    /// layer here updates running statistics (a training batch norm keeps the one pass).
+    fn forward_chunked(&mut self, x: &[f32], batch: usize) -> &[f32] {
+        let count = batch.div_ceil(CHUNK_ROWS);
+        let mut chunks = std::mem::take(&mut self.chunks);
+        if chunks.len() < count {
+            chunks.resize_with(count, || Chunk { cache: Cache::for_layers(self.layers.len()), grads: Vec::new() });
+        }
+        let inputs = self.inputs;
+        let this = &*self;
+        par::map_mut(&mut chunks[..count], |c, chunk| {
+            let rows = c * CHUNK_ROWS..(batch.min((c + 1) * CHUNK_ROWS));
+            let cache = &mut chunk.cache;
+            cache.batch = rows.len();
+            cache.acts[0].clear();
+            cache.acts[0].extend_from_slice(&x[rows.start * inputs..rows.end * inputs]);
+            // One thread per chunk: the chunks are the split.
+            par::with_threads(1, || this.forward_pass(None, rows.len(), None, cache));
+        });
+        let last = self.layers.len();
+        self.output.clear();
+        for chunk in &chunks[..count] {
+            self.output.extend_from_slice(&chunk.cache.acts[last]);
+        }
+        self.chunks = chunks;
+        self.chunked = count;
+        &self.output
+    }
+
     /// As [`Mlp::forward`] but in eval mode: batch norm uses its running statistics and leaves
     /// them alone. For acting during training, where the batch is one observation per env and
     /// must not be normalised by the other envs' observations.
@@ -230,7 +298,16 @@ impl Mlp {
         let training = std::mem::replace(&mut self.training, false);
         let _ = self.forward(x, batch);
         self.training = training;
-        &self.cache.acts[self.layers.len()]
+        self.last_output()
+    }
+
+    /// The last forward pass's output.
+    fn last_output(&self) -> &[f32] {
+        if self.chunked > 0 {
+            &self.output
+        } else {
+            &self.cache.acts[self.layers.len()]
+        }
     }
 
     /// Inference without touching the cache (so `&self`): batch norm uses its running statistics.
@@ -274,9 +351,54 @@ impl Mlp {
         self.backward_impl(grad_out, false);
     }
 
-    /// The one backward loop, from the last layer to the first.
+    /// The backward pass of the last forward, in its chunks if it ran in chunks.
     fn backward_impl(&mut self, grad_out: &[f32], input_grad: bool) -> &[f32] {
-        let cache = &mut self.cache;
+        if self.chunked > 0 {
+            return self.backward_chunked(grad_out, input_grad);
+        }
+        let mut cache = std::mem::take(&mut self.cache);
+        let mut grads = std::mem::take(&mut self.grads);
+        self.backward_pass(&mut cache, &mut grads, grad_out, input_grad);
+        self.cache = cache;
+        self.grads = grads;
+        &self.cache.grad_a
+    }
+
+    /// Each chunk's backward into its own gradient sum, side by side over the threads; then the
+    /// sums are added into `grads` in chunk order and the input gradients gathered in row order.
+    fn backward_chunked(&mut self, grad_out: &[f32], input_grad: bool) -> &[f32] {
+        let count = self.chunked;
+        let mut chunks = std::mem::take(&mut self.chunks);
+        let batch: usize = chunks[..count].iter().map(|c| c.cache.batch).sum();
+        assert_eq!(grad_out.len(), batch * self.outputs, "backward: gradient is not batch × outputs");
+        let (outputs, params) = (self.outputs, self.params.len());
+        let this = &*self;
+        par::map_mut(&mut chunks[..count], |c, chunk| {
+            let rows = c * CHUNK_ROWS..c * CHUNK_ROWS + chunk.cache.batch;
+            chunk.grads.clear();
+            chunk.grads.resize(params, 0.0);
+            let dy = &grad_out[rows.start * outputs..rows.end * outputs];
+            par::with_threads(1, || this.backward_pass(&mut chunk.cache, &mut chunk.grads, dy, input_grad));
+        });
+        for chunk in &chunks[..count] {
+            for (g, &c) in self.grads.iter_mut().zip(&chunk.grads) {
+                *g += c;
+            }
+        }
+        self.input_grad.clear();
+        if input_grad {
+            for chunk in &chunks[..count] {
+                self.input_grad.extend_from_slice(&chunk.cache.grad_a);
+            }
+        }
+        self.chunks = chunks;
+        &self.input_grad
+    }
+
+    /// The one backward loop, from the last layer to the first, over the rows `cache` kept:
+    /// adds their parameter gradients into `grads` and leaves ∂loss/∂input in `cache.grad_a`
+    /// (if `input_grad`).
+    fn backward_pass(&self, cache: &mut Cache, grads: &mut [f32], grad_out: &[f32], input_grad: bool) {
         let batch = cache.batch;
         assert_eq!(grad_out.len(), batch * self.outputs, "backward: gradient is not batch × outputs");
         let mut g = std::mem::take(&mut cache.grad_a);
@@ -289,7 +411,7 @@ impl Mlp {
         for l in (0..self.layers.len()).rev() {
             let at = self.param_at[l];
             let n = self.layers[l].param_count();
-            let (p, gp) = (&self.params[at..at + n], &mut self.grads[at..at + n]);
+            let (p, gp) = (&self.params[at..at + n], &mut grads[at..at + n]);
             let (x, y) = (&cache.acts[l], &cache.acts[l + 1]);
             let need_dx = input_grad || l > 0;
             self.layers[l].backward(p, gp, x, y, &g, batch, &mut next, need_dx, &cache.bn[l], &mut cache.scratch);
@@ -300,6 +422,5 @@ impl Mlp {
         }
         cache.grad_a = g;
         cache.grad_b = next;
-        &cache.grad_a
     }
 }
