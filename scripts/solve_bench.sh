@@ -6,11 +6,15 @@
 # Box2D env. With target/sb3-venv present, SB3 is timed in the same invocation and its time for
 # the same env steps is printed beside ours.
 #   bash scripts/solve_bench.sh [--algo a2c] [--preset tuned] [--eval-every 200] [--threads N]
-#                               [--out target/solve] SEED...
+#                               [--out target/solve] [--set JSON --name NAME]
+#                               [--held-out-first-seed 2000000] SEED...
+# --set changes the preset (as `wl train --set`; --name labels its runs' directories), for the
+# preset search (docs/LEARNING.md, *Less compute per solve*), which scores on the selection seeds
+# (--held-out-first-seed 1000000) and leaves the test block alone.
 # A seed whose run finished is not run again (delete its directory to re-run it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-algo=a2c preset=tuned every=200 threads=$(nproc) out=target/solve seeds=()
+algo=a2c preset=tuned every=200 threads=$(nproc) out=target/solve seeds=() set="" name="" held=2000000
 while (($#)); do
   case "$1" in
     --algo) algo=$2; shift 2 ;;
@@ -18,22 +22,29 @@ while (($#)); do
     --eval-every) every=$2; shift 2 ;;
     --threads) threads=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
+    --set) set=$2; shift 2 ;;
+    --name) name=$2; shift 2 ;;
+    --held-out-first-seed) held=$2; shift 2 ;;
     -*) echo "solve_bench: unknown flag $1" >&2; exit 2 ;;
     *) [[ "$1" =~ ^[0-9]+$ ]] || { echo "solve_bench: a seed must be a whole number, got $1" >&2; exit 2; }
        seeds+=("$1"); shift ;;
   esac
 done
-((${#seeds[@]})) || { echo "usage: bash scripts/solve_bench.sh [--algo A] [--preset P] [--eval-every N] [--threads N] [--out DIR] SEED..." >&2; exit 2; }
+((${#seeds[@]})) || { echo "usage: bash scripts/solve_bench.sh [--algo A] [--preset P] [--eval-every N] [--threads N] [--out DIR] [--set JSON --name NAME] [--held-out-first-seed S] SEED..." >&2; exit 2; }
+[[ "$held" =~ ^[0-9]+$ ]] || { echo "solve_bench: --held-out-first-seed must be a whole number, got $held" >&2; exit 2; }
+[[ -z "$set" || -n "$name" ]] || { echo "solve_bench: --set needs --name (its runs' directories are named by it)" >&2; exit 2; }
+[[ -z "$name" || "$name" =~ ^[A-Za-z0-9._-]+$ ]] || { echo "solve_bench: --name takes letters, digits, '.', '_' and '-', got $name" >&2; exit 2; }
+tag="$algo-$preset${name:+-$name}"
 cargo build --release --quiet
 mkdir -p "$out"
 wl=target/release/walker-lab
 for seed in "${seeds[@]}"; do
-  dir="$out/$algo-$preset-$seed"
+  dir="$out/$tag-$seed"
   if [[ -f "$dir/summary.json" ]]; then echo "seed $seed: done before ($dir)" >&2; continue; fi
   rm -rf "$dir"
   echo "seed $seed: training until solved ($algo $preset, evaluation every $every iterations, $threads threads)" >&2
   "$wl" train --algo "$algo" --preset "$preset" --seed "$seed" --eval-every "$every" --eval-episodes 100 \
-    --until-solved --test-first-seed 2000000 --threads "$threads" --out "$dir" > "$dir.log" 2>&1 \
+    --until-solved --test-first-seed "$held" --threads "$threads" ${set:+--set "$set"} --out "$dir" > "$dir.log" 2>&1 \
     || { echo "seed $seed failed: see $dir.log" >&2; exit 1; }
 done
 gym=""
@@ -43,22 +54,23 @@ if [[ -x target/sb3-venv/bin/python ]]; then
   sb3=$(bash scripts/sb3.sh scripts/sb3_speed.py 16384 --json | python3 -c "import json,sys; print(json.dumps({r['algo']: r['steps_per_cpu_second'] for r in map(json.loads, sys.stdin)}))")
 fi
 dirs=()
-for seed in "${seeds[@]}"; do dirs+=("$out/$algo-$preset-$seed"); done
+for seed in "${seeds[@]}"; do dirs+=("$out/$tag-$seed"); done
 for d in "${dirs[@]}"; do
   if [[ -n "$gym" && -f "$d/best-policy.json" && ! -f "$d/gymnasium.json" ]]; then
-    bash scripts/gymnasium.sh scripts/gymnasium_eval.py --policy "$d/best-policy.json" --first-seed 2000000 --episodes 100 --json \
+    bash scripts/gymnasium.sh scripts/gymnasium_eval.py --policy "$d/best-policy.json" --first-seed "$held" --episodes 100 --json \
       | tail -1 > "$d/gymnasium.json" || rm -f "$d/gymnasium.json"
   fi
 done
-python3 - "$algo" "$preset" "$threads" "$sb3" "${dirs[@]}" <<'EOF'
+python3 - "$algo" "$preset" "$threads" "$sb3" "$held" "$set" "${dirs[@]}" <<'EOF'
 import json, os, statistics, sys
-algo, preset, threads, sb3 = sys.argv[1:5]
+algo, preset, threads, sb3, held, changed = sys.argv[1:7]
+block = "test block" if held == "2000000" else f"seeds {int(held):,}+"
 rows = []
-print(f"time to solve, {algo} {preset}, {threads} threads, on {os.uname().nodename} ({os.cpu_count()} cores)")
-print("| seed | stopped solved (selection seeds) | env steps | wall-clock to the solving policy, s | of which training s | periodic evaluation s | test block, our port | test block, Gymnasium | solved in both |")
+print(f"time to solve, {algo} {preset}{' with ' + changed if changed else ''}, {threads} threads, on {os.uname().nodename} ({os.cpu_count()} cores)")
+print(f"| seed | stopped solved (selection seeds) | env steps | wall-clock to the solving policy, s | of which training s | periodic evaluation s | {block}, our port | {block}, Gymnasium | solved in both |")
 print("|---|---|---|---|---|---|---|---|---|")
 both = ours_solved = 0
-for d in sys.argv[5:]:
+for d in sys.argv[7:]:
     s = json.load(open(os.path.join(d, "summary.json")))
     best = (s.get("best") or {}).get("eval") or {}
     g = None
@@ -76,7 +88,7 @@ for d in sys.argv[5:]:
     print(f"| {s['seed']} | {'yes' if s.get('stopped_solved') else 'no'} | {s['env_steps']:,} | "
           f"{'–' if wall is None else round(wall, 1)} | {s['train_seconds']:.1f} | {s.get('eval_seconds', 0):.1f} | "
           f"{ours} | {gtxt} | {'yes' if ours_ok and gym_ok else 'no'} |")
-print(f"solved on the test block in our port: {ours_solved} of {len(rows)}; in both envs: {both} of {len(rows)}")
+print(f"solved on the {block} in our port: {ours_solved} of {len(rows)}; in both envs: {both} of {len(rows)}")
 walls = [w for _, w in rows if w is not None]
 if walls:
     print(f"stopped solved {len(walls)} of {len(rows)}; wall-clock to the solving policy: median {statistics.median(walls):.1f} s, "

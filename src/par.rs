@@ -2,8 +2,8 @@
 //! how many there are.
 //!
 //! The core never starts a thread (the wasm build has none to start): it hands independent
-//! pieces of work — row blocks of a matrix product, slices of the tanh layer, the envs of a
-//! pool — to [`map_mut`], which runs them on the installed [`Executor`] or, without one, in
+//! pieces of work — the fixed chunks of a training pass (`nn::mlp::CHUNK_ROWS`), row blocks of
+//! a matrix product, slices of the tanh layer, the envs of a pool — to [`map_mut`], which runs them on the installed [`Executor`] or, without one, in
 //! a plain loop. Each piece writes only its own outputs with the same arithmetic either way, so
 //! 1, 2 or 8 threads, natively or in wasm, give the same bits (`tests/threads.rs`).
 //!

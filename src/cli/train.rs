@@ -247,8 +247,9 @@ fn print_run_summary(s: &RunSummary) {
     }
     if let Some(e) = &s.eval {
         println!(
-            "  deterministic evaluation, seeds 0..{}: mean {:.1} ± {:.1}, ≥ 300 {:.0}%, fell {:.0}% — {}",
-            e.episodes,
+            "  deterministic evaluation, seeds {}..{}: mean {:.1} ± {:.1}, ≥ 300 {:.0}%, fell {:.0}% — {}",
+            s.test_first_seed,
+            s.test_first_seed + e.episodes as u64,
             e.mean,
             e.std,
             100.0 * e.share_300,
@@ -275,11 +276,12 @@ fn print_run_summary(s: &RunSummary) {
     if let Some(b) = &s.best {
         if let Some(e) = &b.eval {
             println!(
-                "  best policy (iteration {}, {} steps; {:.1} on the selection seeds), seeds 0..{}: mean {:.1} ± {:.1}, ≥ 300 {:.0}% — {}",
+                "  best policy (iteration {}, {} steps; {:.1} on the selection seeds), seeds {}..{}: mean {:.1} ± {:.1}, ≥ 300 {:.0}% — {}",
                 b.at.iteration,
                 b.at.global_step,
                 b.at.mean,
-                e.episodes,
+                s.test_first_seed,
+                s.test_first_seed + e.episodes as u64,
                 e.mean,
                 e.std,
                 100.0 * e.share_300,
