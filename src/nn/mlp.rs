@@ -42,7 +42,8 @@ pub const BN_EPS: f32 = 1e-5;
 /// Rows per chunk of a pass (see the module's notes): a multiple of the matrix kernel's row
 /// blocks. On the 2-core host, 64 trained A2C `tuned` (128 rows a step, so two chunks) at
 /// 63.8k env steps/s and PPO `tuned` (minibatches of 256) at 19.1k, against 57.9k and 18.3k
-/// with 32 (`wl bench --only train --preset tuned --threads 2 --repeat 5`).
+/// with 32 (`wl bench --only train --algo A --preset tuned --threads 2 --repeat 5`, once each:
+/// about the host's noise).
 pub const CHUNK_ROWS: usize = 64;
 
 /// One layer of an [`Mlp`].
