@@ -84,6 +84,27 @@ fn net(inputs: usize, layers: Vec<LayerSpec>, seed: u64) -> Mlp {
     net
 }
 
+/// 3 → 6 with the study's affine "batch norm", tanh, → 2, tanh.
+fn affine_layers() -> Vec<LayerSpec> {
+    vec![
+        LayerSpec::Linear { inputs: 3, outputs: 6 },
+        LayerSpec::Affine { features: 6 },
+        LayerSpec::Tanh,
+        LayerSpec::Linear { inputs: 6, outputs: 2 },
+        LayerSpec::Tanh,
+    ]
+}
+
+/// 3 → 4 with a real batch norm, tanh, → 2.
+fn batch_norm_layers() -> Vec<LayerSpec> {
+    vec![
+        LayerSpec::Linear { inputs: 3, outputs: 4 },
+        LayerSpec::BatchNorm { features: 4, momentum: 0.1, eps: 1e-5 },
+        LayerSpec::Tanh,
+        LayerSpec::Linear { inputs: 4, outputs: 2 },
+    ]
+}
+
 #[test]
 fn linear_and_tanh_gradients_match_finite_differences() {
     let layers =
@@ -112,27 +133,14 @@ fn relu_gradients_match_finite_differences() {
 
 #[test]
 fn the_studys_affine_batch_norm_gradients_match_finite_differences() {
-    let layers = vec![
-        LayerSpec::Linear { inputs: 3, outputs: 6 },
-        LayerSpec::Affine { features: 6 },
-        LayerSpec::Tanh,
-        LayerSpec::Linear { inputs: 6, outputs: 2 },
-        LayerSpec::Tanh,
-    ];
-    check_gradients(net(3, layers, 3), 5, 13);
+    check_gradients(net(3, affine_layers(), 3), 5, 13);
 }
 
 #[test]
 fn batch_norm_gradients_match_finite_differences_in_training_and_eval_mode() {
-    let layers = vec![
-        LayerSpec::Linear { inputs: 3, outputs: 4 },
-        LayerSpec::BatchNorm { features: 4, momentum: 0.1, eps: 1e-5 },
-        LayerSpec::Tanh,
-        LayerSpec::Linear { inputs: 4, outputs: 2 },
-    ];
-    let train = net(3, layers.clone(), 4);
+    let train = net(3, batch_norm_layers(), 4);
     check_gradients(train, 6, 14);
-    let mut eval = net(3, layers, 4);
+    let mut eval = net(3, batch_norm_layers(), 4);
     eval.training = false;
     // Non-trivial running statistics.
     let at = eval.buffers.len() / 2;
@@ -148,21 +156,8 @@ fn gradients_over_several_chunks_match_finite_differences() {
     let layers =
         vec![LayerSpec::Linear { inputs: 5, outputs: 7 }, LayerSpec::Tanh, LayerSpec::Linear { inputs: 7, outputs: 3 }];
     check_gradients(net(5, layers, 21), batch, 31);
-    let affine = vec![
-        LayerSpec::Linear { inputs: 3, outputs: 6 },
-        LayerSpec::Affine { features: 6 },
-        LayerSpec::Tanh,
-        LayerSpec::Linear { inputs: 6, outputs: 2 },
-        LayerSpec::Tanh,
-    ];
-    check_gradients(net(3, affine, 22), batch, 32);
-    let batch_norm = vec![
-        LayerSpec::Linear { inputs: 3, outputs: 4 },
-        LayerSpec::BatchNorm { features: 4, momentum: 0.1, eps: 1e-5 },
-        LayerSpec::Tanh,
-        LayerSpec::Linear { inputs: 4, outputs: 2 },
-    ];
-    check_gradients(net(3, batch_norm, 23), batch, 33);
+    check_gradients(net(3, affine_layers(), 22), batch, 32);
+    check_gradients(net(3, batch_norm_layers(), 23), batch, 33);
 }
 
 #[test]
