@@ -4,6 +4,7 @@
 // Which config knob a field sets, per algorithm, comes from Rust too (`formFields(algo)`).
 import { knobs, formFields, checkConfig, gaeWeights, newSeed } from './wasm.js';
 import { drawWeights } from './plot.js';
+import { EVAL_STEPS } from './evaluation.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -20,7 +21,7 @@ export const knobFields = (algo) => JSON.parse(formFields(algo));
 const fieldLabel = (id) => document.querySelector(`[data-knob="${id}"] label`).textContent.replace(/\(.*\)/, '').trim();
 
 /** The URL's keys that are not form fields, and the values each may take. */
-const URL_FLAGS = { run: ['0', '1'], renderer: ['auto', 'webgl2', 'canvas2d'], parallel: ['1', '2', '3', '4', '5', '6'], workers: ['1', '2', '3', '4', '5', '6', '7', '8'], isolate: ['0', '1'], eval: ['0', '1'], tour: ['0', '1'], large: ['0', '1'] };
+const URL_FLAGS = { run: ['0', '1'], renderer: ['auto', 'webgl2', 'canvas2d'], parallel: ['1', '2', '3', '4', '5', '6'], workers: ['1', '2', '3', '4', '5', '6', '7', '8'], isolate: ['0', '1'], tour: ['0', '1'], large: ['0', '1'] };
 
 /** "a, b or c" */
 const orList = (xs) => (xs.length < 2 ? xs.join('') : `${xs.slice(0, -1).join(', ')} or ${xs[xs.length - 1]}`);
@@ -114,8 +115,8 @@ export class RunForm {
   /** `?parallel=N`: how many runs may train at once (null: the machine's cores less one). */
   get parallel() { const n = this.#params.get('parallel'); return n === null ? null : Number(n); }
 
-  /** `?eval=1`: new runs evaluate their policy periodically (www/evaluation.js). */
-  get evaluate() { return this.#params.get('eval') === '1'; }
+  /** The *solved* box (`?eval=1`): a new run evaluates its policy periodically (www/evaluation.js). */
+  get evaluate() { return $('eval').checked; }
 
   /** `?workers=N`: how many workers share a run's envs (null: www/isolation.js's default). */
   get workers() { const n = this.#params.get('workers'); return n === null || !URL_FLAGS.workers.includes(n) ? null : Number(n); }
@@ -191,7 +192,10 @@ export class RunForm {
     return { overrides, errors };
   }
 
-  /** The form as { algo, preset, overrides, seed, hardcore }, checked by Rust; null (with messages shown) if invalid. */
+  /**
+   * The form as { algo, preset, overrides, seed, hardcore, evaluate }, checked by Rust (evaluate:
+   * env steps between evaluations, 0 for none); null (with messages shown) if invalid.
+   */
   read() {
     this.#clearErrors();
     const algo = $('algo').value, preset = $('preset').value;
@@ -206,7 +210,7 @@ export class RunForm {
       this.showError(id ?? null, check.error);
       return null;
     }
-    return { algo, preset, overrides, seed, hardcore: this.hardcore };
+    return { algo, preset, overrides, seed, hardcore: this.hardcore, evaluate: this.evaluate ? EVAL_STEPS : 0 };
   }
 
   /** Rust's verdict on overrides of a preset: { ok, config } or { ok: false, error, field }. */
@@ -225,7 +229,7 @@ export class RunForm {
       if (el.type === 'checkbox') { if (el.checked) p.set(el.id, '1'); } else if (el.value.trim() !== '') p.set(el.id, el.value.trim());
     }
     if (this.autorun) p.set('run', '1');
-    for (const flag of ['renderer', 'parallel', 'workers', 'isolate', 'eval', 'large']) if (this.#params.has(flag)) p.set(flag, this.#params.get(flag));
+    for (const flag of ['renderer', 'parallel', 'workers', 'isolate', 'large']) if (this.#params.has(flag)) p.set(flag, this.#params.get(flag));
     history.replaceState(null, '', `${location.pathname}?${p}`);
   }
 

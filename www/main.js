@@ -46,7 +46,6 @@ const runs = new Runs({
   note: $('saved-note'),
 });
 runs.workers = workersPerRun(form.workers);
-runs.evaluate = form.evaluate;
 
 // What the page says about the study, in Rust's numbers.
 $('sweep').title = `Fresh agents of this algorithm, one per λ of the study: ${[...studyLambdas()].join(', ')}`;
@@ -196,7 +195,7 @@ window.walkerLab = {
   get curves() { return runs.curves; },
   get firstFrameMs() { return firstFrameMs; },
   /** Every run's id, steps, crash and whether a checkpoint of it is saved (written and committed). */
-  get table() { return runs.list.map((r) => ({ id: r.id, steps: r.steps, crashed: r.crashed, saved: !!r.committed?.checkpoint, savedSteps: r.committed?.row.steps ?? 0, workers: r.workers, workersNote: r.workersNote, evaluation: r.evaluation ?? null, solvedAt: r.solvedAt ?? null, seconds: r.seconds })); },
+  get table() { return runs.list.map((r) => ({ id: r.id, steps: r.steps, crashed: r.crashed, saved: !!r.committed?.checkpoint, savedSteps: r.committed?.row.steps ?? 0, workers: r.workers, workersNote: r.workersNote, evaluation: r.evaluation ?? null, solvedAt: r.solvedAt ?? null, savedEvaluation: r.committed?.row.evaluation ?? null, seconds: r.seconds })); },
   /** Whether the page is cross-origin isolated (why not, if not), and how many workers a new run asks for. */
   get isolation() { return { isolated: self.crossOriginIsolated, why: notIsolated, workers: runs.workers }; },
   /** Memory in bytes: the page's JS heap (Chromium) and wasm memory, and each run's worker's. */

@@ -11,7 +11,7 @@ import { knobFields, short } from './form.js';
 import { checkRecord, episodesOf } from './store.js';
 import { tableHtml, label, download } from './table.js';
 import { Scheduler } from './scheduler.js';
-import { EVAL_STEPS, noteEvaluation } from './evaluation.js';
+import { noteEvaluation } from './evaluation.js';
 
 const MAX_RUNS = COLOURS.length;
 /** A running worker silent this long is taken for crashed (a slice takes seconds even with six
@@ -33,9 +33,8 @@ export class Runs {
   #onWatch;
   /** The saved runs (null: not saved) and the element that says what is saved. */
   #store;
-  /** How many workers share each new run's envs (www/isolation.js's `workersPerRun`), and whether they evaluate (`?eval=1`). */
+  /** How many workers share each new run's envs (www/isolation.js's `workersPerRun`). */
   workers = 1;
-  evaluate = false;
   #note;
   /** Whether the runs table is out of date, and when it was last rebuilt (ms). */
   #statsDirty = true;
@@ -101,7 +100,7 @@ export class Runs {
     this.#updateStats();
   }
 
-  /** Starts a run of `cfg` ({ algo, preset, overrides, seed, hardcore }) in a new worker and selects it; null if six are running. */
+  /** Starts a run of `cfg` ({ algo, preset, overrides, seed, hardcore, evaluate }) in a new worker and selects it; null if six are running. */
   start(cfg) {
     if (this.#runs.length >= MAX_RUNS) {
       this.#report.error(`at most ${MAX_RUNS} runs at once: remove one (✕ in the table) or press Stop all`);
@@ -126,7 +125,7 @@ export class Runs {
     return run;
   }
 
-  /** A new worker for `run`, started with `msg` (a config, or a checkpoint to resume). */
+  /** A new worker for `run`, started with `msg` (a config, or a checkpoint to resume); a resumed run evaluates as its config says. */
   #startWorker(run, msg) {
     run.worker?.terminate();
     run.worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
@@ -136,7 +135,7 @@ export class Runs {
     run.crashed = null;
     run.resuming = msg.checkpoint !== undefined;
     run.held = true; // until the scheduler gives it a turn (at once, if a slot is free)
-    run.worker.postMessage({ type: 'start', held: true, workers: this.workers, evaluate: this.evaluate ? EVAL_STEPS : 0, ...msg });
+    run.worker.postMessage({ type: 'start', held: true, workers: this.workers, ...msg, evaluate: run.cfg.evaluate ?? 0 });
     run.worker.postMessage({ type: 'lens', on: run === this.#selected });
     this.#scheduler.tick(null, this.#runs);
   }
@@ -183,6 +182,10 @@ export class Runs {
     run.sps = run.steps / Math.max(run.seconds, 1e-9);
     run.firstMax300 = rec.row.firstMax300 ?? undefined;
     run.firstMean300 = rec.row.firstMean300 ?? undefined;
+    // The evaluations up to the checkpoint (the resumed worker repeats the later ones, to the same scores).
+    run.evaluation = rec.row.evaluation ?? undefined;
+    run.solvedAt = rec.row.solvedAt ?? undefined;
+    run.evalSeconds = rec.row.evalSeconds ?? 0;
     run.saved = rec;
     this.#plot.dirty = true;
     this.#statsDirty = true;
@@ -221,6 +224,7 @@ export class Runs {
       row: {
         steps: run.steps, iteration: run.iteration, seconds: run.seconds, firstMax300: run.firstMax300 ?? null,
         firstMean300: run.firstMean300 ?? null, diverged: run.diverged ?? null,
+        evaluation: run.evaluation ?? null, solvedAt: run.solvedAt ?? null, evalSeconds: run.evalSeconds ?? 0,
       },
       savedAt: Date.now(),
     };

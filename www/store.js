@@ -32,6 +32,7 @@ export function checkRecord(r) {
   for (const [field, type] of [['algo', 'string'], ['preset', 'string'], ['seed', 'number'], ['hardcore', 'boolean'], ['overrides', 'object']]) {
     if (typeof c[field] !== type) return `config field ${field} is ${JSON.stringify(c[field])}, not a ${type}`;
   }
+  if (c.evaluate !== undefined && !(Number.isInteger(c.evaluate) && c.evaluate >= 0)) return `config field evaluate is ${JSON.stringify(c.evaluate)}, not a whole number of env steps`;
   if (typeof r.csv !== 'string') return 'no episodes';
   if (r.checkpoint !== null && typeof r.checkpoint !== 'string') return 'its checkpoint is not text';
   if (typeof r.row !== 'object' || r.row === null) return 'no table row';

@@ -207,6 +207,34 @@ try {
   await page.waitForFunction((s) => window.walkerLab.table[0].crashed === null && window.walkerLab.table[0].steps > s, restartedAt, { timeout: 60000 });
   step('a killed worker is shown as crashed and restarts from its checkpoint');
 
+  // *Check for solved*: ticked by a link's ?eval=1, a run scores its policy every 204,800 env
+  // steps; the scores are saved with its checkpoints, come back after a reload, and the resumed
+  // run goes on evaluating (its config keeps the box). One GPU path is enough for this.
+  if (gpu === 'webgl2') {
+    await page.click('#forget');
+    await page.waitForFunction(() => window.walkerLab.runs === 0 && /forgotten/.test(document.getElementById('saved-note').textContent));
+    await page.goto(`${url}?algo=a2c&preset=tuned&seed=5&eval=1`);
+    await page.waitForFunction(() => document.getElementById('view-status').textContent.length > 0, null, { timeout: 30000 });
+    assert.equal(await page.isChecked('#eval'), true, '?eval=1 ticks the box');
+    await page.click('#start');
+    await page.waitForFunction(() => window.walkerLab.table[0]?.savedEvaluation !== null, null, { timeout: 120000 });
+    const scored = await page.evaluate(() => window.walkerLab.table[0].savedEvaluation);
+    assert.ok(Number.isFinite(scored.mean) && scored.steps >= 204800, `an evaluation was saved: ${JSON.stringify(scored)}`);
+    await page.reload();
+    await page.waitForFunction(() => window.walkerLab?.runs === 1 && window.walkerLab.table[0].evaluation !== null, null, { timeout: 30000 });
+    const kept = await page.evaluate(() => window.walkerLab.table[0].evaluation);
+    assert.ok(kept.steps >= scored.steps, `the saved score came back (${JSON.stringify(kept)}, saved ${JSON.stringify(scored)})`);
+    assert.match(await page.locator('#stats').textContent(), /evaluated -?\d+\.\d/, "the run's row shows its score after the reload");
+    await page.waitForFunction((s) => (window.walkerLab.table[0].evaluation?.steps ?? 0) > s, kept.steps, { timeout: 120000 });
+    const next = await page.evaluate(() => window.walkerLab.table[0].evaluation);
+    step(`check for solved: scored ${scored.mean.toFixed(1)} at ${scored.steps} env steps, kept across a reload, then ${next.mean.toFixed(1)} at ${next.steps}`);
+    await page.click('#forget');
+    await page.waitForFunction(() => window.walkerLab.runs === 0 && /forgotten/.test(document.getElementById('saved-note').textContent));
+    await page.goto(cfgUrl);
+    await page.waitForFunction(() => document.getElementById('view-status').textContent.length > 0, null, { timeout: 30000 });
+    assert.equal(await page.isChecked('#eval'), false, 'without ?eval=1 the box is clear');
+  }
+
   // Corrupt saved entries are refused with a message; the page still starts.
   await page.evaluate(async () => {
     const db = await new Promise((ok, no) => { const r = indexedDB.open('walker-lab', 1); r.onsuccess = () => ok(r.result); r.onerror = () => no(r.error); });
