@@ -99,6 +99,33 @@ impl Link {
         Ok(())
     }
 
+    /// The helper's side: waits until a request is pending (returns its op and payload).
+    fn next_request(&self) -> Result<(i32, Vec<u8>), JsError> {
+        let seen = self.get(REPLY);
+        while self.get(REQUEST) == seen {
+            Atomics::wait(&self.control, REQUEST, seen).map_err(|e| JsError::new(&format!("{e:?}")))?;
+        }
+        Ok((self.get(OP), self.read(self.get(LEN))))
+    }
+
+    /// The helper's side: answers the pending request with its reply or, if it failed (or does
+    /// not fit the buffer), with the reason.
+    fn answer(&self, reply: Result<Vec<u8>, String>) {
+        let (status, bytes) = match reply.and_then(|bytes| self.write(&bytes).map(|()| bytes)) {
+            Ok(bytes) => (0, bytes.len()),
+            Err(why) => {
+                let why = why.into_bytes();
+                let fits = &why[..why.len().min(self.payload.length() as usize)];
+                let _ = self.write(fits);
+                (1, fits.len())
+            }
+        };
+        self.put(REPLY_LEN, bytes as i32);
+        self.put(STATUS, status);
+        self.put(REPLY, self.get(REQUEST));
+        Atomics::notify(&self.control, REPLY).expect("Atomics.notify");
+    }
+
     /// The trainer's side: waits for the reply to the newest request.
     fn reply(&self, who: usize) -> Result<Vec<u8>, String> {
         let want = self.get(REQUEST);
@@ -215,37 +242,26 @@ impl EnvShard {
     pub fn serve(&mut self, buffer: &SharedArrayBuffer) -> Result<(), JsError> {
         let link = Link::new(buffer).map_err(js_err)?;
         loop {
-            let seen = link.get(REPLY);
-            while link.get(REQUEST) == seen {
-                Atomics::wait(&link.control, REQUEST, seen).map_err(|e| JsError::new(&format!("{e:?}")))?;
-            }
-            let body = link.read(link.get(LEN));
-            let op = link.get(OP);
+            let (op, body) = link.next_request()?;
             if op == OP_STOP {
-                link.put(REPLY_LEN, 0);
-                link.put(STATUS, 0);
-                link.put(REPLY, link.get(REQUEST));
-                Atomics::notify(&link.control, REPLY).expect("Atomics.notify");
+                link.answer(Ok(Vec::new()));
                 return Ok(());
             }
-            let reply = self.answer(op, &body);
-            let (status, bytes) = match reply {
-                Ok(bytes) => (0, bytes),
-                Err(why) => (1, why.into_bytes()),
-            };
-            let (status, bytes) = match link.write(&bytes) {
-                Ok(()) => (status, bytes.len()),
-                Err(why) => {
-                    let _ = link.write(why.as_bytes());
-                    (1, why.len())
-                }
-            };
-            link.put(REPLY_LEN, bytes as i32);
-            link.put(STATUS, status);
-            link.put(REPLY, link.get(REQUEST));
-            Atomics::notify(&link.control, REPLY).expect("Atomics.notify");
+            link.answer(self.answer(op, &body));
         }
     }
+}
+
+/// A helper's last word when its wasm failed while serving (a trap, which `serve` cannot catch):
+/// answers the pending request — or, if none is pending yet, the next one — as failed with
+/// `message`, so that the run's worker stops with it at once instead of after its 30 s timeout.
+/// For `www/shard.js`'s catch; it touches nothing but the buffer.
+#[wasm_bindgen(js_name = envShardFailed)]
+pub fn env_shard_failed(buffer: &SharedArrayBuffer, message: &str) -> Result<(), JsError> {
+    let link = Link::new(buffer).map_err(js_err)?;
+    link.next_request()?;
+    link.answer(Err(message.to_string()));
+    Ok(())
 }
 
 impl EnvShard {

@@ -130,5 +130,30 @@ assert.equal(t.globalStep, 256, 'a run whose sharing was refused trains on one w
 const q = new pkg.Trainer('q-learning', 'paper', '{}', false, 1);
 assert.deepEqual(Array.from(q.envShares(4)), [1], "Q-learning's single env stays on one worker");
 
+// A helper that fails while serving answers the pending request as failed (www/shard.js does so
+// when its wasm traps): the run stops at once with the reason, not after the 30 s timeout.
+const FAILING = `
+const { parentPort, workerData } = require('node:worker_threads');
+const pkg = require(workerData);
+parentPort.on('message', (m) => {
+  parentPort.postMessage({ type: 'ready' });
+  pkg.envShardFailed(m.buffer, 'failed: a simulated trap');
+});`;
+{
+  const f = new pkg.Trainer('a2c', 'tuned', '{}', false, 2);
+  const shares = Array.from(f.envShares(2));
+  const buffer = new SharedArrayBuffer(pkg.envShardBufferBytes());
+  const failing = new Worker(FAILING, { eval: true, workerData: path.join(dir, 'walker_lab.js') });
+  await new Promise((resolve) => { failing.once('message', resolve); failing.postMessage({ buffer }); });
+  f.shareEnvs([buffer], Uint32Array.from(shares));
+  const t0 = performance.now();
+  assert.throws(() => f.train(256), /env worker 1: failed: a simulated trap/);
+  const ms = performance.now() - t0;
+  assert.ok(ms < 10000, `the run stopped after ${ms.toFixed(0)} ms, not at its 30 s timeout`);
+  f.free();
+  await failing.terminate();
+  console.log(`a helper failing while serving stops the run with its reason after ${ms.toFixed(0)} ms`);
+}
+
 for (const w of helpers) await w.terminate();
 console.log('shards: ok');
