@@ -116,6 +116,14 @@ def main():
             join(fmt(r["entropy"], ".2f") for r in runs),
         ]
         print("| " + " | ".join(cells) + " |")
+    # What a gait's final entropy says about its transfer: of the runs whose best policy walks in
+    # our port (≥ 250), how many lost at most 16 points in Gymnasium's env, by the final entropy.
+    walking = [r for runs in variants.values() for r in runs if r["port"] is not None and r["port"] >= 250 and r["gym"] is not None and r["entropy"] is not None]
+    for label, keep in (("≥ 1.5", lambda e: e >= 1.5), ("< 1.5", lambda e: e < 1.5)):
+        xs = [r["port"] - r["gym"] for r in walking if keep(r["entropy"])]
+        if xs:
+            print(f"entropy at the end {label}: {sum(x <= 16 for x in xs)} of {len(xs)} walking gaits lost at most 16 points "
+                  f"in Gymnasium (median loss {statistics.median(xs):.1f})")
 
 if __name__ == "__main__":
     main()
