@@ -1,7 +1,10 @@
 """The table of docs/browser/README.md: each browser --solve line of the given files beside the
-native run of the same seed (docs/solve/every1600/a2c-tuned-SEED/summary.json), and the median.
+native run of the same seed (NATIVE_DIR/a2c-tuned-SEED/summary.json, by default
+docs/solve/every1600), and the median.
 
-Usage: python3 scripts/browser_solve_table.py docs/browser/solve-201.txt docs/browser/solve-202-205.txt
+Usage: python3 scripts/browser_solve_table.py [--native DIR] FILE...
+  e.g. python3 scripts/browser_solve_table.py docs/browser/solve-201.txt docs/browser/solve-202-205.txt
+       python3 scripts/browser_solve_table.py --native docs/solve/chunked docs/browser/solve-211-216.txt
 """
 
 import json
@@ -15,7 +18,15 @@ LINE = re.compile(
 )
 
 
-def main(paths):
+def main(args):
+    native_dir = "docs/solve/every1600"
+    if args[:1] == ["--native"]:
+        if len(args) < 2:
+            sys.exit("--native needs a directory")
+        native_dir, args = args[1], args[2:]
+    paths = args
+    if not paths:
+        sys.exit(__doc__)
     rows = []
     for path in paths:
         for line in open(path):
@@ -26,7 +37,7 @@ def main(paths):
     print("| seed | workers | env steps (native's) | selection mean (native's) | wall-clock to solved, s | training s | evaluation s | native wall-clock, s (both cores) | browser / native, training env steps/s |")
     print("|---|---|---|---|---|---|---|---|---|")
     for seed, workers, mean, steps, wall, train, ev in sorted(rows):
-        native = json.load(open(f"docs/solve/every1600/a2c-tuned-{seed}/summary.json"))
+        native = json.load(open(f"{native_dir}/a2c-tuned-{seed}/summary.json"))
         same = "same" if native["first_eval_300_steps"] == steps else f"native {native['first_eval_300_steps']:,}"
         point = next(e for e in native["evaluations"] if e["global_step"] == native["first_eval_300_steps"])
         n_train = point["train_seconds"]
