@@ -7,15 +7,17 @@
 # the same env steps is printed beside ours.
 #   bash scripts/solve_bench.sh [--algo a2c] [--preset tuned] [--eval-every 200] [--threads N]
 #                               [--out target/solve] [--set JSON --name NAME]
-#                               [--held-out-first-seed 2000000] [--no-sb3] SEED...
+#                               [--held-out-first-seed 2000000] [--no-sb3] [--bin PATH] SEED...
 # --set changes the preset (as `wl train --set`; --name labels its runs' directories), for the
 # preset search (docs/LEARNING.md, *Less compute per solve*), which scores on the selection seeds
 # (--held-out-first-seed 1000000) and leaves the test block alone. --no-sb3 skips SB3's timing
-# (about a minute per invocation), which a search, ranked on env steps, does not use.
+# (about a minute per invocation), which a search, ranked on env steps, does not use. --bin runs
+# that copy of walker-lab instead of building one, so a long search is not rebuilt from a work
+# tree that changes under it.
 # A seed whose run finished is not run again (delete its directory to re-run it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-algo=a2c preset=tuned every=200 threads=$(nproc) out=target/solve seeds=() set="" name="" held=2000000 nosb3=""
+algo=a2c preset=tuned every=200 threads=$(nproc) out=target/solve seeds=() set="" name="" held=2000000 nosb3="" bin=""
 while (($#)); do
   case "$1" in
     --algo) algo=$2; shift 2 ;;
@@ -27,19 +29,25 @@ while (($#)); do
     --name) name=$2; shift 2 ;;
     --held-out-first-seed) held=$2; shift 2 ;;
     --no-sb3) nosb3=1; shift ;;
+    --bin) bin=$2; shift 2 ;;
     -*) echo "solve_bench: unknown flag $1" >&2; exit 2 ;;
     *) [[ "$1" =~ ^[0-9]+$ ]] || { echo "solve_bench: a seed must be a whole number, got $1" >&2; exit 2; }
        seeds+=("$1"); shift ;;
   esac
 done
-((${#seeds[@]})) || { echo "usage: bash scripts/solve_bench.sh [--algo A] [--preset P] [--eval-every N] [--threads N] [--out DIR] [--set JSON --name NAME] [--held-out-first-seed S] [--no-sb3] SEED..." >&2; exit 2; }
+((${#seeds[@]})) || { echo "usage: bash scripts/solve_bench.sh [--algo A] [--preset P] [--eval-every N] [--threads N] [--out DIR] [--set JSON --name NAME] [--held-out-first-seed S] [--no-sb3] [--bin PATH] SEED..." >&2; exit 2; }
 [[ "$held" =~ ^[0-9]+$ ]] || { echo "solve_bench: --held-out-first-seed must be a whole number, got $held" >&2; exit 2; }
 [[ -z "$set" || -n "$name" ]] || { echo "solve_bench: --set needs --name (its runs' directories are named by it)" >&2; exit 2; }
 [[ -z "$name" || "$name" =~ ^[A-Za-z0-9._-]+$ ]] || { echo "solve_bench: --name takes letters, digits, '.', '_' and '-', got $name" >&2; exit 2; }
 tag="$algo-$preset${name:+-$name}"
-cargo build --release --quiet
+if [[ -n "$bin" ]]; then
+  [[ -x "$bin" ]] || { echo "solve_bench: --bin $bin is not an executable file" >&2; exit 2; }
+  wl=$bin
+else
+  cargo build --release --quiet
+  wl=target/release/walker-lab
+fi
 mkdir -p "$out"
-wl=target/release/walker-lab
 for seed in "${seeds[@]}"; do
   dir="$out/$tag-$seed"
   if [[ -f "$dir/summary.json" ]]; then echo "seed $seed: done before ($dir)" >&2; continue; fi

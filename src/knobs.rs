@@ -88,7 +88,7 @@ impl Knob {
 }
 
 /// Checks every knob of a serialised config. A NaN or infinity serialises as `null`, so `null`
-/// is accepted only for optional knobs. `prefix` names a nested config in messages (`actor`
+/// (or absence) is accepted only for optional knobs. `prefix` names a nested config in messages (`actor`
 /// gives `actor.head_gain must be …`); empty for a top-level one.
 pub fn check_knobs(prefix: &str, knobs: &[Knob], config: &impl Serialize) -> Result<(), String> {
     let v = serde_json::to_value(config).map_err(|e| e.to_string())?;
@@ -96,7 +96,7 @@ pub fn check_knobs(prefix: &str, knobs: &[Knob], config: &impl Serialize) -> Res
         let what = if prefix.is_empty() { k.name.to_string() } else { format!("{prefix}.{}", k.name) };
         let number = |x: &Value| x.as_f64().ok_or_else(|| format!("{what} must be a finite number"));
         match (v.get(k.name), k.len) {
-            (Some(Value::Null), _) if k.optional => {}
+            (Some(Value::Null) | None, _) if k.optional => {}
             (Some(Value::Array(xs)), Some((lo, hi))) => {
                 if xs.len() < lo || xs.len() > hi {
                     return Err(format!("{what}: need {lo} to {hi} values, got {}", xs.len()));

@@ -447,6 +447,38 @@ fn knobs_change_mid_run_and_a_bad_value_changes_nothing() {
     t.train(600).unwrap();
 }
 
+/// The policy's log-std after `steps` of `algo` `tuned` with `overrides` (a fast actor, so it
+/// moves far in a short run).
+fn log_std_after(algo: Algo, overrides: serde_json::Value, steps: u64) -> Vec<f64> {
+    let config = AlgoConfig::from_preset(algo, Preset::Tuned, &overrides).unwrap();
+    let mut t = Trainer::new(&config, &EnvConfig::default(), 7).unwrap();
+    t.train(steps).unwrap();
+    let file: serde_json::Value =
+        serde_json::from_str(&PolicyFile::from_trainer(&t, None, &EnvConfig::default(), 7).unwrap().to_json()).unwrap();
+    file["policy"]["log_std"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect()
+}
+
+#[test]
+fn a_log_std_floor_holds_the_policy_as_wide_as_it_says_and_no_floor_lets_it_narrow() {
+    for (algo, fast) in [
+        (Algo::A2c, json!({ "actor_lr": 0.02 })),
+        (Algo::Ppo, json!({ "actor_lr": 0.02, "rollout_steps": 16, "minibatch_size": 64, "epochs": 2 })),
+    ] {
+        let free = log_std_after(algo, fast.clone(), 4096);
+        let lowest = free.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert!(lowest < -1.05, "{algo:?}: without a floor the log-std should fall below −1 here: {free:?}");
+        let mut floored = fast.clone();
+        floored["min_log_std"] = json!(-1.0);
+        let held = log_std_after(algo, floored, 4096);
+        assert!(held.iter().all(|&l| l >= -1.0), "{algo:?}: the floor −1 did not hold: {held:?} (free: {free:?})");
+    }
+    // Absent from a config's JSON when there is none, so older files read and hash the same.
+    let plain = serde_json::to_string(&AlgoConfig::preset(Algo::A2c, Preset::Tuned)).unwrap();
+    assert!(!plain.contains("min_log_std"), "{plain}");
+    let e = AlgoConfig::from_preset(Algo::A2c, Preset::Tuned, &json!({ "min_log_std": -0.5 })).unwrap_err();
+    assert!(e.contains("min_log_std") && e.contains("init_log_std"), "{e}");
+}
+
 // ---------- a learning check (slow: run by `scripts/test.sh --slow`) ----------
 
 /// The tuned PPO preset learns: within 400,000 env steps (about 30 s natively) the mean of the

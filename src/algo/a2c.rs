@@ -88,6 +88,7 @@ impl A2cConfig {
             normalize_reward: true,
             bootstrap_truncation: true,
             init_log_std: -1.0,
+            min_log_std: None,
             tanh_mean: false,
             actor: net(0.01),
             critic: net(1.0),
@@ -112,7 +113,7 @@ impl ActorCriticConfig for A2cConfig {
         let value_loss = nets.critic_step(&batch.obs, &returns, self.critic_l2, self.critic_max_grad_norm);
 
         // --- actor: one step on −mean(log π(a|s) · A) − ent_coef · H ---
-        let (policy_loss, _) = nets.actor_step(self.max_grad_norm, |actor| {
+        let (policy_loss, _) = nets.actor_step(self.max_grad_norm, self.min_log_std, |actor| {
             policy_gradient_loss(actor, &batch.obs, &batch.actions, &adv, self.ent_coef)
         });
 

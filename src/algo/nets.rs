@@ -172,8 +172,14 @@ impl Networks {
     }
 
     /// One actor step: `loss` adds its gradient into the policy's (zeroed) gradients, whose
-    /// norm is clipped to `max_grad_norm` before Adam steps the weights and the log-std.
-    pub fn actor_step<T>(&mut self, max_grad_norm: f32, loss: impl FnOnce(&mut GaussianPolicy) -> T) -> T {
+    /// norm is clipped to `max_grad_norm` before Adam steps the weights and the log-std, which
+    /// then rises to `min_log_std` wherever it fell below.
+    pub fn actor_step<T>(
+        &mut self,
+        max_grad_norm: f32,
+        min_log_std: Option<f32>,
+        loss: impl FnOnce(&mut GaussianPolicy) -> T,
+    ) -> T {
         self.actor.zero_grad();
         let out = loss(&mut self.actor);
         if self.nonfinite.is_none() && !(all_finite(&self.actor.net.grads) && all_finite(&self.actor.log_std_grad)) {
@@ -182,6 +188,11 @@ impl Networks {
         clip_grad_norm(&mut [&mut self.actor.net.grads, &mut self.actor.log_std_grad], max_grad_norm);
         self.actor_opt.step(&mut self.actor.net.params, &self.actor.net.grads);
         self.log_std_opt.step(&mut self.actor.log_std, &self.actor.log_std_grad);
+        if let Some(floor) = min_log_std {
+            for l in &mut self.actor.log_std {
+                *l = l.max(floor);
+            }
+        }
         out
     }
 }

@@ -118,6 +118,7 @@ impl PpoConfig {
             normalize_reward: true,
             bootstrap_truncation: true,
             init_log_std: -1.0,
+            min_log_std: None,
             tanh_mean: true,
             actor: net(0.01),
             critic: net(1.0),
@@ -162,7 +163,7 @@ impl ActorCriticConfig for PpoConfig {
                 v_sum += nets.critic_step(&obs_mb, &r_mb, self.critic_l2, self.critic_max_grad_norm);
                 // Actor: the clipped surrogate.
                 let old: Vec<f32> = chunk.iter().map(|&i| batch.log_probs[i]).collect();
-                let stats = nets.actor_step(self.max_grad_norm, |actor| {
+                let stats = nets.actor_step(self.max_grad_norm, self.min_log_std, |actor| {
                     surrogate_loss(actor, &obs_mb, &act_mb, &old, &adv_mb, self.clip, self.ent_coef)
                 });
                 pg_sum += stats.policy_loss;

@@ -34,6 +34,9 @@ pub const KNOBS: &[Knob] = &[
     Knob::real("critic_max_grad_norm", 0.0, 1e6, false, true, "critic gradient-norm clip (none: no clip)").optional(),
     Knob::real("obs_clip", 0.0, 1e6, false, true, "observation clip after normalisation"),
     Knob::real("init_log_std", -5.0, 2.0, true, true, "initial log-std of the policy"),
+    Knob::real("min_log_std", -5.0, 2.0, true, true, "floor on the policy's log-std after each step (none: no floor)")
+        .optional()
+        .raise("the policy stays wider: it keeps exploring and its gait stays one that noise does not knock over, at the cost of a less precise one"),
     Knob::int("num_envs", 1.0, 64.0, "environments stepped in lock-step"),
     Knob::int("rollout_steps", 1.0, 100_000.0, "steps per env per rollout (whole episodes: the minimum total)"),
     Knob::int("total_steps", 1.0, 1e12, "planned run length in env steps (for learning-rate annealing)"),
@@ -61,6 +64,7 @@ pub struct Settings {
     pub normalize_reward: bool,
     pub bootstrap_truncation: bool,
     pub init_log_std: f32,
+    pub min_log_std: Option<f32>,
     pub tanh_mean: bool,
     pub actor: NetConfig,
     pub critic: NetConfig,
@@ -122,6 +126,10 @@ macro_rules! config {
             $($(#[$cm])* pub $c: $ct,)*
             /// Initial log-std of the Gaussian policy.
             pub init_log_std: f32,
+            /// Floor on the log-std, applied after each actor step; `None` (the study) has none.
+            /// Absent from the JSON when `None`, so older configs and their checksums read the same.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub min_log_std: Option<f32>,
             /// tanh on the actor's mean (the study's A2C does this; its PPO does not).
             pub tanh_mean: bool,
             pub actor: $crate::algo::nets::NetConfig,
@@ -163,6 +171,7 @@ macro_rules! config {
                     normalize_reward: s.normalize_reward,
                     bootstrap_truncation: s.bootstrap_truncation,
                     init_log_std: s.init_log_std,
+                    min_log_std: s.min_log_std,
                     tanh_mean: s.tanh_mean,
                     actor: s.actor,
                     critic: s.critic,
@@ -201,6 +210,7 @@ macro_rules! config {
                     normalize_reward: self.normalize_reward,
                     bootstrap_truncation: self.bootstrap_truncation,
                     init_log_std: self.init_log_std,
+                    min_log_std: self.min_log_std,
                     tanh_mean: self.tanh_mean,
                     actor: self.actor.clone(),
                     critic: self.critic.clone(),
@@ -246,6 +256,7 @@ impl Settings {
             normalize_reward: false,
             bootstrap_truncation: true,
             init_log_std: -1.0,
+            min_log_std: None,
             tanh_mean,
             actor: net.clone(),
             critic: net,
@@ -258,6 +269,12 @@ impl Settings {
         check_knobs("", KNOBS, config)?;
         if self.whole_episodes && self.num_envs != 1 {
             return Err("whole_episodes collects from one env: set num_envs to 1".into());
+        }
+        if let Some(floor) = self.min_log_std.filter(|f| *f > self.init_log_std) {
+            return Err(format!(
+                "min_log_std ({floor}) is above init_log_std ({}): the policy would start below its floor",
+                self.init_log_std
+            ));
         }
         self.actor.validate("actor")?;
         self.critic.validate("critic")
