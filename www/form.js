@@ -228,8 +228,9 @@ export class RunForm {
     for (const el of this.#inputs) {
       if (el.type === 'checkbox') { if (el.checked) p.set(el.id, '1'); } else if (el.value.trim() !== '') p.set(el.id, el.value.trim());
     }
-    if (this.autorun) p.set('run', '1');
-    for (const flag of ['renderer', 'parallel', 'workers', 'isolate', 'large']) if (this.#params.has(flag)) p.set(flag, this.#params.get(flag));
+    // The link keeps the page's flags as they came, all but the tour: a saved link that
+    // reopened it would reopen it on every visit.
+    for (const flag of Object.keys(URL_FLAGS)) if (flag !== 'tour' && this.#params.has(flag)) p.set(flag, this.#params.get(flag));
     history.replaceState(null, '', `${location.pathname}?${p}`);
   }
 
