@@ -510,4 +510,8 @@ fn the_shipped_walker_loads_and_walks() {
     let reports = walker_lab::algo::evaluate(&policy, &mut env, 0..5).expect("evaluation");
     let mean = reports.iter().map(|r| r.ret).sum::<f64>() / 5.0;
     assert!(mean > 280.0, "the shipped walker averages {mean:.1} on seeds 0–4");
+    // Walking to the finish, it stays under the bound by which an evaluation stops early.
+    for r in &reports {
+        assert!(r.ret < walker_lab::env::bipedal_walker::MAX_RETURN - 20.0, "{} against the bound", r.ret);
+    }
 }

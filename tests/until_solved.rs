@@ -1,8 +1,9 @@
 #![cfg(not(target_arch = "wasm32"))]
 //! `wl train --until-solved` (issue 16 §1, the time to solve): it needs periodic evaluations of
 //! at least 100 episodes (the "solved" rule's), a run that never solves trains its whole
-//! budget, and one that solves stops at its first solving evaluation with the wall-clock,
-//! training, evaluation and test-evaluation seconds apart.
+//! budget (its evaluations stopping once they cannot solve), and one that solves stops at its
+//! first solving evaluation with the wall-clock, training, evaluation and test-evaluation
+//! seconds apart.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -50,6 +51,13 @@ fn a_run_that_never_solves_trains_its_whole_budget() {
     assert!(s["env_steps"].as_u64().unwrap() >= 2000, "{}", s["env_steps"]);
     assert!(s.get("stopped_solved").is_none() && s["first_eval_300_wall_seconds"].is_null(), "{s}");
     assert_eq!(s["evaluations"].as_array().unwrap().len(), 2, "iterations 60 and 120 of 125");
+    // An untrained policy cannot solve: each evaluation stopped at the end of a block, long
+    // before its 100 episodes; the held-out one at the end played them all.
+    for e in s["evaluations"].as_array().unwrap() {
+        let n = e["stopped_after"].as_u64().unwrap_or_else(|| panic!("an untrained policy's evaluation stops: {e}"));
+        assert!(n % 10 == 0 && n <= 40, "{e}");
+    }
+    assert_eq!(s["eval"]["episodes"], 100, "{s}");
     assert!(s["test_eval_seconds"].as_f64().unwrap() > 0.0, "the held-out evaluation is timed apart");
     let _ = std::fs::remove_dir_all(out);
 }

@@ -1,8 +1,10 @@
-// A run's periodic evaluation, as the CLI's `--eval-every`: with the form's *Check for solved* box
-// (`?eval=1` in a link) a new run's worker scores its policy every EVAL_STEPS env steps on the
-// 100 selection seeds (the CLI's, from Rust), shared with its helper workers (www/worker.js), and the run's row shows the last score and when
-// the run first solved by Rust's rule — its training and evaluation seconds to then, and env
-// steps. Evaluations cost time (a few seconds each on one core), so they are off by default.
+// A run's periodic evaluation, as the CLI's `--eval-every` with `--until-solved`: with the form's
+// *Check for solved* box (`?eval=1` in a link) a new run's worker scores its policy every
+// EVAL_STEPS env steps on the 100 selection seeds (the CLI's, from Rust), shared with its helper
+// workers (www/worker.js), stopping an evaluation once it cannot solve; the run's row shows the
+// last score and when the run first solved by Rust's rule — its training and evaluation seconds
+// to then, and env steps. Evaluations cost time (a few seconds each on one core), so they are
+// off by default.
 import { solvedThreshold } from './wasm.js';
 
 /** Env steps between evaluations: the CLI's cadence for tuned A2C (1600 iterations of 128 steps). */
@@ -23,5 +25,8 @@ export function evaluationHtml(r) {
     return ` <strong class="solved" title="a mean of ${s.mean.toFixed(1)} over the 100 selection seeds, after ${s.trainSeconds.toFixed(1)} s of training and ${s.evalSeconds.toFixed(1)} s of evaluation">solved after ${total.toFixed(0)} s (${s.steps.toLocaleString()} env steps)</strong>`;
   }
   const e = r.evaluation;
-  return e ? ` <em class="eval">evaluated ${e.mean.toFixed(1)} (${solvedThreshold()} solves) at ${e.steps.toLocaleString()} env steps</em>` : '';
+  if (!e) return '';
+  // An evaluation that stopped early played only the episodes that showed it could not solve.
+  const over = e.stoppedEarly ? ` over ${e.episodes} episodes, stopped: it cannot reach ${solvedThreshold()}` : ` (${solvedThreshold()} solves)`;
+  return ` <em class="eval">evaluated ${e.mean.toFixed(1)}${over} at ${e.steps.toLocaleString()} env steps</em>`;
 }

@@ -6,7 +6,7 @@
 //     faster; only where the page is cross-origin isolated, else one worker, and 'started'
 //     says so: { workers, workersNote }; and evaluate: N to score the policy every N env steps
 //     as the CLI's --eval-every does, on the 100 selection seeds: the slice's 'progress' then
-//     carries evaluation: { steps, iteration, mean, solved, seconds })
+//     carries evaluation: { steps, iteration, mean, solved, episodes, stoppedEarly, seconds })
 //   { type: 'pause' } / { type: 'resume' }            'paused' carries a checkpoint
 //   { type: 'set', overrides }                                  → replies 'set' or 'error'
 //   { type: 'policy' }                                          → replies 'policy' (a download)
@@ -99,9 +99,10 @@ function post(msg, transfer) {
 /** Scores the policy as it is now on the selection seeds (shared with the helpers). */
 function evaluate() {
   const t0 = performance.now();
-  const r = trainer.evaluate(selectionSeeds(), solvedEpisodes());
+  // Racing to *solved*, as the CLI's --until-solved: an evaluation stops once it cannot solve.
+  const r = trainer.evaluate(selectionSeeds(), solvedEpisodes(), true);
   nextEval = (Math.floor(trainer.globalStep / evalEvery) + 1) * evalEvery;
-  return { steps: trainer.globalStep, iteration: trainer.iteration, mean: r.mean, solved: r.solved, seconds: (performance.now() - t0) / 1000 };
+  return { steps: trainer.globalStep, iteration: trainer.iteration, mean: r.mean, solved: r.solved, episodes: r.returns.length, stoppedEarly: r.stoppedEarly, seconds: (performance.now() - t0) / 1000 };
 }
 
 let generation = 0;

@@ -8,8 +8,8 @@ use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
 use walker_lab::algo::checkpoint::Checkpoint;
 use walker_lab::algo::policy_file::PolicyFile;
-use walker_lab::algo::{self, AlgoConfig, EpisodeRecord, Policy, Preset, QTableStats, Trainer};
-use walker_lab::env::episodes::Summary;
+use walker_lab::algo::{self, evaluate_in_blocks, AlgoConfig, EpisodeRecord, Policy, Preset, QTableStats, Trainer};
+use walker_lab::env::episodes::{EpisodeReport, Summary};
 use walker_lab::env::EnvConfig;
 
 use super::checkpointing::{self, Checkpointing, CurvePoint, Progress, RunFiles};
@@ -105,9 +105,14 @@ pub struct EvalPoint {
     /// Periodic evaluation seconds so far, this one included.
     #[serde(default)]
     pub eval_seconds: f64,
+    /// Over the episodes played: all of them unless `stopped_after`.
     pub mean: f64,
     pub std: f64,
     pub share_300: f64,
+    /// With `--until-solved`, an evaluation stops once it cannot solve (`algo::evaluate_in_blocks`):
+    /// then the episodes it played, whose mean this is (absent when it played them all).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped_after: Option<u64>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -303,7 +308,15 @@ fn periodic_evaluation(
 ) -> Result<(), String> {
     let t = Instant::now();
     let seeds = SELECTION_SEEDS..SELECTION_SEEDS + opts.eval_episodes.max(1);
-    let s = Summary::of(&evaluate_parallel(&trainer.policy(), &opts.env.nominal(), seeds, opts.threads)?);
+    let (policy, env) = (trainer.policy(), opts.env.nominal());
+    // Racing to a solving policy, an evaluation that can no longer solve stops there.
+    let (episodes, stopped) = evaluate_in_blocks(
+        seeds,
+        opts.until_solved,
+        |e: &EpisodeReport| e.ret,
+        |block| evaluate_parallel(&policy, &env, block, opts.threads),
+    )?;
+    let s = Summary::of(&episodes);
     summary.eval_seconds += t.elapsed().as_secs_f64();
     let point = EvalPoint {
         iteration: trainer.iteration() - 1,
@@ -313,16 +326,20 @@ fn periodic_evaluation(
         mean: s.mean,
         std: s.std,
         share_300: s.share_300,
+        stopped_after: stopped.then_some(episodes.len() as u64),
     };
     if opts.progress {
         bar.suspend(|| {
             eprintln!(
-                "evaluation at iteration {} ({} steps): {:.1} ± {:.1}, ≥ 300 {:.0}%",
+                "evaluation at iteration {} ({} steps): {:.1} ± {:.1}, ≥ 300 {:.0}%{}",
                 point.iteration,
                 point.global_step,
                 s.mean,
                 s.std,
-                100.0 * s.share_300
+                100.0 * s.share_300,
+                point
+                    .stopped_after
+                    .map_or(String::new(), |n| format!(" (stopped after {n} episodes: it cannot solve)"))
             )
         });
     }
@@ -331,7 +348,10 @@ fn periodic_evaluation(
         summary.first_eval_300_steps = Some(point.global_step);
         summary.first_eval_300_seconds = Some(train_seconds);
     }
-    if summary.best.as_ref().is_none_or(|b| s.mean > b.at.mean) {
+    // The best policy so far: one evaluated on every episode beats one whose evaluation stopped
+    // early (a mean over the episodes that showed it could not solve), then the higher mean.
+    let rank = |p: &EvalPoint| (p.stopped_after.is_none(), p.mean);
+    if summary.best.as_ref().is_none_or(|b| rank(&point) > rank(&b.at)) {
         *best = Some(PolicyFile::from_trainer(trainer, None, &opts.env, opts.seed)?);
         summary.best = Some(BestPolicy { at: point.clone(), eval: None, solved: false });
     }

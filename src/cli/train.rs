@@ -62,7 +62,10 @@ pub struct TrainArgs {
     /// Stop at the first periodic evaluation that solves (mean ≥ 300 over the --eval-episodes,
     /// at least 100, selection seeds): the time to solve. That policy (best-policy.json) is then
     /// scored on the held-out seeds; the summary gives the wall-clock, training, evaluation and
-    /// test-evaluation seconds apart. Needs --eval-every.
+    /// test-evaluation seconds apart. A periodic evaluation stops, in blocks of 10 episodes, as
+    /// soon as it cannot solve even if every episode left scored the most any episode can (its
+    /// summary entry says `stopped_after`); a solving one always plays them all. Needs
+    /// --eval-every.
     #[arg(long, conflicts_with = "resume")]
     pub until_solved: bool,
     /// Threads for training and evaluation (default: every core). Any number gives the same

@@ -63,6 +63,20 @@ pub const VIEWPORT_H: f64 = 400.0;
 pub const INIT_X: f64 = TERRAIN_STEP * TERRAIN_STARTPAD as f64 / 2.0;
 /// Hull x beyond which the episode ends in success.
 pub const FINISH_X: f64 = (TERRAIN_LENGTH as f64 - TERRAIN_GRASS as f64) * TERRAIN_STEP;
+/// Farther than any part of the walker moves in one 20 ms step (1 m is 50 m/s; it walks at
+/// about 1–2 m/s and falls at a few).
+const MAX_STEP_ADVANCE: f64 = 1.0;
+/// Slack on the hull's x at the start (`INIT_X`; its push moves it by millimetres before the
+/// first step).
+const START_SLACK: f64 = 0.5;
+/// More than any episode can return. The return is the shaping's gain (`130/30 · x − 5 · |hull
+/// angle|`, the angle term never above 0) less the torque costs (never below 0), a fall's −100
+/// replacing a step's reward only after the hull stood before the finish. So it is at most
+/// `130/30 ·` (the finish, plus one step past it, less the start) plus `5 ·` the start's
+/// |angle| (upright: below π/2). About 378: walking gaits score 300–330. Evaluations stop once
+/// even this on every episode left could not reach a solving mean (`algo::solved`).
+pub const MAX_RETURN: f64 =
+    130.0 * (FINISH_X + MAX_STEP_ADVANCE - (INIT_X - START_SLACK)) / SCALE + 5.0 * std::f64::consts::FRAC_PI_2;
 pub const TIME_LIMIT_NORMAL: u32 = 1600;
 pub const TIME_LIMIT_HARDCORE: u32 = 2000;
 pub const FALL_REWARD: f64 = -100.0;

@@ -263,19 +263,34 @@ impl JsTrainer {
     /// Scores the current policy as the CLI's periodic evaluations do: one deterministic episode
     /// per seed of `episodes` seeds from `firstSeed` (`selectionSeeds()` for the CLI's), in the
     /// run's env without domain randomisation, the episodes shared with the helpers of
-    /// `shareEnvs`. Returns `{ returns: Float64Array (in seed order), mean, solved }`, `solved`
-    /// by the core's rule (a mean ≥ 300 over ≥ 100 episodes). The same numbers on any number of
-    /// workers. Throws on a policy that acts with a non-finite action.
-    pub fn evaluate(&self, first_seed: f64, episodes: u32) -> Result<js_sys::Object, JsError> {
+    /// `shareEnvs`. With `stopEarly`, it stops, as `wl train --until-solved` does, after the
+    /// first block of episodes after which it cannot solve (`algo::evaluate_in_blocks`).
+    /// Returns `{ returns: Float64Array (the episodes played, in seed order), mean, solved,
+    /// stoppedEarly }`, `solved` by the core's rule (a mean ≥ 300 over ≥ 100 episodes). The
+    /// same numbers on any number of workers. Throws on a policy that acts with a non-finite
+    /// action.
+    pub fn evaluate(
+        &self,
+        first_seed: f64,
+        episodes: u32,
+        stop_early: Option<bool>,
+    ) -> Result<js_sys::Object, JsError> {
         let first = seed(first_seed)?;
         let seeds = first..first + episodes as u64;
-        let returns =
-            super::shards::evaluate_shared(&self.inner.policy(), &self.env, seeds, &self.helpers).map_err(js_err)?;
+        let policy = self.inner.policy();
+        let (returns, stopped) = crate::algo::evaluate_in_blocks(
+            seeds,
+            stop_early.unwrap_or(false),
+            |r| *r,
+            |block| super::shards::evaluate_shared(&policy, &self.env, block, &self.helpers),
+        )
+        .map_err(js_err)?;
         let mean = returns.iter().sum::<f64>() / returns.len().max(1) as f64;
         let out = js_sys::Object::new();
         super::set(&out, "returns", Float64Array::from(&returns[..]).into());
         super::set(&out, "mean", mean.into());
         super::set(&out, "solved", crate::algo::solved(returns.len(), mean).into());
+        super::set(&out, "stoppedEarly", stopped.into());
         Ok(out)
     }
 

@@ -91,6 +91,15 @@ for (const c of cases) {
   assert.equal(e1.returns.length, 5);
   assert.deepEqual(Array.from(e3.returns), Array.from(e1.returns), `${c.algo}: an evaluation shared by three workers`);
   assert.equal(e3.solved, false);
+  if (c.algo === 'a2c') {
+    // Stopping early (the page's *Check for solved*): three workers stop after the same block as
+    // one, with the first returns of the evaluation that plays all 100.
+    const [all, cut] = [one.evaluate(first, 100), shared.evaluate(first, 100, true)];
+    assert.equal(all.stoppedEarly, false);
+    assert.ok(cut.stoppedEarly && cut.returns.length % 10 === 0 && cut.returns.length < 100, `stopped after ${cut.returns.length}`);
+    assert.deepEqual(Array.from(cut.returns), Array.from(all.returns).slice(0, cut.returns.length), 'the first returns of the whole evaluation');
+    assert.deepEqual(Array.from(one.evaluate(first, 100, true).returns), Array.from(cut.returns), 'one worker stops where three do');
+  }
   const tmp = mkdtempSync(path.join(os.tmpdir(), 'walker-lab-shards-'));
   try {
     writeFileSync(path.join(tmp, 'policy.json'), shared.exportPolicy());
