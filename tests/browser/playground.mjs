@@ -220,14 +220,16 @@ try {
     await page.waitForFunction(() => window.walkerLab.table[0]?.savedEvaluation !== null, null, { timeout: 120000 });
     const scored = await page.evaluate(() => window.walkerLab.table[0].savedEvaluation);
     assert.ok(Number.isFinite(scored.mean) && scored.steps >= 204800, `an evaluation was saved: ${JSON.stringify(scored)}`);
+    // A policy this young cannot solve: its evaluation stopped at the end of a block of 10.
+    assert.ok(scored.stoppedEarly === true && scored.episodes % 10 === 0 && scored.episodes < 100, `the first evaluation stops early: ${JSON.stringify(scored)}`);
     await page.reload();
     await page.waitForFunction(() => window.walkerLab?.runs === 1 && window.walkerLab.table[0].evaluation !== null, null, { timeout: 30000 });
     const kept = await page.evaluate(() => window.walkerLab.table[0].evaluation);
     assert.ok(kept.steps >= scored.steps, `the saved score came back (${JSON.stringify(kept)}, saved ${JSON.stringify(scored)})`);
-    assert.match(await page.locator('#stats').textContent(), /evaluated -?\d+\.\d/, "the run's row shows its score after the reload");
+    assert.match(await page.locator('#stats').textContent(), /evaluated -?\d+\.\d over \d+ episodes, stopped/, "the run's row shows its score after the reload");
     await page.waitForFunction((s) => (window.walkerLab.table[0].evaluation?.steps ?? 0) > s, kept.steps, { timeout: 120000 });
     const next = await page.evaluate(() => window.walkerLab.table[0].evaluation);
-    step(`check for solved: scored ${scored.mean.toFixed(1)} at ${scored.steps} env steps, kept across a reload, then ${next.mean.toFixed(1)} at ${next.steps}`);
+    step(`check for solved: scored ${scored.mean.toFixed(1)} over ${scored.episodes} episodes at ${scored.steps} env steps, kept across a reload, then ${next.mean.toFixed(1)} over ${next.episodes} at ${next.steps}`);
     await page.click('#forget');
     await page.waitForFunction(() => window.walkerLab.runs === 0 && /forgotten/.test(document.getElementById('saved-note').textContent));
     await page.goto(cfgUrl);
