@@ -2,18 +2,9 @@
 //! The command line end to end: a tiny train → eval → sweep, and bad input refused with a clear
 //! message and a non-zero exit, without writing anything half-done.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn wl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_walker-lab")).args(args).output().expect("runs")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("walker-lab-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+mod common;
+use common::cli::{tmp, wl};
+use std::process::Output;
 
 fn refused(args: &[&str], needle: &str) {
     let o = wl(args);

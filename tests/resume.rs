@@ -4,17 +4,15 @@
 //! metrics as the same run never stopped; a sweep killed part-way and run again continues its
 //! half-finished run; a damaged checkpoint or output file is refused naming it.
 
+mod common;
+use common::cli::{tmp, wl};
 use std::ffi::OsStr;
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
-
-fn wl<S: AsRef<OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_walker-lab")).args(args).output().expect("runs")
-}
 
 fn wl_ok<S: AsRef<OsStr>>(args: &[S]) -> String {
     let o = wl(args);
@@ -30,12 +28,6 @@ fn spawn<S: AsRef<OsStr>>(args: &[S]) -> Child {
         .stderr(Stdio::piped())
         .spawn()
         .expect("starts")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("walker-lab-resume-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&d);
-    d
 }
 
 /// A small PPO run: 256 env steps per iteration, periodic evaluations (so the best policy and

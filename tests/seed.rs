@@ -4,18 +4,10 @@
 //! refused naming it; and the core (`src/env`, `src/nn`, `src/algo`) draws no OS entropy and
 //! has no platform code (STYLE.md habit 8). The wasm side is tests/wasm_seed.rs.
 
+mod common;
+use common::cli::{tmp, wl};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn wl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_walker-lab")).args(args).output().expect("runs")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("walker-lab-seed-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use std::process::Output;
 
 fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))

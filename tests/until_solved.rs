@@ -5,18 +5,8 @@
 //! first solving evaluation with the wall-clock, training, evaluation and test-evaluation
 //! seconds apart.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn wl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_walker-lab")).args(args).output().expect("runs")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("walker-lab-until-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+mod common;
+use common::cli::{tmp, wl};
 
 fn summary(dir: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()

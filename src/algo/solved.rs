@@ -137,7 +137,7 @@ mod tests {
     #[test]
     fn an_evaluation_stops_once_the_bound_proves_it_cannot_solve_and_never_when_it_solves() {
         use crate::env::bipedal_walker::MAX_RETURN;
-        assert!(MAX_RETURN > 370.0 && MAX_RETURN < 385.0, "{MAX_RETURN}");
+        const { assert!(MAX_RETURN > 370.0 && MAX_RETURN < 385.0) };
         // 100 episodes at 300 solve; at 299.9 they do not, but no block can prove it before the
         // last (the bound leaves too much room), so they all run.
         for (score, stops_after) in [(300.0, None), (299.9, None), (-100.0, Some(20)), (250.0, Some(70))] {

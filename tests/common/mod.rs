@@ -1,5 +1,8 @@
-//! Shared helpers for the integration tests: the Gymnasium fixtures.
+//! Shared helpers for the integration tests: the Gymnasium fixtures, and (`cli`) running the
+//! binary.
 #![allow(dead_code)] // each test binary uses a different subset
+
+pub mod cli;
 
 use serde_json::Value;
 use walker_lab::env::RecordedDraws;
