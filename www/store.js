@@ -36,6 +36,14 @@ export function checkRecord(r) {
   if (typeof r.csv !== 'string') return 'no episodes';
   if (r.checkpoint !== null && typeof r.checkpoint !== 'string') return 'its checkpoint is not text';
   if (typeof r.row !== 'object' || r.row === null) return 'no table row';
+  // The row's scores (www/evaluation.js draws them): numbers where it reads numbers.
+  for (const [name, fields] of [['evaluation', ['steps', 'mean']], ['solvedAt', ['steps', 'mean', 'trainSeconds', 'evalSeconds']]]) {
+    const v = r.row[name];
+    if (v === null || v === undefined) continue;
+    if (typeof v !== 'object') return `row field ${name} is ${JSON.stringify(v)}, not an object`;
+    const bad = fields.concat(v.stoppedEarly ? ['episodes'] : []).find((f) => !Number.isFinite(v[f]));
+    if (bad) return `row field ${name}.${bad} is ${JSON.stringify(v[bad])}, not a number`;
+  }
   return null;
 }
 

@@ -244,6 +244,7 @@ try {
     const cfg = { algo: 'ppo', preset: 'tuned', seed: 9, hardcore: false, overrides: {} };
     tx.objectStore('runs').put({ id: 1, cfg, csv: '', row: { steps: 100 }, checkpoint: '{"format":"walker-lab-checkpoint","version":1,"alg' });
     tx.objectStore('runs').put({ id: 2, bogus: true });
+    tx.objectStore('runs').put({ id: 3, cfg, csv: '', row: { steps: 100, evaluation: { steps: 'x', mean: 1 } }, checkpoint: null });
     await new Promise((ok) => { tx.oncomplete = ok; });
   });
   await page.reload();
@@ -251,6 +252,7 @@ try {
   await page.waitForFunction(() => window.walkerLab.table.some((r) => /checkpoint was refused/.test(r.crashed ?? '')), null, { timeout: 30000 });
   const refusedNote = await page.locator('#saved-note').textContent();
   assert.match(refusedNote, /saved run 2: no config/, refusedNote);
+  assert.match(refusedNote, /saved run 3: row field evaluation\.steps is "x", not a number/, refusedNote);
   step(`corrupt saved entries are refused by name: ${refusedNote}`);
   await page.click('#forget');
 
