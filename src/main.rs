@@ -30,6 +30,8 @@ enum Command {
     /// Re-run the study's experiments (paper presets, fresh agents, 3 seeds) and the tuned
     /// presets, and write docs/REPORT.md with its figures and tables.
     Report(cli::report::ReportArgs),
+    /// Run one run of a plan (`sweep --plan`, `report --plan`), or print how far each has got.
+    RunJob(cli::run_job::RunJobArgs),
     /// Write the page's copy of the study's results (www/study.json: ghost curves and final
     /// evaluations per λ) from the report's stored runs; runs nothing.
     StudyData(cli::report::study_data::StudyDataArgs),
@@ -77,6 +79,7 @@ fn main() {
         Command::Train(a) => train_cmd::train(a),
         Command::Sweep(a) => sweep::sweep(a),
         Command::Report(a) => cli::report::report(a),
+        Command::RunJob(a) => cli::run_job::run_job(a),
         Command::StudyData(a) => cli::report::study_data::study_data(a),
         Command::Eval(a) => eval_cmd::eval(a),
         Command::Act(a) => eval_cmd::act(a),

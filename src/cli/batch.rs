@@ -15,8 +15,9 @@ use walker_lab::env::EnvConfig;
 
 use super::checkpointing::{self, Checkpointing, RunFiles};
 use super::parallel::run_queue;
+use super::plan::PlannedRun;
 use super::plot::{line_chart, Series};
-use super::run::{finish, run, Budget, RunOptions, RunSummary};
+use super::run::{finish, Budget, RunOptions, RunSummary};
 
 /// How the swept parameter is written in tables and legends: α for "alpha", else λ.
 pub fn symbol(param: &str) -> &'static str {
@@ -36,12 +37,14 @@ pub struct SweepRun {
     pub curve: Vec<(u64, Option<f64>, Option<f64>)>,
 }
 
-/// One run to do: the swept value, the seed, the full config, where its files go.
+/// One run to do: the swept value, the seed, the full config, where its files go and the name
+/// messages give it (its directory below the batch's root).
 pub struct Job {
     pub value: f64,
     pub seed: u64,
     pub config: AlgoConfig,
     pub dir: PathBuf,
+    pub name: String,
 }
 
 /// What every run of a batch shares.
@@ -62,6 +65,35 @@ pub struct Batch<'a> {
     /// Each run's checkpoint: every this many iterations (0: not by iterations) and seconds.
     pub checkpoint_every: u64,
     pub checkpoint_seconds: f64,
+}
+
+impl Job {
+    /// This job as a whole run with its batch's settings: what a plan's line holds.
+    pub fn planned(&self, batch: &Batch) -> PlannedRun {
+        PlannedRun {
+            name: self.name.clone(),
+            out: self.dir.clone(),
+            param: batch.param.to_string(),
+            value: self.value,
+            seed: self.seed,
+            preset: batch.preset,
+            config: self.config.clone(),
+            env: batch.env.clone(),
+            budget: batch.budget,
+            eval_every: batch.eval_every,
+            eval_episodes: batch.eval_episodes,
+            test_first_seed: batch.test_first_seed,
+            metrics: batch.metrics,
+            policies: batch.policies,
+            checkpoint_every: batch.checkpoint_every,
+            checkpoint_seconds: batch.checkpoint_seconds,
+        }
+    }
+}
+
+/// Every job of every group as a run, in order: what `--plan` writes.
+pub fn planned(groups: &[(&[Job], &Batch)]) -> Vec<PlannedRun> {
+    groups.iter().flat_map(|(jobs, batch)| jobs.iter().map(|j| j.planned(batch))).collect()
 }
 
 /// A batch's runs checkpoint this often (seconds) unless told otherwise, so an interrupted
@@ -92,32 +124,19 @@ pub fn run_jobs(jobs: &[Job], batch: &Batch, threads: usize) -> Result<Vec<Sweep
 
 /// [`run_jobs`] for several groups at once, each with its own settings, from one queue (so no
 /// core idles while a group's last run finishes); the runs come back per group, sorted by value,
-/// then seed.
+/// then seed. Each job runs as its [`PlannedRun`], through [`run_planned`], as `run-job` runs a
+/// plan's line.
 pub fn run_groups(groups: &[(&[Job], &Batch)], threads: usize) -> Result<Vec<Vec<SweepRun>>, String> {
-    let index: Vec<(usize, usize)> =
-        groups.iter().enumerate().flat_map(|(g, (jobs, _))| (0..jobs.len()).map(move |j| (g, j))).collect();
-    let done = run_queue(index.len(), threads, |k| {
-        let (g, j) = index[k];
-        let (job, batch) = (&groups[g].0[j], groups[g].1);
-        let (param, v, seed) = (batch.param, job.value, job.seed);
-        let (r, resumed) = one_run(job, batch).map_err(|e| format!("{param} = {v}, seed {seed}: {e}"))?;
-        if batch.json {
-            println!("{}", json!({ "run": { "value": r.value, "summary": &r.summary }, "resumed": resumed }));
-        } else {
-            let s = &r.summary;
-            eprintln!(
-                "  {} ({}) {param} = {v}, seed {seed}{}: {} iterations in {:.1} s, best-episode 300 at {:?}, eval 300 at {:?}, final eval {:.1}",
-                s.algo,
-                s.preset,
-                if resumed { " (already done)" } else { "" },
-                s.iterations,
-                s.train_seconds,
-                s.first_iteration_max_300,
-                s.first_iteration_eval_300,
-                s.eval.as_ref().map_or(f64::NAN, |e| e.mean)
-            );
-        }
-        Ok((g, r))
+    let runs: Vec<(usize, PlannedRun, bool)> = groups
+        .iter()
+        .enumerate()
+        .flat_map(|(g, (jobs, batch))| jobs.iter().map(move |j| (g, j.planned(batch), batch.json)))
+        .collect();
+    let done = run_queue(runs.len(), threads, |k| {
+        let (g, run, json) = &runs[k];
+        let (r, resumed) = run_planned(run, &run.out, 1)?;
+        print_run(run, &r, resumed, *json);
+        Ok((*g, r))
     })?;
     let mut out: Vec<Vec<SweepRun>> = groups.iter().map(|_| Vec::new()).collect();
     for (g, r) in done {
@@ -127,6 +146,30 @@ pub fn run_groups(groups: &[(&[Job], &Batch)], threads: usize) -> Result<Vec<Vec
         runs.sort_by(|x, y| x.value.total_cmp(&y.value).then(x.summary.seed.cmp(&y.summary.seed)));
     }
     Ok(out)
+}
+
+/// A finished run's line: a JSON object with `--json`, else a sentence on stderr.
+pub fn print_run(run: &PlannedRun, r: &SweepRun, resumed: bool, json: bool) {
+    if json {
+        println!(
+            "{}",
+            json!({ "run": { "name": run.name, "value": r.value, "summary": &r.summary }, "resumed": resumed })
+        );
+    } else {
+        let s = &r.summary;
+        eprintln!(
+            "  {} ({}) {}{}: {} iterations in {:.1} s, best-episode 300 at {:?}, eval 300 at {:?}, final eval {:.1}",
+            s.algo,
+            s.preset,
+            run.name,
+            if resumed { " (already done)" } else { "" },
+            s.iterations,
+            s.train_seconds,
+            s.first_iteration_max_300,
+            s.first_iteration_eval_300,
+            s.eval.as_ref().map_or(f64::NAN, |e| e.mean)
+        );
+    }
 }
 
 /// The finished run stored in `dir` (its `result.json`), if there is one; an unreadable file is
@@ -159,44 +202,79 @@ struct Stored {
     run: SweepRun,
 }
 
-/// One job, or its stored result if it already ran with the same settings (then `true`).
-fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
-    let dir = &job.dir;
-    let config_text = job.config.to_json().to_string();
-    let env_text = serde_json::to_string(&batch.env).expect("json");
-    let key = |stored: &Stored| {
-        stored.config == config_text
-            && stored.env.as_ref().is_none_or(|e| *e == env_text)
-            && stored.budget == format!("{:?}", batch.budget)
-            && stored.eval_every == batch.eval_every
-            && stored.eval_episodes == batch.eval_episodes
-            && stored.test_first_seed == batch.test_first_seed
-    };
-    let result_file = dir.join("result.json");
-    if let Some(stored) =
-        fs::read_to_string(&result_file).ok().and_then(|t| serde_json::from_str::<Stored>(&t).ok()).filter(key)
-    {
-        return Ok((stored.run, true));
+impl Stored {
+    /// Whether this is the result of `run`'s settings.
+    fn is_of(&self, run: &PlannedRun) -> bool {
+        // As text (clippy's `== to_json()` would compare a String with a JSON value: never equal).
+        let config: String = run.config.to_json().to_string();
+        self.config == config
+            && self.env.as_ref().is_none_or(|e| *e == serde_json::to_string(&run.env).expect("json"))
+            && self.budget == format!("{:?}", run.budget)
+            && self.eval_every == run.eval_every
+            && self.eval_episodes == run.eval_episodes
+            && self.test_first_seed == run.test_first_seed
     }
+}
+
+/// How far a run has got in `dir`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunState {
+    /// Its result is there, of the same settings: it is not run again.
+    Finished,
+    /// A checkpoint is there: a run continues from it (if it is of the same settings).
+    Checkpointed,
+    /// Nothing of it yet (or a result of other settings, which a run replaces).
+    New,
+}
+
+/// The stored result of `run` in `dir`, if it finished there with the same settings.
+fn finished(run: &PlannedRun, dir: &Path) -> Option<SweepRun> {
+    let text = fs::read_to_string(dir.join("result.json")).ok()?;
+    serde_json::from_str::<Stored>(&text).ok().filter(|s| s.is_of(run)).map(|s| s.run)
+}
+
+/// How far `run` has got in `dir` (`run-job --status`).
+pub fn state(run: &PlannedRun, dir: &Path) -> RunState {
+    if finished(run, dir).is_some() {
+        RunState::Finished
+    } else if dir.join(checkpointing::FILE).exists() {
+        RunState::Checkpointed
+    } else {
+        RunState::New
+    }
+}
+
+/// Runs `run` into `dir` on `threads` threads (the same bits for any number), or returns its
+/// stored result if it already finished there with the same settings (then `true`); a
+/// checkpoint of the same run there is continued. Errors name the run.
+pub fn run_planned(run: &PlannedRun, dir: &Path, threads: usize) -> Result<(SweepRun, bool), String> {
+    run_in(run, dir, threads).map_err(|e| format!("{}: {e}", run.name))
+}
+
+fn run_in(run: &PlannedRun, dir: &Path, threads: usize) -> Result<(SweepRun, bool), String> {
+    if let Some(stored) = finished(run, dir) {
+        return Ok((stored, true));
+    }
+    let result_file = dir.join("result.json");
     fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    // Evaluation during the run uses this run's thread only, so runs stay independent.
     let checkpoint = dir.join(checkpointing::FILE);
     let opts = RunOptions {
-        config: job.config.clone(),
-        env: batch.env.clone(),
-        seed: job.seed,
-        preset: batch.preset,
-        budget: batch.budget,
-        eval_every: batch.eval_every,
-        eval_episodes: batch.eval_episodes,
-        test_first_seed: batch.test_first_seed,
-        threads: 1,
+        config: run.config.clone(),
+        env: run.env.clone(),
+        seed: run.seed,
+        preset: run.preset,
+        budget: run.budget,
+        eval_every: run.eval_every,
+        eval_episodes: run.eval_episodes,
+        test_first_seed: run.test_first_seed,
+        threads,
         progress: false,
         until_solved: false,
         checkpoint: Some(Checkpointing {
             path: checkpoint.clone(),
-            every_iterations: batch.checkpoint_every,
-            every_seconds: batch.checkpoint_seconds,
+            every_iterations: run.checkpoint_every,
+            every_seconds: run.checkpoint_seconds,
         }),
     };
     // A half-finished run of the same settings continues from its checkpoint; any other is
@@ -215,23 +293,22 @@ fn one_run(job: &Job, batch: &Batch) -> Result<(SweepRun, bool), String> {
             eprintln!("  {}: resuming from its checkpoint at iteration {}", dir.display(), core.iteration);
             RunFiles::resume(dir, &p.files)?
         }
-        None => RunFiles::create(dir, batch.metrics, false)?,
+        None => RunFiles::create(dir, run.metrics, false)?,
     };
-    let mut out = run(&opts, resume, &mut files)?;
+    let mut out = super::run::run(&opts, resume, &mut files)?;
     let save = |name: &str, file: &PolicyFile| fs::write(dir.join(name), file.to_json()).map_err(|e| e.to_string());
-    finish(&opts, &mut out, batch.policies.then_some(save))?;
+    finish(&opts, &mut out, run.policies.then_some(save))?;
     let summary = out.summary;
     fs::write(dir.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json"))
         .map_err(|e| e.to_string())?;
-    let run = SweepRun { value: job.value, summary, curve: thin(out.curve) };
     let stored = Stored {
-        config: config_text.clone(),
-        budget: format!("{:?}", batch.budget),
-        eval_every: batch.eval_every,
-        eval_episodes: batch.eval_episodes,
-        test_first_seed: batch.test_first_seed,
-        env: Some(env_text.clone()),
-        run,
+        config: run.config.to_json().to_string(),
+        budget: format!("{:?}", run.budget),
+        eval_every: run.eval_every,
+        eval_episodes: run.eval_episodes,
+        test_first_seed: run.test_first_seed,
+        env: Some(serde_json::to_string(&run.env).expect("json")),
+        run: SweepRun { value: run.value, summary, curve: thin(out.curve) },
     };
     fs::write(&result_file, serde_json::to_string(&stored).expect("json")).map_err(|e| e.to_string())?;
     // The result is the run's record now; its checkpoint (megabytes) is not kept beside it.

@@ -1,6 +1,6 @@
-//! The CLI: one file per subcommand (`train`, `sweep`, `report`, `eval`, `bench`, `env_cmds`),
+//! The CLI: one file per subcommand (`train`, `sweep`, `report`, `run_job`, `eval`, `bench`, `env_cmds`),
 //! and the plumbing they share, which imports no command file: the shared flags (`args`), one
-//! training run (`run`), a resumable batch of runs (`batch`), threads (`parallel`), text output
+//! training run (`run`), a resumable batch of runs (`batch`) and its runs as a plan (`plan`), threads (`parallel`), text output
 //! (`print`), SVG plots (`plot`) and scores in Gymnasium's own env (`gymnasium`).
 
 pub mod args;
@@ -11,9 +11,11 @@ pub mod env_cmds;
 pub mod eval;
 pub mod gymnasium;
 pub mod parallel;
+pub mod plan;
 pub mod plot;
 pub mod print;
 pub mod report;
 pub mod run;
+pub mod run_job;
 pub mod sweep;
 pub mod train;

@@ -13,7 +13,7 @@ use clap::Args;
 use walker_lab::algo::Algo;
 
 use super::args::RunArgs;
-use super::batch::{run_jobs, write_outputs, Batch, Job, CHECKPOINT_SECONDS};
+use super::batch::{planned, run_jobs, write_outputs, Batch, Job, CHECKPOINT_SECONDS};
 use super::run::{default_budget, Budget};
 
 #[derive(Args)]
@@ -57,6 +57,11 @@ pub struct SweepArgs {
     pub out: PathBuf,
     #[arg(long)]
     pub json: bool,
+    /// Write the runs to FILE as a plan (one JSON object per run) instead of running them:
+    /// `run-job FILE --index N` runs one, `scripts/ray_sweep.py FILE` all of them on a Ray
+    /// cluster; this command run again without `--plan` then renders from the collected runs.
+    #[arg(long, value_name = "FILE")]
+    pub plan: Option<PathBuf>,
 }
 
 pub fn sweep(a: SweepArgs) -> Result<(), String> {
@@ -81,8 +86,9 @@ pub fn sweep(a: SweepArgs) -> Result<(), String> {
         }
         let config = run_args.config(a.steps).map_err(|e| format!("{param} = {v}: {e}"))?;
         for seed in 1..=a.seeds {
-            let dir = a.out.join("runs").join(format!("{param}={v}")).join(format!("seed{seed}"));
-            jobs.push(Job { value: v, seed, config: config.clone(), dir });
+            let name = format!("{param}={v}/seed{seed}");
+            let dir = a.out.join("runs").join(&name);
+            jobs.push(Job { value: v, seed, config: config.clone(), dir, name });
         }
     }
     let budget = match (a.iterations, a.steps) {
@@ -108,6 +114,9 @@ pub fn sweep(a: SweepArgs) -> Result<(), String> {
         checkpoint_every: a.checkpoint_every,
         checkpoint_seconds: a.checkpoint_seconds,
     };
+    if let Some(file) = &a.plan {
+        return super::plan::write_for(file, &planned(&[(&jobs, &batch)]));
+    }
     eprintln!("sweep: {} runs ({} values × {} seeds) on {} threads", jobs.len(), values.len(), a.seeds, a.threads);
     let runs = run_jobs(&jobs, &batch, a.threads)?;
     let (table, summary) = write_outputs(&a.out, algo, a.run.preset().name(), param, &values, &runs, a.eval_episodes)?;

@@ -17,7 +17,7 @@ use serde_json::json;
 use walker_lab::algo::{Algo, AlgoConfig, Preset, STUDY_ALPHAS, STUDY_LAMBDAS};
 use walker_lab::env::{EnvConfig, Randomization};
 
-use super::batch::{run_groups, write_outputs, Batch, Job, SweepRun, CHECKPOINT_SECONDS};
+use super::batch::{planned, run_groups, write_outputs, Batch, Job, SweepRun, CHECKPOINT_SECONDS};
 use super::gymnasium::{self, GymScore};
 use super::run::{Budget, TEST_SEEDS};
 
@@ -49,6 +49,12 @@ pub struct ReportArgs {
     /// seeds 106-110, scored on the second test block).
     #[arg(long, value_delimiter = ',', value_parser = ["q-learning", "a2c", "ppo", "tuned", "a2c-tuned", "hardcore", "fresh", "fresh2"])]
     pub only: Option<Vec<String>>,
+    /// Write the runs of the parts asked for to FILE as a plan (one JSON object per run) instead
+    /// of running them: `run-job FILE --index N` runs one, `scripts/ray_sweep.py FILE` all of
+    /// them on a Ray cluster; with `--plan` beside `--runs` (`RUNS/plan.jsonl`) the runs land
+    /// where this command, run again without `--plan`, renders the report from them.
+    #[arg(long, value_name = "FILE")]
+    pub plan: Option<PathBuf>,
 }
 
 /// One group of runs: an algorithm and preset over values of one parameter, × seeds.
@@ -189,8 +195,9 @@ fn plan(a: &ReportArgs) -> Result<Vec<(Experiment, Vec<Job>)>, String> {
             let config = AlgoConfig::from_preset(e.algo, e.preset, &serde_json::Value::Object(o))
                 .map_err(|err| format!("{}: {err}", e.name))?;
             for seed in e.first_seed..e.first_seed + e.seeds {
-                let dir = a.runs.join(e.name).join(format!("{}={v}", e.param)).join(format!("seed{seed}"));
-                jobs.push(Job { value: v, seed, config: config.clone(), dir });
+                let name = format!("{}/{}={v}/seed{seed}", e.name, e.param);
+                let dir = a.runs.join(&name);
+                jobs.push(Job { value: v, seed, config: config.clone(), dir, name });
             }
         }
         plan.push((e, jobs));
@@ -206,18 +213,6 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
     let wanted = |e: &Experiment| a.only.as_ref().is_none_or(|o| o.iter().any(|p| p == e.part));
     let plan = plan(&a)?;
     let total: usize = plan.iter().filter(|(e, _)| wanted(e)).map(|(_, j)| j.len()).sum();
-    eprintln!(
-        "report{}: {total} runs on {} threads, into {} (finished runs there are reused)",
-        if a.quick { " --quick" } else { "" },
-        a.threads,
-        a.runs.display()
-    );
-    let mut done: Vec<(Experiment, Vec<SweepRun>)> = Vec::new();
-    let gym_missing = gymnasium::unavailable();
-    if let Some(why) = &gym_missing {
-        eprintln!("report: the Gymnasium column is skipped: {why}");
-    }
-    let mut gym = GymScores::new();
     // A part not asked for still enters the report if its runs are already there.
     let plan: Vec<(Experiment, Vec<Job>)> = plan
         .into_iter()
@@ -246,11 +241,28 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
             }
         })
         .collect();
+    let groups: Vec<(&[Job], &Batch)> = plan.iter().zip(&batches).map(|((_, j), b)| (j.as_slice(), b)).collect();
+    if let Some(file) = &a.plan {
+        let asked: Vec<(&[Job], &Batch)> =
+            plan.iter().zip(&groups).filter(|((e, _), _)| wanted(e)).map(|(_, g)| *g).collect();
+        return super::plan::write_for(file, &planned(&asked));
+    }
+    eprintln!(
+        "report{}: {total} runs on {} threads, into {} (finished runs there are reused)",
+        if a.quick { " --quick" } else { "" },
+        a.threads,
+        a.runs.display()
+    );
+    let mut done: Vec<(Experiment, Vec<SweepRun>)> = Vec::new();
+    let gym_missing = gymnasium::unavailable();
+    if let Some(why) = &gym_missing {
+        eprintln!("report: the Gymnasium column is skipped: {why}");
+    }
+    let mut gym = GymScores::new();
     for (e, jobs) in &plan {
         eprintln!("{}: {} runs", e.name, jobs.len());
     }
     // One queue for every run, so no core idles while an experiment's last run finishes.
-    let groups: Vec<(&[Job], &Batch)> = plan.iter().zip(&batches).map(|((_, j), b)| (j.as_slice(), b)).collect();
     let all_runs = run_groups(&groups, a.threads)?; // per experiment, sorted by value, then seed
     for (((e, jobs), batch), runs) in plan.into_iter().zip(&batches).zip(all_runs) {
         let dir = figures.join(e.name);

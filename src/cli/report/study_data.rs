@@ -33,7 +33,15 @@ pub struct StudyDataArgs {
 }
 
 pub fn study_data(a: StudyDataArgs) -> Result<(), String> {
-    let args = ReportArgs { quick: false, seeds: 3, runs: a.runs.clone(), out: PathBuf::new(), threads: 1, only: None };
+    let args = ReportArgs {
+        quick: false,
+        seeds: 3,
+        runs: a.runs.clone(),
+        out: PathBuf::new(),
+        threads: 1,
+        only: None,
+        plan: None,
+    };
     let (mut curves, mut finals) = (Vec::new(), Vec::new());
     for (e, jobs) in plan(&args)? {
         if e.part.starts_with("fresh") {
