@@ -7,10 +7,26 @@
 # tests/browser/*.mjs, against that site (dist/) served by a static server that sends the COOP/COEP
 # headers (scripts/static_server.py), and one that does not (tests/browser/workers.mjs).
 #
+# Then scripts/ray_sweep.py on a two-node Ray cluster started on this machine
+# (tests/ray/cluster_test.py; Ray is added to the Gymnasium venv on first use).
+#
 # `--slow` runs only the slow learning checks instead (the `#[ignore]`d tests: e.g. tuned PPO
 # lifting its return well above random within 400k env steps; a few minutes on 2 cores).
+# `--ray` runs only the Ray cluster test (about two minutes, and a minute more to install Ray).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+ray_test() {
+  printf '\n== Ray: scripts/ray_sweep.py on a two-node cluster (the bits of a local sweep; a node killed mid-run)\n'
+  bash scripts/ray.sh tests/ray/cluster_test.py "$1"
+}
+if [[ "${1:-}" == "--ray" ]]; then
+  export PATH="$HOME/.cargo/bin:$PATH"
+  cargo build --release --bin walker-lab
+  ray_test target/release/walker-lab
+  echo
+  echo "ray test passed"
+  exit 0
+fi
 if [[ "${1:-}" == "--slow" ]]; then
   export PATH="$HOME/.cargo/bin:$PATH"
   printf "\n== cargo test -- --ignored (the slow learning checks)\n"
@@ -50,6 +66,8 @@ step "Gymnasium: scripts/gymnasium_eval.py against wl act and wl eval, in Box2D'
 # The pinned venv is made on first use (scripts/gymnasium.sh); target/debug/walker-lab is the
 # binary cargo test built for tests/cli.rs.
 bash scripts/gymnasium.sh tests/gymnasium/eval_test.py target/debug/walker-lab
+# target/debug/walker-lab again: the binary tests/cli.rs ran.
+ray_test target/debug/walker-lab
 step "the static site: scripts/build-site.sh writes dist/, tests/node/site.mjs checks it"
 bash scripts/build-site.sh dist
 node tests/node/site.mjs dist

@@ -232,11 +232,18 @@ def main():
         print(f"ok: the plan completed; {victim['name']} resumed on the head node from its checkpoint, "
               "and both runs are the uninterrupted local runs' bits")
 
-        per_task = ray_seconds * 2 / 4 - local_seconds * 2 / 4
-        print(f"figures: cluster start {cluster.started_in:.1f} s (2 nodes); tiny plan (4 runs) locally on 2 threads "
-              f"{local_seconds:.1f} s, on the 2-node cluster {ray_seconds:.1f} s (driver start to end, Ray's connect included; "
-              f"each task's walker-lab {min(task_seconds):.1f}-{max(task_seconds):.1f} s), overhead {per_task:.1f} s per task "
-              f"per CPU; the long plan (2 runs) locally {long_local:.1f} s, on the cluster with the node killed {kill_seconds:.1f} s")
+        # The driver's own seconds run from its first submission to the last result; before them
+        # it checks the plan, connects and uploads the binary. Per task, what Ray adds around the
+        # walker-lab process (scheduling, the worker's start, packing and unpacking) is the
+        # driver's seconds on 2 CPUs less the processes' own, shared among the 4 tasks.
+        driving = summary["seconds"]
+        per_task = (driving * 2 - sum(task_seconds)) / 4
+        print(f"figures: cluster start {cluster.started_in:.1f} s (2 nodes, 1 CPU each); the tiny plan (4 runs): "
+              f"locally (walker-lab sweep --threads 2) {local_seconds:.1f} s, on the cluster {ray_seconds:.1f} s "
+              f"({ray_seconds - driving:.1f} s to check the plan, connect and upload the binary, then {driving:.1f} s "
+              f"for the runs: {4 / driving * 60:.0f} runs a minute; each run's walker-lab {min(task_seconds):.1f}-"
+              f"{max(task_seconds):.1f} s on its worker, and {per_task:.1f} s of Ray around it per task); "
+              f"the long plan (2 runs) locally {long_local:.1f} s, on the cluster with the worker node killed {kill_seconds:.1f} s")
         print(f"ray cluster test passed in {time.time() - t_all:.0f} s")
     finally:
         cluster.stop()
