@@ -11,7 +11,8 @@ Ray cluster: each unfinished run is one Ray task that runs `walker-lab run-job` 
   returns the run's directory packed; the driver unpacks it where a local run would have left
   it (the run's `out` below the plan's directory). While a run goes, each checkpoint it writes
   is sent to a small actor beside the driver, so a task retried after its node died continues
-  from the last checkpoint. With `--shared`, the plan's directory is on a filesystem every node
+  from the last checkpoint; the driver also writes it into the run's directory, so that if the
+  driver itself stops, running it again continues the runs from there. With `--shared`, the plan's directory is on a filesystem every node
   mounts at the same path: tasks write there directly and resume from what is there.
 - A run already finished (the same settings; `walker-lab run-job PLAN --status`) is not run
   again, and one the driver holds a checkpoint of continues from it, as local sweeps do.
@@ -233,14 +234,20 @@ def main():
     shutil.copy2(binary, os.path.join(staging, "walker-lab"))
     shutil.copy2(plan, os.path.join(staging, "plan.jsonl"))
     init = {"runtime_env": {"working_dir": staging}, "log_to_driver": False}
-    if a.address == "local":
-        ray.init(**init)
-    else:
-        ray.init(address=a.address, **init)
+    try:
+        if a.address == "local":
+            ray.init(**init)
+        else:
+            ray.init(address=a.address, **init)
+    except Exception as e:  # no cluster there, or its token refused
+        shutil.rmtree(staging, ignore_errors=True)
+        sys.exit(f"ray_sweep: --address {a.address}: cannot connect to a Ray cluster there: {e}")
     here = ray.get_runtime_context().get_node_id()
     nodes = [n for n in ray.nodes() if n["Alive"]]
     cpus = int(ray.cluster_resources().get("CPU", 0))
-    slots = max(1, cpus // a.cpus_per_run)
+    if cpus < a.cpus_per_run:
+        sys.exit(f"ray_sweep: --cpus-per-run {a.cpus_per_run}: the cluster has {cpus} CPUs")
+    slots = cpus // a.cpus_per_run
     say({"event": "start", "runs": len(runs), "to_run": len(todo), "nodes": [n["NodeID"] for n in nodes], "driver_node": here, "cpus": cpus},
         f"{len(todo)} of {len(runs)} runs to do on {len(nodes)} nodes ({cpus} CPUs, {a.cpus_per_run} per run); the driver is on node {here}")
 
@@ -256,13 +263,21 @@ def main():
         out = os.path.relpath(r["out"], root)
         refs[task.remote(r["index"], r["name"], out, a.cpus_per_run, shared_plan, coordinator, a.poll_seconds)] = r
     t0 = time.time()
-    done, failed, durations, announced = [], [], [], {}
+    done, failed, durations, announced, saved = [], [], [], {}, {}
+    out_of = {r["index"]: r["out"] for r in todo}
 
     def progress():
         st = ray.get(coordinator.status.remote())
         finished_ix = {r["index"] for r in done} | {r["index"] for r, _ in failed}
         running = [i for i in st if i not in finished_ix]
         for i in running:
+            # Each new checkpoint is kept on the driver's disk too, where a local run keeps its
+            # own: if the driver stops, ray_sweep.py run again continues the run from it.
+            if not a.shared and st[i]["checkpoints"] > saved.get(i, 0):
+                data = ray.get(coordinator.latest.remote(i))
+                if data:
+                    unpack(data, out_of[i])
+                saved[i] = st[i]["checkpoints"]
             key = (i, st[i]["node"], st[i]["checkpoints"])
             if announced.get(i) != key:
                 announced[i] = key

@@ -7,11 +7,15 @@
 2. A tiny plan (PPO `paper`, λ 0.9 and 0.95 × 2 seeds × 2 iterations) runs through
    ray_sweep.py; every run's policies, metrics and result are the same bits as the same plan run
    locally by `walker-lab sweep` (timings aside); the sweep command then renders from the
-   collected runs, reusing all four; a second ray_sweep.py has nothing to run.
+   collected runs, reusing all four; a second ray_sweep.py has nothing to run. The same plan with
+   `--shared`, one run's walker-lab killed: that run is reported failed by name, the others
+   finish; run again, only it runs; all four are the local bits.
 3. A plan of two longer runs, one per node: once the worker node's run has sent a checkpoint,
    the worker node is killed (its raylet and workers, SIGKILL). The plan still completes: that
    run is retried on the head node, continues from its last checkpoint, and ends with the same
    bits as the uninterrupted local run.
+4. The same plan with the driver killed part-way: ray_sweep.py run again continues both runs
+   from the checkpoints it had written into their directories, to the same bits.
 
 Prints the figures the README's *Scaling out* gives: the tiny plan's wall-clock locally and on
 the cluster, the overhead per task, and the node-kill run's times.
@@ -190,6 +194,39 @@ def main():
             sys.exit(f"FAIL: a second ray_sweep.py ran finished runs again: {again.stdout}")
         print("ok: walker-lab sweep renders from them (4 reused, sweep.json as local); a second ray_sweep.py runs nothing")
 
+        # On the shared filesystem (both nodes are this machine), with one run's walker-lab killed
+        # (as the OOM killer would): that run is reported failed by name, the others finish, and
+        # ray_sweep.py run again does only that one.
+        shared = os.path.join(tmp, "shared")
+        run([binary, *TINY, "--out", shared, "--plan", os.path.join(shared, "plan.jsonl")])
+        proc = subprocess.Popen([*sweep, "--shared", os.path.join(shared, "plan.jsonl")],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=cluster.env)
+        target = "--index 1 "
+        killed_pid, deadline = None, time.time() + 60
+        while killed_pid is None and proc.poll() is None and time.time() < deadline:
+            for line in subprocess.run(["ps", "-eo", "pid=,args="], capture_output=True, text=True).stdout.splitlines():
+                pid, _, args = line.strip().partition(" ")
+                if "run-job" in args and shared in args and target in args + " ":
+                    os.kill(int(pid), signal.SIGKILL)
+                    killed_pid = pid
+                    break
+            time.sleep(0.05)
+        out, err = proc.communicate()
+        ev = events(out)
+        bad = [e for e in ev if e.get("event") == "failed"]
+        if killed_pid is None or proc.returncode != 1 or len(bad) != 1 or ev[-1].get("ran") != 3:
+            sys.exit(f"FAIL: one killed run of the shared plan: exit {proc.returncode}, {bad}, {ev[-1:]}\n{err[-3000:]}")
+        if bad[0]["name"] != "lambda=0.9/seed2" or "status -9" not in bad[0]["error"] or "failed: lambda=0.9/seed2" not in err:
+            sys.exit(f"FAIL: the failed run is not reported by name with its exit status: {bad[0]}\n{err[-2000:]}")
+        p = run([*sweep, "--shared", os.path.join(shared, "plan.jsonl")], env=cluster.env)
+        ev = events(p.stdout)
+        if ev[-1].get("ran") != 1 or ev[-1].get("failed"):
+            sys.exit(f"FAIL: the shared plan run again: {ev[-1]}")
+        for d in dirs:
+            same_run(os.path.join(local, d), os.path.join(shared, d), d)
+        print("ok: with --shared and one run's walker-lab killed, that run is reported failed by name and the others "
+              "finish; run again, ray_sweep.py does only that run; all four are the local runs' bits")
+
         # Kill the worker node while its run is part-way.
         killref, killed = os.path.join(tmp, "killref"), os.path.join(tmp, "killed")
         t = time.time()
@@ -237,6 +274,35 @@ def main():
         # walker-lab process (scheduling, the worker's start, packing and unpacking) is the
         # driver's seconds on 2 CPUs less the processes' own, shared among the 4 tasks.
         driving = summary["seconds"]
+        # Kill the driver while both runs are part-way: run again, it continues them from the
+        # checkpoints it had written into their directories.
+        driverless = os.path.join(tmp, "driverless")
+        run([binary, *LONG, "--out", driverless, "--plan", os.path.join(driverless, "plan.jsonl")])
+        proc = subprocess.Popen([*sweep, "--progress-seconds", "1", "--poll-seconds", "0.5", os.path.join(driverless, "plan.jsonl")],
+                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=cluster.env)
+        seen = {}
+        for line in proc.stdout:
+            if line.startswith("{"):
+                e = json.loads(line)
+                if e.get("event") == "running":
+                    seen[e["name"]] = e["checkpoints"]
+            if len(seen) == 2 and min(seen.values()) >= 2:
+                proc.kill()
+                break
+        proc.wait()
+        status = run([binary, "run-job", os.path.join(driverless, "plan.jsonl"), "--status"]).stdout
+        if "2 checkpointed" not in status:
+            sys.exit(f"FAIL: after the driver was killed the runs' directories hold no checkpoints:\n{status}")
+        p = run([*sweep, os.path.join(driverless, "plan.jsonl")], env=cluster.env)
+        ev = events(p.stdout)
+        resumed = [e for e in ev if e.get("event") == "finished" and e["resumed"]]
+        if ev[-1].get("ran") != 2 or len(resumed) != 2:
+            sys.exit(f"FAIL: ray_sweep.py after its driver was killed: {ev[-1]}, {len(resumed)} resumed\n{p.stderr[-3000:]}")
+        for d in run_dirs(killref):
+            same_run(os.path.join(killref, d), os.path.join(driverless, d), d)
+        print("ok: with the driver killed part-way, ray_sweep.py run again resumes both runs from the checkpoints "
+              "it had kept, to the uninterrupted local runs' bits")
+
         per_task = (driving * 2 - sum(task_seconds)) / 4
         print(f"figures: cluster start {cluster.started_in:.1f} s (2 nodes, 1 CPU each); the tiny plan (4 runs): "
               f"locally (walker-lab sweep --threads 2) {local_seconds:.1f} s, on the cluster {ray_seconds:.1f} s "
