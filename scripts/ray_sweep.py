@@ -17,7 +17,8 @@ Ray cluster: each unfinished run is one Ray task that runs `walker-lab run-job` 
 - A run already finished (the same settings; `walker-lab run-job PLAN --status`) is not run
   again, and one the driver holds a checkpoint of continues from it, as local sweeps do.
 - A run that fails is reported by name with the end of its stderr; the others go on; the exit
-  status is then 1. A task whose node or worker dies is retried (`--max-retries`).
+  status is then 1. A task whose node or worker dies is submitted again (`--max-retries`, by the
+  driver, with the run's last checkpoint).
 - Afterwards the same `walker-lab sweep ...` or `walker-lab report ...` command, run without
   `--plan`, renders from the collected runs exactly as from a local run.
 
@@ -124,10 +125,12 @@ def die_with_parent():
         pass
 
 
-def run_one(index, name, out, threads, shared_plan, coordinator, poll_seconds):
-    """One planned run on this worker; returns its directory packed (none with a shared plan)."""
+def run_one(index, name, out, threads, shared_plan, coordinator, poll_seconds, earlier):
+    """One planned run on this worker, continued from `earlier` (a packed checkpointed run
+    directory) if given; returns its directory packed (none with a shared plan). It never waits
+    on Ray (`ray.get`): a task blocked there gives up its CPU, and another run would start on it."""
     node = ray.get_runtime_context().get_node_id()
-    ray.get(coordinator.start.remote(index, node))
+    coordinator.start.remote(index, node)
     binary = os.path.abspath("walker-lab")
     scratch = tempfile.mkdtemp(prefix="walker-lab-run-")
     try:
@@ -136,7 +139,6 @@ def run_one(index, name, out, threads, shared_plan, coordinator, poll_seconds):
             cmd = [binary, "run-job", shared_plan, "--index", str(index), "--threads", str(threads)]
         else:
             run_dir = os.path.join(scratch, "root", out)
-            earlier = ray.get(coordinator.latest.remote(index))
             if earlier:
                 unpack(earlier, run_dir)
             cmd = [binary, "run-job", os.path.abspath("plan.jsonl"), "--index", str(index),
@@ -196,7 +198,7 @@ def main():
                     help="the cluster's head, HOST:PORT (default: $RAY_ADDRESS, else auto: the cluster on this node); 'local' starts Ray in this process")
     ap.add_argument("--bin", default="target/release/walker-lab", help="the walker-lab binary the workers run (default: %(default)s)")
     ap.add_argument("--cpus-per-run", type=int, default=1, help="CPUs each run reserves, and its threads (same bits for any number; default 1)")
-    ap.add_argument("--max-retries", type=int, default=3, help="retries of a task whose worker or node dies (default 3)")
+    ap.add_argument("--max-retries", type=int, default=3, help="how often a run whose task is lost (its worker or node died) is submitted again, from its last checkpoint (default 3)")
     ap.add_argument("--shared", action="store_true", help="the plan's directory is on a filesystem every node mounts at the same path")
     ap.add_argument("--progress-seconds", type=float, default=10.0, help="a progress line at least this often (default 10)")
     ap.add_argument("--poll-seconds", type=float, default=1.0, help="how often a task looks for a new checkpoint to send (default 1)")
@@ -252,16 +254,20 @@ def main():
         f"{len(todo)} of {len(runs)} runs to do on {len(nodes)} nodes ({cpus} CPUs, {a.cpus_per_run} per run); the driver is on node {here}")
 
     coordinator = Coordinator.options(scheduling_strategy=NodeAffinitySchedulingStrategy(node_id=here, soft=False)).remote()
-    # A run checkpointed here (an interrupted local or earlier sweep) continues from it.
-    for r in todo:
-        if r["state"] == "checkpointed" and not a.shared:
-            ray.get(coordinator.store.remote(r["index"], pack(r["out"]), 0))
-    task = ray.remote(run_one).options(num_cpus=a.cpus_per_run, max_retries=a.max_retries, retry_exceptions=False)
+    # Retries are the driver's, not Ray's own: a retried task must start from the run's latest
+    # checkpoint, which Ray's retry (the same arguments again) would not hand it.
+    task = ray.remote(run_one).options(num_cpus=a.cpus_per_run, max_retries=0)
     shared_plan = plan if a.shared else None
     refs = {}
-    for r in todo:
+
+    def submit(r, attempt, earlier):
         out = os.path.relpath(r["out"], root)
-        refs[task.remote(r["index"], r["name"], out, a.cpus_per_run, shared_plan, coordinator, a.poll_seconds)] = r
+        ref = task.remote(r["index"], r["name"], out, a.cpus_per_run, shared_plan, coordinator, a.poll_seconds, earlier)
+        refs[ref] = (r, attempt)
+
+    for r in todo:
+        # A run checkpointed here (an interrupted local or earlier sweep) continues from it.
+        submit(r, 0, pack(r["out"]) if r["state"] == "checkpointed" and not a.shared else None)
     t0 = time.time()
     done, failed, durations, announced, saved = [], [], [], {}, {}
     out_of = {r["index"]: r["out"] for r in todo}
@@ -296,12 +302,26 @@ def main():
     while refs:
         ready, _ = ray.wait(list(refs), num_returns=1, timeout=min(a.progress_seconds, 2.0))
         for ref in ready:
-            r = refs.pop(ref)
+            r, attempt = refs.pop(ref)
             try:
                 got = ray.get(ref)
-            except Exception as e:  # the run failed (its stderr), or its task ran out of retries
+            except ray.exceptions.RayTaskError as e:  # the run failed: walker-lab's stderr
                 cause = getattr(e, "cause", None) or e
                 failed.append((r, str(cause)))
+                say({"event": "failed", "index": r["index"], "name": r["name"], "error": str(cause)},
+                    f"FAILED {r['name']}: {cause}")
+                continue
+            except ray.exceptions.RayError as e:  # its worker or node died: again, from its last checkpoint
+                if attempt < a.max_retries:
+                    earlier = None if a.shared else ray.get(coordinator.latest.remote(r["index"]))
+                    coordinator.end.remote(r["index"])
+                    submit(r, attempt + 1, earlier)
+                    say({"event": "retry", "index": r["index"], "name": r["name"], "attempt": attempt + 1, "error": type(e).__name__},
+                        f"{r['name']}: its task was lost ({type(e).__name__}); retry {attempt + 1} of {a.max_retries}"
+                        + (", from its last checkpoint" if earlier or a.shared else ""))
+                    continue
+                cause = f"its task was lost {attempt + 1} times, the last: {type(e).__name__}: {e}"
+                failed.append((r, cause))
                 say({"event": "failed", "index": r["index"], "name": r["name"], "error": str(cause)},
                     f"FAILED {r['name']}: {cause}")
                 continue

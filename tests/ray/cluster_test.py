@@ -12,10 +12,11 @@
    finish; run again, only it runs; all four are the local bits.
 3. A plan of two longer runs, one per node: once the worker node's run has sent a checkpoint,
    the worker node is killed (its raylet and workers, SIGKILL). The plan still completes: that
-   run is retried on the head node, continues from its last checkpoint, and ends with the same
+   run is submitted again, goes to the head node, continues from its last checkpoint, and ends with the same
    bits as the uninterrupted local run.
-4. The same plan with the driver killed part-way: ray_sweep.py run again continues both runs
-   from the checkpoints it had written into their directories, to the same bits.
+4. The same plan on the head node alone, the driver killed part-way: the runs went one at a time
+   (no task lends its CPU to another), and ray_sweep.py run again continues the one that had
+   started from the checkpoints it had written into its directory, to the same bits.
 
 Prints the figures the README's *Scaling out* gives: the tiny plan's wall-clock locally and on
 the cluster, the overhead per task, and the node-kill run's times.
@@ -274,34 +275,38 @@ def main():
         # walker-lab process (scheduling, the worker's start, packing and unpacking) is the
         # driver's seconds on 2 CPUs less the processes' own, shared among the 4 tasks.
         driving = summary["seconds"]
-        # Kill the driver while both runs are part-way: run again, it continues them from the
-        # checkpoints it had written into their directories.
+        # Kill the driver part-way, on the head node alone now (one CPU): the runs went one at a
+        # time (a task never gives its CPU to another), and ray_sweep.py run again continues the
+        # one that had started from the checkpoints the driver had written into its directory.
         driverless = os.path.join(tmp, "driverless")
         run([binary, *LONG, "--out", driverless, "--plan", os.path.join(driverless, "plan.jsonl")])
         proc = subprocess.Popen([*sweep, "--progress-seconds", "1", "--poll-seconds", "0.5", os.path.join(driverless, "plan.jsonl")],
                                 stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=cluster.env)
-        seen = {}
+        most_running, sent = 0, 0
         for line in proc.stdout:
             if line.startswith("{"):
                 e = json.loads(line)
-                if e.get("event") == "running":
-                    seen[e["name"]] = e["checkpoints"]
-            if len(seen) == 2 and min(seen.values()) >= 2:
-                proc.kill()
-                break
+                if e.get("event") == "progress":
+                    most_running = max(most_running, e["running"])
+                if e.get("event") == "running" and e["checkpoints"] >= 2:
+                    sent = e["checkpoints"]
+                    proc.kill()
+                    break
         proc.wait()
+        if most_running > 1:
+            sys.exit(f"FAIL: {most_running} runs at once on a cluster of one CPU")
         status = run([binary, "run-job", os.path.join(driverless, "plan.jsonl"), "--status"]).stdout
-        if "2 checkpointed" not in status:
-            sys.exit(f"FAIL: after the driver was killed the runs' directories hold no checkpoints:\n{status}")
+        if "1 checkpointed, 1 new" not in status:
+            sys.exit(f"FAIL: after the driver was killed, not one run checkpointed and one new:\n{status}")
         p = run([*sweep, os.path.join(driverless, "plan.jsonl")], env=cluster.env)
         ev = events(p.stdout)
         resumed = [e for e in ev if e.get("event") == "finished" and e["resumed"]]
-        if ev[-1].get("ran") != 2 or len(resumed) != 2:
+        if ev[-1].get("ran") != 2 or len(resumed) != 1:
             sys.exit(f"FAIL: ray_sweep.py after its driver was killed: {ev[-1]}, {len(resumed)} resumed\n{p.stderr[-3000:]}")
         for d in run_dirs(killref):
             same_run(os.path.join(killref, d), os.path.join(driverless, d), d)
-        print("ok: with the driver killed part-way, ray_sweep.py run again resumes both runs from the checkpoints "
-              "it had kept, to the uninterrupted local runs' bits")
+        print(f"ok: with the driver killed part-way (one run at a time on the one CPU left, {sent} checkpoints sent), "
+              "ray_sweep.py run again resumes that run from the checkpoints it had kept, and both are the local runs' bits")
 
         per_task = (driving * 2 - sum(task_seconds)) / 4
         print(f"figures: cluster start {cluster.started_in:.1f} s (2 nodes, 1 CPU each); the tiny plan (4 runs): "
