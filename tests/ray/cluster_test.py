@@ -3,7 +3,9 @@
 
     bash scripts/ray.sh tests/ray/cluster_test.py target/debug/walker-lab
 
-1. A head node and a worker node, each `ray start` in its own processes with one CPU.
+1. A head node and a worker node, each `ray start` in its own processes with one CPU, on a free
+   port with a token of their own; at the end only this cluster's processes are stopped (not
+   `ray stop`, which would end every Ray on the machine).
 2. A tiny plan (PPO `paper`, λ 0.9 and 0.95 × 2 seeds × 2 iterations) runs through
    ray_sweep.py; every run's policies, metrics and result are the same bits as the same plan run
    locally by `walker-lab sweep` (timings aside); the sweep command then renders from the
@@ -120,7 +122,29 @@ class Cluster:
         self.started_in = time.time() - t
 
     def stop(self):
-        self.ray("stop", "--force", check=False)
+        """Ends this cluster's processes only (`ray stop` would end every Ray on the machine): those
+        that name its GCS port, and everything under them."""
+        port = str(self.port)
+        ps = subprocess.run(["ps", "-eo", "pid=,ppid=,args="], capture_output=True, text=True).stdout
+        procs = [(int(p), int(pp), args) for p, pp, args in (line.split(None, 2) for line in ps.splitlines() if len(line.split(None, 2)) == 3)]
+        ours = {p for p, _, args in procs if p != os.getpid() and re.search(rf"(:|gcs_server_port=|--port[= ]){port}\b", args)}
+        grew = True
+        while grew:
+            below = {p for p, pp, _ in procs if pp in ours and p not in ours}
+            ours |= below
+            grew = bool(below)
+        for sig in (signal.SIGTERM, signal.SIGKILL):
+            for p in ours:
+                try:
+                    os.kill(p, sig)
+                except ProcessLookupError:
+                    pass
+            time.sleep(1)
+        for _ in range(50):  # until they are gone (a killed process takes a moment to be reaped)
+            left = [p for p in ours if os.path.exists(f"/proc/{p}") and "zombie" not in open(f"/proc/{p}/status").read()]
+            if not left:
+                break
+            time.sleep(0.1)
 
     def kill_node(self, node_id):
         """SIGKILL the node's raylet and every process under it (its workers and their children)."""
