@@ -92,9 +92,9 @@ class Coordinator:
         self.started = {}
         self.ended = set()
 
-    def store(self, index, data, count):
+    def store(self, index, data):
         self.packs[index] = data
-        self.checkpoints[index] = self.checkpoints.get(index, 0) + count
+        self.checkpoints[index] = self.checkpoints.get(index, 0) + 1
 
     def latest(self, index):
         return self.packs.get(index)
@@ -125,7 +125,7 @@ def die_with_parent():
         pass
 
 
-def run_one(index, name, out, threads, shared_plan, coordinator, poll_seconds, earlier):
+def run_one(index, out, threads, shared_plan, coordinator, poll_seconds, earlier):
     """One planned run on this worker, continued from `earlier` (a packed checkpointed run
     directory) if given; returns its directory packed (none with a shared plan). It never waits
     on Ray (`ray.get`): a task blocked there gives up its CPU, and another run would start on it."""
@@ -158,7 +158,7 @@ def run_one(index, name, out, threads, shared_plan, coordinator, poll_seconds, e
                     continue
                 if stamp != seen:
                     seen = stamp
-                    coordinator.store.remote(index, pack(run_dir), 1)
+                    coordinator.store.remote(index, pack(run_dir))
         with open(err_path, "rb") as f:
             stderr = f.read().decode("utf-8", "replace")
         if proc.returncode != 0:
@@ -262,7 +262,7 @@ def main():
 
     def submit(r, attempt, earlier):
         out = os.path.relpath(r["out"], root)
-        ref = task.remote(r["index"], r["name"], out, a.cpus_per_run, shared_plan, coordinator, a.poll_seconds, earlier)
+        ref = task.remote(r["index"], out, a.cpus_per_run, shared_plan, coordinator, a.poll_seconds, earlier)
         refs[ref] = (r, attempt)
 
     for r in todo:

@@ -1,10 +1,11 @@
 //! The CLI: one file per subcommand (`train`, `sweep`, `report`, `run_job`, `eval`, `bench`, `env_cmds`),
 //! and the plumbing they share, which imports no command file: the shared flags (`args`), one
-//! training run (`run`), a resumable batch of runs (`batch`) and its runs as a plan (`plan`), threads (`parallel`), text output
+//! training run (`run`), a resumable batch of runs (`batch`), its plots and tables (`batch_outputs`) and its runs as a plan (`plan`), threads (`parallel`), text output
 //! (`print`), SVG plots (`plot`) and scores in Gymnasium's own env (`gymnasium`).
 
 pub mod args;
 pub mod batch;
+pub mod batch_outputs;
 pub mod bench;
 pub mod checkpointing;
 pub mod env_cmds;

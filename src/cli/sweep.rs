@@ -13,7 +13,8 @@ use clap::Args;
 use walker_lab::algo::Algo;
 
 use super::args::RunArgs;
-use super::batch::{planned, run_jobs, write_outputs, Batch, Job, CHECKPOINT_SECONDS};
+use super::batch::{planned, run_jobs, Batch, Job, CHECKPOINT_SECONDS};
+use super::batch_outputs::write_outputs;
 use super::run::{default_budget, Budget};
 
 #[derive(Args)]

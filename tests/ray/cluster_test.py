@@ -124,48 +124,62 @@ class Cluster:
     def stop(self):
         """Ends this cluster's processes only (`ray stop` would end every Ray on the machine): those
         that name its GCS port, and everything under them."""
-        port = str(self.port)
-        ps = subprocess.run(["ps", "-eo", "pid=,ppid=,args="], capture_output=True, text=True).stdout
-        procs = [(int(p), int(pp), args) for p, pp, args in (line.split(None, 2) for line in ps.splitlines() if len(line.split(None, 2)) == 3)]
-        ours = {p for p, _, args in procs if p != os.getpid() and re.search(rf"(:|gcs_server_port=|--port[= ]){port}\b", args)}
-        grew = True
-        while grew:
-            below = {p for p, pp, _ in procs if pp in ours and p not in ours}
-            ours |= below
-            grew = bool(below)
-        for sig in (signal.SIGTERM, signal.SIGKILL):
-            for p in ours:
-                try:
-                    os.kill(p, sig)
-                except ProcessLookupError:
-                    pass
-            time.sleep(1)
+        procs = processes()
+        named = [p for p, _, args in procs if p != os.getpid() and re.search(rf"(:|gcs_server_port=|--port[= ]){self.port}\b", args)]
+        ours = with_descendants(procs, named)
+        signal_all(ours, signal.SIGTERM)
+        time.sleep(1)
+        signal_all(ours, signal.SIGKILL)
         for _ in range(50):  # until they are gone (a killed process takes a moment to be reaped)
-            left = [p for p in ours if os.path.exists(f"/proc/{p}") and "zombie" not in open(f"/proc/{p}/status").read()]
-            if not left:
+            if not any(alive(p) for p in ours):
                 break
             time.sleep(0.1)
 
     def kill_node(self, node_id):
         """SIGKILL the node's raylet and every process under it (its workers and their children)."""
-        ps = subprocess.run(["ps", "-eo", "pid=,ppid=,args="], capture_output=True, text=True).stdout
-        procs = [(int(p), int(pp), args) for p, pp, args in (line.split(None, 2) for line in ps.splitlines() if line.strip())]
+        procs = processes()
         raylets = [p for p, _, args in procs if "raylet" in args.split()[0] and f"--node_id={node_id}" in args]
         if len(raylets) != 1:
             sys.exit(f"FAIL: found {len(raylets)} raylets of node {node_id}")
-        doomed, frontier = set(raylets), list(raylets)
-        while frontier:
-            parent = frontier.pop()
-            for p, pp, _ in procs:
-                if pp == parent and p not in doomed:
-                    doomed.add(p)
-                    frontier.append(p)
-        for p in doomed:
-            try:
-                os.kill(p, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+        doomed = with_descendants(procs, raylets)
+        signal_all(doomed, signal.SIGKILL)
         return len(doomed)
+
+
+def processes():
+    """Every process as (pid, parent pid, command line)."""
+    ps = subprocess.run(["ps", "-eo", "pid=,ppid=,args="], capture_output=True, text=True).stdout
+    rows = (line.split(None, 2) for line in ps.splitlines())
+    return [(int(r[0]), int(r[1]), r[2]) for r in rows if len(r) == 3]
+
+
+def with_descendants(procs, roots):
+    """The pids of `roots` and of every process under them."""
+    out, frontier = set(roots), list(roots)
+    while frontier:
+        parent = frontier.pop()
+        for p, pp, _ in procs:
+            if pp == parent and p not in out:
+                out.add(p)
+                frontier.append(p)
+    return out
+
+
+def signal_all(pids, sig):
+    for p in pids:
+        try:
+            os.kill(p, sig)
+        except ProcessLookupError:
+            pass
+
+
+def alive(pid):
+    """Running, not a zombie waiting to be reaped."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            return "zombie" not in f.read()
+    except FileNotFoundError:
+        return False
 
 
 def events(stdout):
@@ -229,10 +243,9 @@ def main():
         target = "--index 1 "
         killed_pid, deadline = None, time.time() + 60
         while killed_pid is None and proc.poll() is None and time.time() < deadline:
-            for line in subprocess.run(["ps", "-eo", "pid=,args="], capture_output=True, text=True).stdout.splitlines():
-                pid, _, args = line.strip().partition(" ")
+            for pid, _, args in processes():
                 if "run-job" in args and shared in args and target in args + " ":
-                    os.kill(int(pid), signal.SIGKILL)
+                    os.kill(pid, signal.SIGKILL)
                     killed_pid = pid
                     break
             time.sleep(0.05)

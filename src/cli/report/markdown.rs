@@ -9,7 +9,8 @@ use std::fmt::Write as _;
 use walker_lab::algo::{Algo, Preset};
 
 use super::{Experiment, GymScores, ReportArgs, STUDY_300, STUDY_SECONDS};
-use crate::cli::batch::{ci95_half_width, mean_sd, symbol, SweepRun};
+use crate::cli::batch::SweepRun;
+use crate::cli::batch_outputs::{ci95_half_width, mean_sd, symbol};
 use crate::cli::gymnasium::GymScore;
 
 /// Every experiment's name as `experiments()` lists them, to name the ones not run yet.

@@ -17,7 +17,8 @@ use serde_json::json;
 use walker_lab::algo::{Algo, AlgoConfig, Preset, STUDY_ALPHAS, STUDY_LAMBDAS};
 use walker_lab::env::{EnvConfig, Randomization};
 
-use super::batch::{planned, run_groups, write_outputs, Batch, Job, SweepRun, CHECKPOINT_SECONDS};
+use super::batch::{planned, run_groups, Batch, Job, SweepRun, CHECKPOINT_SECONDS};
+use super::batch_outputs::write_outputs;
 use super::gymnasium::{self, GymScore};
 use super::run::{Budget, TEST_SEEDS};
 

@@ -17,7 +17,8 @@ use serde_json::{json, Value};
 use walker_lab::algo::{Algo, SOLVED_EPISODES};
 
 use super::{plan, ReportArgs};
-use crate::cli::batch::{ci95_half_width, mean_sd, read_result, SweepRun};
+use crate::cli::batch::{read_result, SweepRun};
+use crate::cli::batch_outputs::{ci95_half_width, mean_sd};
 
 /// Points per ghost curve: the page's chart is ~600 px wide.
 const GRID: usize = 200;

@@ -4,7 +4,8 @@
 use std::fmt::Write as _;
 
 use super::{eval_mean, fresh, Experiment, Report, STUDY_300};
-use crate::cli::batch::{ci95_half_width, mean_sd, SweepRun};
+use crate::cli::batch::SweepRun;
+use crate::cli::batch_outputs::{ci95_half_width, mean_sd};
 
 /// What agrees with the study and what does not, from the numbers above.
 pub(super) fn findings(w: &mut String, doc: &Report) {

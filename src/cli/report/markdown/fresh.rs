@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 
 use super::{Experiment, Report};
-use crate::cli::batch::{ci95_half_width, mean_sd};
+use crate::cli::batch_outputs::{ci95_half_width, mean_sd};
 
 /// The tuned presets re-run on fresh seeds and scored on the untouched test block in both envs:
 /// per seed, then over seeds with 95% intervals, the share solved and the time to solve.
