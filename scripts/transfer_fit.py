@@ -11,8 +11,10 @@ gaits slow, the good ones good -- is a setting whose training signal is closer t
         --variants name='{"substeps":1,"pgs_iterations":32}' ...
 
 Writes OUT/gym/NAME.json (Gymnasium summaries, cached), OUT/port/VARIANT/NAME.json (cached),
-OUT/fit.json (all of them) and OUT/fit.md, a table with one row per variant: the mean absolute gap of mean returns, their correlation, the
-mean gap of episode lengths, and each policy's port mean.
+OUT/fit.json (all of them) and OUT/fit.md, a table with one row per variant: the mean absolute gap of
+mean returns, their correlation, the mean gap of episode lengths, the same two for the share of
+episodes that fell (Box2D's falls are what stops most gaits from carrying over), and each policy's
+port mean.
 """
 
 import argparse
@@ -91,17 +93,28 @@ def main():
         gap = sum(abs(x - y) for x, y in zip(g, p)) / len(g)
         bias = sum(x - y for x, y in zip(p, g)) / len(g)
         lgap = sum(abs(port[n]["mean_length"] - gym[n]["mean_length"]) for n, _ in policies) / len(g)
-        rows.append((vname, physics, gap, bias, corr(g, p), lgap, p))
-        print(f"[fit] {vname}: |gap| {gap:.1f}, bias {bias:+.1f}, r {corr(g, p):.2f}, |length gap| {lgap:.0f}", file=sys.stderr)
+        gf = [gym[n]["share_fell"] for n, _ in policies]
+        pf = [port[n]["share_fell"] for n, _ in policies]
+        fgap = 100 * sum(abs(x - y) for x, y in zip(gf, pf)) / len(g)
+        rows.append((vname, physics, gap, bias, corr(g, p), lgap, fgap, corr(gf, pf), p))
+        print(
+            f"[fit] {vname}: |gap| {gap:.1f}, bias {bias:+.1f}, r {corr(g, p):.2f}, |length gap| {lgap:.0f}, "
+            f"|fell gap| {fgap:.1f} points, r(fell) {corr(gf, pf):.2f}",
+            file=sys.stderr,
+        )
     names = [n for n, _ in policies]
     lines = [
-        "| variant | physics | mean \\|port − Gym\\| | port − Gym | r | mean \\|length gap\\| | " + " | ".join(names) + " |",
-        "|---" * (6 + len(names)) + "|",
-        "| **Gymnasium** | Box2D | — | — | — | — | " + " | ".join(f"{gym[n]['mean']:.0f}" for n in names) + " |",
+        "| variant | physics | mean \\|port − Gym\\| | port − Gym | r | mean \\|length gap\\| | mean \\|fell gap\\| (points) | r (fell) | "
+        + " | ".join(names)
+        + " |",
+        "|---" * (8 + len(names)) + "|",
+        "| **Gymnasium** | Box2D | — | — | — | — | — | — | " + " | ".join(f"{gym[n]['mean']:.0f}" for n in names) + " |",
     ]
-    for vname, physics, gap, bias, r, lgap, p in rows:
+    for vname, physics, gap, bias, r, lgap, fgap, rf, p in rows:
         lines.append(
-            f"| {vname} | `{physics}` | {gap:.1f} | {bias:+.1f} | {r:.2f} | {lgap:.0f} | " + " | ".join(f"{x:.0f}" for x in p) + " |"
+            f"| {vname} | `{physics}` | {gap:.1f} | {bias:+.1f} | {r:.2f} | {lgap:.0f} | {fgap:.1f} | {rf:.2f} | "
+            + " | ".join(f"{x:.0f}" for x in p)
+            + " |"
         )
     with open(f"{a.out}/fit.json", "w") as f:
         json.dump(everything, f, indent=1)

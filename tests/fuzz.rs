@@ -87,7 +87,8 @@ proptest! {
     fn physics_settings_from_any_json_are_refused_or_step(
         key in prop::sample::select(vec![
             "substeps", "pgs_iterations", "motor_factor", "contact_skin", "touch_distance", "limit_slop",
-            "terrain_polyline", "box2d_contact_flags", "randomize", "nonsense",
+            "terrain_polyline", "box2d_contact_flags", "randomize", "contact_hz", "contact_damping",
+            "stabilization_iterations", "contact_recycling", "nonsense",
         ]),
         value in any_json(),
     ) {

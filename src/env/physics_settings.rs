@@ -1,7 +1,7 @@
 //! The physics settings: how rapier is stepped and how Box2D's contact rules are imitated, as
 //! one serialisable struct with its knob table. The world that uses them is `physics.rs`.
 
-use rapier2d::prelude::{CoefficientCombineRule, IntegrationParameters};
+use rapier2d::prelude::{CoefficientCombineRule, IntegrationParameters, SpringCoefficients};
 use serde::{Deserialize, Serialize};
 
 use super::physics::FPS;
@@ -16,6 +16,9 @@ pub const PHYSICS_KNOBS: &[Knob] = &[
     Knob::real("contact_skin", 0.0, 0.05, true, true, "contact skin on every collider (m)"),
     Knob::real("touch_distance", 0.0, 0.1, true, true, "distance that counts as touching (m)"),
     Knob::real("limit_slop", 0.0, 0.1, true, true, "extra room beyond each joint limit (rad)"),
+    Knob::real("contact_hz", 0.0, 10_000.0, false, true, "ground contact stiffness: natural frequency (Hz)").optional(),
+    Knob::real("contact_damping", 0.0, 1_000.0, false, true, "ground contact stiffness: damping ratio").optional(),
+    Knob::int("stabilization_iterations", 0.0, 64.0, "rapier's unbiased (relax) iterations per substep").optional(),
 ];
 
 /// How the physics is stepped and how Box2D's contact rules are imitated.
@@ -52,6 +55,22 @@ pub struct PhysicsSettings {
     /// while off.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub randomize: Option<Randomization>,
+    /// Softness of the contacts with the ground (a fixed body): the natural frequency (Hz) of
+    /// rapier's spring-like position correction. `None`: rapier's 60 Hz. Box2D corrects
+    /// penetration by position projection, which is stiffer. Left out of the JSON while `None`,
+    /// as are the two below.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_hz: Option<f32>,
+    /// The damping ratio of that correction. `None`: rapier's 10.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_damping: Option<f32>,
+    /// rapier's unbiased (relax) iterations after each substep's biased solve. `None`: rapier's 1.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stabilization_iterations: Option<usize>,
+    /// Keep a contact pair's points while it moves less than 5 cm (rapier's contact recycling,
+    /// the default, `None`) or compute them afresh every step (`Some(false)`), as Box2D does.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_recycling: Option<bool>,
 }
 
 impl Default for PhysicsSettings {
@@ -68,6 +87,10 @@ impl Default for PhysicsSettings {
             geometric_mean_friction: true,
             box2d_contact_flags: false,
             randomize: None,
+            contact_hz: None,
+            contact_damping: None,
+            stabilization_iterations: None,
+            contact_recycling: None,
         }
     }
 }
@@ -76,16 +99,32 @@ impl PhysicsSettings {
     /// Checks every field against [`PHYSICS_KNOBS`].
     pub fn validate(&self) -> Result<(), String> {
         check_knobs("physics", PHYSICS_KNOBS, self)?;
+        // A NaN serialises as `null`, which the table reads as absent for optional knobs.
+        for (name, v) in [("contact_hz", self.contact_hz), ("contact_damping", self.contact_damping)] {
+            if let Some(v) = v.filter(|v| !v.is_finite()) {
+                return Err(format!("physics.{name} must be a finite number, got {v}"));
+            }
+        }
         self.randomize.as_ref().map_or(Ok(()), Randomization::validate)
     }
 
     pub(super) fn integration_parameters(&self) -> IntegrationParameters {
+        let defaults = IntegrationParameters::default();
+        let ground = defaults.static_contact_softness;
         IntegrationParameters {
             dt: 1.0 / FPS,
             num_solver_iterations: self.substeps,
             num_internal_pgs_iterations: self.pgs_iterations,
             warmstart_joints: self.warmstart_joints,
-            ..IntegrationParameters::default()
+            static_contact_softness: SpringCoefficients {
+                natural_frequency: self.contact_hz.unwrap_or(ground.natural_frequency),
+                damping_ratio: self.contact_damping.unwrap_or(ground.damping_ratio),
+            },
+            num_internal_stabilization_iterations: self
+                .stabilization_iterations
+                .unwrap_or(defaults.num_internal_stabilization_iterations),
+            contact_recycling: self.contact_recycling.unwrap_or(defaults.contact_recycling),
+            ..defaults
         }
     }
 
