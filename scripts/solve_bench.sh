@@ -7,17 +7,20 @@
 # the same env steps is printed beside ours.
 #   bash scripts/solve_bench.sh [--algo a2c] [--preset tuned] [--eval-every 200] [--threads N]
 #                               [--out target/solve] [--set JSON --name NAME]
-#                               [--held-out-first-seed 2000000] [--no-sb3] [--bin PATH] SEED...
+#                               [--physics JSON --name NAME] [--held-out-first-seed 2000000]
+#                               [--no-sb3] [--bin PATH] SEED...
 # --set changes the preset (as `wl train --set`; --name labels its runs' directories), for the
 # preset search (docs/LEARNING.md, *Less compute per solve*), which scores on the selection seeds
-# (--held-out-first-seed 1000000) and leaves the test block alone. --no-sb3 skips SB3's timing
-# (about a minute per invocation), which a search, ranked on env steps, does not use. --bin runs
+# (--held-out-first-seed 1000000) and leaves the test block alone.
+# --physics trains under other physics (as `wl train --physics`, e.g. domain randomisation; the
+# evaluations stay on the nominal port) and also needs --name. --no-sb3 skips SB3's timing (about a
+# minute per invocation), which a search, ranked on env steps, does not use. --bin runs
 # that copy of walker-lab instead of building one, so a long search is not rebuilt from a work
 # tree that changes under it.
 # A seed whose run finished is not run again (delete its directory to re-run it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-algo=a2c preset=tuned every=200 threads=$(nproc) out=target/solve seeds=() set="" name="" held=2000000 nosb3="" bin=""
+algo=a2c preset=tuned every=200 threads=$(nproc) out=target/solve seeds=() set="" physics="" name="" held=2000000 nosb3="" bin=""
 while (($#)); do
   case "$1" in
     --algo) algo=$2; shift 2 ;;
@@ -26,6 +29,7 @@ while (($#)); do
     --threads) threads=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
     --set) set=$2; shift 2 ;;
+    --physics) physics=$2; shift 2 ;;
     --name) name=$2; shift 2 ;;
     --held-out-first-seed) held=$2; shift 2 ;;
     --no-sb3) nosb3=1; shift ;;
@@ -38,6 +42,7 @@ done
 ((${#seeds[@]})) || { echo "usage: bash scripts/solve_bench.sh [--algo A] [--preset P] [--eval-every N] [--threads N] [--out DIR] [--set JSON --name NAME] [--held-out-first-seed S] [--no-sb3] [--bin PATH] SEED..." >&2; exit 2; }
 [[ "$held" =~ ^[0-9]+$ ]] || { echo "solve_bench: --held-out-first-seed must be a whole number, got $held" >&2; exit 2; }
 [[ -z "$set" || -n "$name" ]] || { echo "solve_bench: --set needs --name (its runs' directories are named by it)" >&2; exit 2; }
+[[ -z "$physics" || -n "$name" ]] || { echo "solve_bench: --physics needs --name (its runs' directories are named by it)" >&2; exit 2; }
 [[ -z "$name" || "$name" =~ ^[A-Za-z0-9._-]+$ ]] || { echo "solve_bench: --name takes letters, digits, '.', '_' and '-', got $name" >&2; exit 2; }
 tag="$algo-$preset${name:+-$name}"
 if [[ -n "$bin" ]]; then
@@ -54,7 +59,7 @@ for seed in "${seeds[@]}"; do
   rm -rf "$dir"
   echo "seed $seed: training until solved ($algo $preset, evaluation every $every iterations, $threads threads)" >&2
   "$wl" train --algo "$algo" --preset "$preset" --seed "$seed" --eval-every "$every" --eval-episodes 100 \
-    --until-solved --test-first-seed "$held" --threads "$threads" ${set:+--set "$set"} --out "$dir" > "$dir.log" 2>&1 \
+    --until-solved --test-first-seed "$held" --threads "$threads" ${set:+--set "$set"} ${physics:+--physics "$physics"} --out "$dir" > "$dir.log" 2>&1 \
     || { echo "seed $seed failed: see $dir.log" >&2; exit 1; }
 done
 gym=""
@@ -71,7 +76,7 @@ for d in "${dirs[@]}"; do
       | tail -1 > "$d/gymnasium.json" || rm -f "$d/gymnasium.json"
   fi
 done
-python3 - "$algo" "$preset" "$threads" "$sb3" "$held" "$set" "${dirs[@]}" <<'EOF'
+python3 - "$algo" "$preset" "$threads" "$sb3" "$held" "$set${physics:+ trained under $physics}" "${dirs[@]}" <<'EOF'
 import json, os, statistics, sys
 algo, preset, threads, sb3, held, changed = sys.argv[1:7]
 block = "test block" if held == "2000000" else f"seeds {int(held):,}+"

@@ -6,7 +6,7 @@
 
 use walker_lab::env::episodes::trajectory_checksum;
 use walker_lab::env::terrain::TERRAIN_HEIGHT;
-use walker_lab::env::{BipedalWalker, EnvConfig, PhysicsSettings};
+use walker_lab::env::{BipedalWalker, EnvConfig, PhysicsSettings, Randomization};
 
 fn with(physics: PhysicsSettings) -> EnvConfig {
     EnvConfig { physics, ..EnvConfig::default() }
@@ -80,4 +80,39 @@ fn bad_values_are_refused_by_name() {
     let nan = PhysicsSettings { contact_hz: Some(f32::NAN), ..PhysicsSettings::default() };
     let e = nan.validate().unwrap_err();
     assert!(e.contains("contact_hz") && e.contains("NaN"), "{e}");
+}
+
+#[test]
+fn a_list_of_grounds_draws_one_per_episode_and_each_is_the_same_as_setting_it_directly() {
+    let across: Randomization = serde_json::from_str(r#"{"grounds":[[60,10],[10,2]]}"#).unwrap();
+    let randomized = |r: Randomization| with(PhysicsSettings { randomize: Some(r), ..PhysicsSettings::default() });
+    let mut env = BipedalWalker::new(randomized(across.clone()));
+    let grounds: Vec<_> = (0..40)
+        .map(|seed| {
+            env.reset(seed);
+            env.perturbation().ground.expect("a ground per episode")
+        })
+        .collect();
+    assert!(grounds.contains(&[60.0, 10.0]) && grounds.contains(&[10.0, 2.0]), "{grounds:?}");
+    // Drawn after every other factor: adding grounds leaves the solvers' draws as they were.
+    let solvers = Randomization { solvers: vec![[4, 12], [1, 32]], ..Randomization::NOMINAL };
+    let mut a = BipedalWalker::new(randomized(solvers.clone()));
+    let mut b = BipedalWalker::new(randomized(Randomization { grounds: vec![[60.0, 10.0], [10.0, 2.0]], ..solvers }));
+    for seed in 0..10 {
+        a.reset(seed);
+        b.reset(seed);
+        assert_eq!(a.perturbation().solver, b.perturbation().solver, "seed {seed}");
+    }
+    // Only rapier's own ground: the nominal bits; only a softer one: the bits of setting it directly.
+    let nominal = trajectory_checksum(&EnvConfig::default(), 0, 800);
+    let only = |g: [f32; 2]| randomized(Randomization { grounds: vec![g], ..Randomization::NOMINAL });
+    assert_eq!(trajectory_checksum(&only([60.0, 10.0]), 0, 800), nominal);
+    let direct = with(parse(r#"{"contact_hz":10,"contact_damping":2}"#));
+    assert_eq!(trajectory_checksum(&only([10.0, 2.0]), 0, 800), trajectory_checksum(&direct, 0, 800));
+    assert_ne!(trajectory_checksum(&direct, 0, 800), nominal);
+    // The JSON of a randomisation without grounds is as before; a bad ground is refused by place.
+    assert!(!serde_json::to_string(&Randomization::across_solvers()).unwrap().contains("grounds"));
+    let bad: Randomization = serde_json::from_str(r#"{"grounds":[[60,10],[10,0]]}"#).unwrap();
+    let e = randomized(bad).validate().unwrap_err();
+    assert!(e.contains("physics.randomize.grounds[1].contact_damping"), "{e}");
 }

@@ -106,6 +106,10 @@ impl WalkerWorld {
             world.integration_parameters.num_solver_iterations = substeps;
             world.integration_parameters.num_internal_pgs_iterations = pgs;
         }
+        if let Some([natural_frequency, damping_ratio]) = p.ground {
+            world.integration_parameters.static_contact_softness =
+                SpringCoefficients { natural_frequency, damping_ratio };
+        }
         let rule = settings.friction_rule();
         let terrain_groups = InteractionGroups::new(TERRAIN_GROUP, Group::ALL, InteractionTestMode::And);
         let robot_groups = InteractionGroups::new(ROBOT_GROUP, TERRAIN_GROUP, InteractionTestMode::And);

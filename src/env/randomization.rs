@@ -35,6 +35,13 @@ pub struct Randomization {
     /// converges best with substeps; a gait that walks under both is less tied to either.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub solvers: Vec<[usize; 2]>,
+    /// Grounds to train across, [natural frequency (Hz), damping ratio] each
+    /// (`PhysicsSettings::contact_hz`, `contact_damping`): every episode's ground contacts take
+    /// one of them, drawn uniformly (empty: the settings' own). A softer ground than rapier's
+    /// tracks which gaits fall in Box2D more closely (`docs/PHYSICS.md`, *Transfer*). Left out of
+    /// the JSON while empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub grounds: Vec<[f32; 2]>,
 }
 
 impl Randomization {
@@ -54,6 +61,7 @@ impl Randomization {
         leg_length: [1.0, 1.0],
         leg_width: [1.0, 1.0],
         solvers: Vec::new(),
+        grounds: Vec::new(),
     };
 }
 
@@ -89,6 +97,12 @@ impl Randomization {
             let solver = serde_json::json!({ "substeps": substeps, "pgs_iterations": pgs_iterations });
             check_knobs(&format!("physics.randomize.solvers[{i}]"), &solver_knobs, &solver)?;
         }
+        let ground_knobs: Vec<Knob> =
+            PHYSICS_KNOBS.iter().filter(|k| matches!(k.name, "contact_hz" | "contact_damping")).copied().collect();
+        for (i, &[hz, damping]) in self.grounds.iter().enumerate() {
+            let ground = serde_json::json!({ "contact_hz": hz, "contact_damping": damping });
+            check_knobs(&format!("physics.randomize.grounds[{i}]"), &ground_knobs, &ground)?;
+        }
         for (name, [lo, hi]) in [
             ("friction", self.friction),
             ("torque", self.torque),
@@ -103,8 +117,9 @@ impl Randomization {
         Ok(())
     }
 
-    /// One episode's factors, each uniform in its range, then its solver, then the geometry
-    /// (drawn last, so the draws of configs written before it are unchanged).
+    /// One episode's factors, each uniform in its range, then its solver, then the geometry,
+    /// then the ground (each drawn after the ones before it existed, so the draws of configs
+    /// written before it are unchanged).
     pub fn draw(&self, rng: &mut Rng) -> Perturbation {
         let u = |rng: &mut Rng, [lo, hi]: [f32; 2]| lo + (hi - lo) * rng.uniform01() as f32;
         let (friction, torque, density) = (u(rng, self.friction), u(rng, self.torque), u(rng, self.density));
@@ -112,7 +127,10 @@ impl Randomization {
             self.solvers[((rng.uniform01() * self.solvers.len() as f64) as usize).min(self.solvers.len() - 1)]
         });
         let (leg_length, leg_width) = (u(rng, self.leg_length), u(rng, self.leg_width));
-        Perturbation { friction, torque, density, solver, leg_length, leg_width }
+        let ground = (!self.grounds.is_empty()).then(|| {
+            self.grounds[((rng.uniform01() * self.grounds.len() as f64) as usize).min(self.grounds.len() - 1)]
+        });
+        Perturbation { friction, torque, density, solver, leg_length, leg_width, ground }
     }
 }
 
@@ -127,9 +145,11 @@ pub struct Perturbation {
     /// Factors on the legs' length and width.
     pub leg_length: f32,
     pub leg_width: f32,
+    /// The ground contacts' [natural frequency (Hz), damping ratio] in place of the settings' own.
+    pub ground: Option<[f32; 2]>,
 }
 
 impl Perturbation {
     pub const NOMINAL: Self =
-        Self { friction: 1.0, torque: 1.0, density: 1.0, solver: None, leg_length: 1.0, leg_width: 1.0 };
+        Self { friction: 1.0, torque: 1.0, density: 1.0, solver: None, leg_length: 1.0, leg_width: 1.0, ground: None };
 }
