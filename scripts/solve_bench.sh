@@ -76,7 +76,9 @@ for d in "${dirs[@]}"; do
       | tail -1 > "$d/gymnasium.json" || rm -f "$d/gymnasium.json"
   fi
 done
-python3 - "$algo" "$preset" "$threads" "$sb3" "$held" "$set${physics:+ trained under $physics}" "${dirs[@]}" <<'EOF'
+changed=$set
+if [[ -n "$physics" ]]; then changed="${changed:+$changed, }trained under $physics"; fi
+python3 - "$algo" "$preset" "$threads" "$sb3" "$held" "$changed" "${dirs[@]}" <<'EOF'
 import json, os, statistics, sys
 algo, preset, threads, sb3, held, changed = sys.argv[1:7]
 block = "test block" if held == "2000000" else f"seeds {int(held):,}+"
