@@ -123,15 +123,16 @@ impl Randomization {
     pub fn draw(&self, rng: &mut Rng) -> Perturbation {
         let u = |rng: &mut Rng, [lo, hi]: [f32; 2]| lo + (hi - lo) * rng.uniform01() as f32;
         let (friction, torque, density) = (u(rng, self.friction), u(rng, self.torque), u(rng, self.density));
-        let solver = (!self.solvers.is_empty()).then(|| {
-            self.solvers[((rng.uniform01() * self.solvers.len() as f64) as usize).min(self.solvers.len() - 1)]
-        });
+        let solver = pick(rng, &self.solvers);
         let (leg_length, leg_width) = (u(rng, self.leg_length), u(rng, self.leg_width));
-        let ground = (!self.grounds.is_empty()).then(|| {
-            self.grounds[((rng.uniform01() * self.grounds.len() as f64) as usize).min(self.grounds.len() - 1)]
-        });
+        let ground = pick(rng, &self.grounds);
         Perturbation { friction, torque, density, solver, leg_length, leg_width, ground }
     }
+}
+
+/// One of `list`, drawn uniformly (one draw), or none, without a draw, from an empty list.
+fn pick<T: Copy>(rng: &mut Rng, list: &[T]) -> Option<T> {
+    (!list.is_empty()).then(|| list[((rng.uniform01() * list.len() as f64) as usize).min(list.len() - 1)])
 }
 
 /// One episode's factors on the nominal physics ([`Perturbation::NOMINAL`]: Gymnasium's).
