@@ -115,4 +115,7 @@ fn a_list_of_grounds_draws_one_per_episode_and_each_is_the_same_as_setting_it_di
     let bad: Randomization = serde_json::from_str(r#"{"grounds":[[60,10],[10,0]]}"#).unwrap();
     let e = randomized(bad).validate().unwrap_err();
     assert!(e.contains("physics.randomize.grounds[1].contact_damping"), "{e}");
+    let nan = Randomization { grounds: vec![[f32::NAN, 10.0]], ..Randomization::NOMINAL };
+    let e = randomized(nan).validate().unwrap_err();
+    assert!(e.contains("physics.randomize.grounds[0].contact_hz"), "{e}");
 }

@@ -97,8 +97,12 @@ impl Randomization {
             let solver = serde_json::json!({ "substeps": substeps, "pgs_iterations": pgs_iterations });
             check_knobs(&format!("physics.randomize.solvers[{i}]"), &solver_knobs, &solver)?;
         }
-        let ground_knobs: Vec<Knob> =
-            PHYSICS_KNOBS.iter().filter(|k| matches!(k.name, "contact_hz" | "contact_damping")).copied().collect();
+        // Optional as settings, required in a ground (so a NaN, which serialises as null, is refused).
+        let ground_knobs: Vec<Knob> = PHYSICS_KNOBS
+            .iter()
+            .filter(|k| matches!(k.name, "contact_hz" | "contact_damping"))
+            .map(|k| Knob { optional: false, ..*k })
+            .collect();
         for (i, &[hz, damping]) in self.grounds.iter().enumerate() {
             let ground = serde_json::json!({ "contact_hz": hz, "contact_damping": damping });
             check_knobs(&format!("physics.randomize.grounds[{i}]"), &ground_knobs, &ground)?;
