@@ -14,7 +14,8 @@ Writes OUT/gym/NAME.json (Gymnasium summaries, cached), OUT/port/VARIANT/NAME.js
 OUT/fit.json (all of them) and OUT/fit.md, a table with one row per variant: the mean absolute gap of
 mean returns, their correlation, the mean gap of episode lengths, the same two for the share of
 episodes that fell (Box2D's falls are what stops most gaits from carrying over), and each policy's
-port mean.
+port mean; then, as a filter, how many of the policies that solve the block on the default port and
+under each variant solve it in Box2D (with a variant named `default`).
 """
 
 import argparse
@@ -118,6 +119,15 @@ def main():
         )
     with open(f"{a.out}/fit.json", "w") as f:
         json.dump(everything, f, indent=1)
+    # As a filter: of the policies that solve the block on the default port (mean >= 300) and
+    # under the variant too, how many solve it in Box2D.
+    port = everything["port"]
+    if "default" in port:
+        lines += ["", "| variant | solve on the default port and under it | of those, solve in Box2D |", "|---|---|---|"]
+        for vname, _ in variants:
+            passed = [n for n in names if port["default"][n]["mean"] >= 300 and port[vname][n]["mean"] >= 300]
+            in_box2d = sum(gym[n]["mean"] >= 300 for n in passed)
+            lines.append(f"| {vname} | {len(passed)} | {in_box2d} |")
     with open(f"{a.out}/fit.md", "w") as f:
         f.write("\n".join(lines) + "\n")
     print("\n".join(lines))
