@@ -15,8 +15,12 @@
 # `--ray` runs only the Ray cluster test (about two minutes, and a minute more to install Ray).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Each step's header gives the minutes since the script started (setup included), so a slow
+# CI run shows where its time went.
+clock() { printf '%d:%02d' $((SECONDS / 60)) $((SECONDS % 60)); }
+step() { printf '\n== %s  [%s]\n' "$*" "$(clock)"; }
 ray_test() {
-  printf '\n== Ray: scripts/ray_sweep.py on a two-node cluster (the bits of a local sweep; a node killed mid-run)\n'
+  step "Ray: scripts/ray_sweep.py on a two-node cluster (the bits of a local sweep; a node killed mid-run)"
   bash scripts/ray.sh tests/ray/cluster_test.py "$1"
 }
 if [[ "${1:-}" == "--ray" ]]; then
@@ -38,7 +42,6 @@ if [[ "${1:-}" == "--slow" ]]; then
 fi
 bash scripts/setup.sh --browser
 export PATH="$HOME/.cargo/bin:$PATH"
-step() { printf '\n== %s\n' "$*"; }
 # Mesa's Vulkan loader (the render test) complains without one; give it a private directory.
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-/tmp/xdg-runtime-$(id -u)}"
 mkdir -p "$XDG_RUNTIME_DIR" && chmod 700 "$XDG_RUNTIME_DIR"
@@ -51,10 +54,12 @@ step "cargo clippy --all-targets -- -D warnings"
 cargo clippy --all-targets -- -D warnings
 step "cargo test"
 cargo test
-step "wasm-pack test --node --release"
+step "wasm-pack test --node --release -- --test wasm"
 # --release: the wasm tests then share their dependencies' build with the nodejs package below
 # (a dev build of wgpu and naga for wasm32 took 13 of CI's 50 minutes; this saves about 9).
-wasm-pack test --node --release
+# --test wasm: the wasm tests are all in tests/wasm.rs. Without it cargo builds every target for
+# wasm32, the native-only ones too, each linking the crate with LTO: 14.5 min instead of ~5.
+wasm-pack test --node --release -- --test wasm
 step "Node: the nodejs package (WalkerEnv from JavaScript)"
 wasm-pack build --target nodejs --release --out-dir target/pkg-node --no-pack
 node tests/node/smoke.mjs target/pkg-node
@@ -109,4 +114,4 @@ step "browser: a 2-minute soak (six runs; memory must stay flat; the 30-minute o
 node scripts/soak_browser.mjs "$url" --minutes 2
 
 echo
-echo "all tests passed"
+echo "all tests passed in $(clock)"

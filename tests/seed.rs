@@ -2,7 +2,7 @@
 //! Fresh seeds (issue 15 §3): `--seed random` draws a seed from the OS, prints it, and the run's
 //! files record the number, so typing it back repeats the run bit for bit; a bad seed is
 //! refused naming it; and the core (`src/env`, `src/nn`, `src/algo`) draws no OS entropy and
-//! has no platform code (STYLE.md habit 8). The wasm side is tests/wasm_seed.rs.
+//! has no platform code (STYLE.md habit 8). The wasm side is the `newSeed()` test in tests/wasm.rs.
 
 mod common;
 use common::cli::{tmp, wl};

@@ -1,5 +1,10 @@
-//! The wasm build, run under Node by `wasm-pack test --node`: the JS-facing API, refusal of a
-//! NaN action, the re-tuned heuristic walking, and a trajectory checksum equal to the native one.
+//! The wasm build, run under Node by `wasm-pack test --node -- --test wasm`: the JS-facing API,
+//! refusal of a NaN action, the re-tuned heuristic walking, a trajectory checksum equal to the
+//! native one, and `newSeed()` on Node's `crypto`.
+//!
+//! Every wasm test lives in this one file: `scripts/test.sh` builds only this target for wasm32,
+//! since each test binary links the whole crate with LTO (about 90 s apiece on a 2-core host, of
+//! the 14 minutes the wasm build took when every target was built).
 #![cfg(target_arch = "wasm32")]
 #![allow(clippy::ok_expect)] // JsError is not Debug, so `expect` on the Result itself is unavailable
 
@@ -165,4 +170,19 @@ fn a_js_trainer_resumes_from_its_checkpoint_to_the_same_bits() {
     assert!(JsTrainer::from_checkpoint(&file[..file.len() / 2]).is_err(), "a truncated file is refused");
     assert!(JsTrainer::from_checkpoint(&file.replacen("\"seed\":1", "\"seed\":3", 1)).is_err(), "a changed one too");
     assert!(first.checkpoint("{not json").is_err(), "the page's record must be JSON");
+}
+
+/// `newSeed()` (Node's global `crypto`, getrandom's `wasm_js` backend): whole numbers the page's
+/// seed check accepts, and fresh ones each call.
+#[wasm_bindgen_test]
+fn new_seed_gives_whole_numbers_up_to_2_pow_53_minus_1_and_fresh_ones() {
+    let seeds: Vec<f64> =
+        (0..20).map(|_| walker_lab::wasm::new_seed().ok().expect("crypto is available in Node")).collect();
+    for &s in &seeds {
+        assert!(s.is_finite() && s >= 0.0 && s.fract() == 0.0, "{s} is not a whole number ≥ 0");
+        assert!(s <= 9_007_199_254_740_991.0, "{s} is above 2⁵³ − 1");
+        // The trainer's seed check takes it back: the page can start a run on it.
+        assert!(walker_lab::wasm::WalkerEnv::new(false).reset(s).is_ok(), "reset({s}) refused");
+    }
+    assert!(seeds.iter().any(|&s| s != seeds[0]), "20 draws all equal: {seeds:?}");
 }
