@@ -1,6 +1,8 @@
 // Environment throughput of the wasm build under Node: uniform random actions, resets
 // included, one thread — the same workload as `walker-lab bench`.
-// Usage: node scripts/bench_wasm.mjs [pkg dir] [steps] [--train] [--json]
+// Usage: node scripts/bench_wasm.mjs [pkg dir] [steps] [--train] [--gemm] [--portable-kernel] [--json]
+// --portable-kernel: train with the portable matrix product instead of the SIMD128 one the wasm
+// build installs (the same bits; to measure what the kernel gives).
 import { createRequire } from 'node:module';
 import path from 'node:path';
 
@@ -10,6 +12,9 @@ const require = createRequire(import.meta.url);
 const pkg = require(path.resolve(args[0] ?? 'target/pkg-node', 'walker_lab.js'));
 const steps = Number(args[1] ?? 200000);
 
+if (process.argv.includes('--portable-kernel') && !pkg.keepPortableKernel()) {
+  throw new Error('--portable-kernel: the SIMD128 kernel was already installed');
+}
 pkg.benchRandomSteps(false, 2000); // warm up the JIT
 const t0 = process.hrtime.bigint();
 const episodes = pkg.benchRandomSteps(false, steps);
@@ -39,5 +44,30 @@ if (process.argv.includes('--train')) {
         console.log(`wasm train ${algo.padEnd(10)} ${preset.padEnd(5)}: ${t.globalStep} env steps in ${s.toFixed(2)} s: ${sps.toFixed(0)} env steps/s`);
       }
     }
+  }
+}
+
+// The matrix products of a PPO minibatch (`walker-lab bench --only mlp`'s rows), with the wasm
+// build's SIMD128 kernel and with the portable build it replaces, alternately, best of 20 each.
+if (process.argv.includes('--gemm')) {
+  for (let i = 0; i < pkg.GemmBench.count(); i++) {
+    const g = new pkg.GemmBench(i);
+    if (!g.sameBits()) throw new Error(`${g.what}: the SIMD128 and portable kernels differ`);
+    const reps = Math.max(10, Math.floor(4e6 / g.macs));
+    const best = { simd: Infinity, portable: Infinity };
+    for (let round = 0; round < 20; round++) {
+      for (const kind of ['simd', 'portable']) {
+        const t0 = process.hrtime.bigint();
+        g.run(reps, kind === 'simd');
+        best[kind] = Math.min(best[kind], Number(process.hrtime.bigint() - t0) / 1e9 / reps);
+      }
+    }
+    const gmacs = (s) => g.macs / s / 1e9;
+    if (json) {
+      console.log(JSON.stringify({ bench: 'wasm_gemm', what: g.what, us: best.simd * 1e6, gmacs: gmacs(best.simd), portable_us: best.portable * 1e6, portable_gmacs: gmacs(best.portable) }));
+    } else {
+      console.log(`wasm gemm ${g.what.padEnd(34)}: SIMD128 ${(best.simd * 1e6).toFixed(2).padStart(7)} µs, ${gmacs(best.simd).toFixed(1).padStart(5)} GMAC/s; portable ${(best.portable * 1e6).toFixed(2).padStart(7)} µs, ${gmacs(best.portable).toFixed(1).padStart(5)} GMAC/s`);
+    }
+    g.free();
   }
 }

@@ -54,12 +54,16 @@ step "cargo clippy --all-targets -- -D warnings"
 cargo clippy --all-targets -- -D warnings
 step "cargo test"
 cargo test
-step "wasm-pack test --node --release -- --test wasm"
-# --release: the wasm tests then share their dependencies' build with the nodejs package below
+step "wasm tests in Node: wasm-pack test --node --release, for tests/wasm.rs alone"
+# This is the command `wasm-pack test --node --release` runs (wasm-pack 0.15: its test step sets
+# this runner and WASM_BINDGEN_TEST_ONLY_NODE, then calls cargo test), with --test wasm added.
+# wasm-pack itself cannot be told to build one test target: its build step runs
+# `cargo build --tests`, which compiles every test target for wasm32 (the native-only ones too,
+# each linking the crate with LTO) whatever is passed after it: 14.5 min instead of ~5.
+# --release: the wasm tests share their dependencies' build with the nodejs package below
 # (a dev build of wgpu and naga for wasm32 took 13 of CI's 50 minutes; this saves about 9).
-# --test wasm: the wasm tests are all in tests/wasm.rs. Without it cargo builds every target for
-# wasm32, the native-only ones too, each linking the crate with LTO: 14.5 min instead of ~5.
-wasm-pack test --node --release -- --test wasm
+CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner WASM_BINDGEN_TEST_ONLY_NODE=1 \
+  cargo test --release --target wasm32-unknown-unknown --test wasm
 step "Node: the nodejs package (WalkerEnv from JavaScript)"
 wasm-pack build --target nodejs --release --out-dir target/pkg-node --no-pack
 node tests/node/smoke.mjs target/pkg-node

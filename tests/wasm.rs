@@ -1,6 +1,7 @@
 //! The wasm build, run under Node by `wasm-pack test --node -- --test wasm`: the JS-facing API,
 //! refusal of a NaN action, the re-tuned heuristic walking, a trajectory checksum equal to the
-//! native one, and `newSeed()` on Node's `crypto`.
+//! native one (with the SIMD128 product installed, which must also match a naive loop), and
+//! `newSeed()` on Node's `crypto`.
 //!
 //! Every wasm test lives in this one file: `scripts/test.sh` builds only this target for wasm32,
 //! since each test binary links the whole crate with LTO (about 90 s apiece on a 2-core host, of
@@ -13,6 +14,19 @@ use walker_lab::env::{BipedalWalker, EnvConfig, HeuristicParams};
 use wasm_bindgen_test::*;
 
 include!("common/golden.rs");
+include!("common/gemm_oracle.rs");
+
+/// The SIMD128 product the wasm edge installs (`walker_lab::wasm::kernels`) sums exactly as the
+/// naive loop does, on every shape class, in both layouts of `a`.
+#[wasm_bindgen_test]
+fn the_simd128_product_is_installed_and_sums_as_the_naive_loop_does() {
+    walker_lab::wasm::kernels::install();
+    let installed = walker_lab::nn::kernels::kernels().gemm;
+    let simd: walker_lab::nn::kernels::GemmKernel = walker_lab::wasm::kernels::gemm;
+    assert!(std::ptr::fn_addr_eq(installed, simd), "the SIMD128 product is not the installed one");
+    check_gemm_against_naive_loop();
+    check_transpose_against_definition();
+}
 
 #[wasm_bindgen_test]
 fn the_js_env_hands_over_exactly_the_core_envs_observations_and_rewards() {

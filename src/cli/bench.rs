@@ -7,7 +7,7 @@ use clap::Args;
 use serde_json::json;
 use walker_lab::algo::{Algo, AlgoConfig, Preset, Timings, Trainer};
 use walker_lab::env::{episodes, BipedalWalker, EnvConfig};
-use walker_lab::nn::kernels::{gemm_acc, gemm_acc_at};
+use walker_lab::nn::kernels::{gemm_acc, gemm_acc_at, BENCH_SHAPES};
 use walker_lab::nn::{init_mlp, Adam, Init, LayerSpec, Mlp};
 use walker_lab::random::Rng;
 
@@ -267,19 +267,8 @@ fn time_training(config: &AlgoConfig, env: &EnvConfig, train_steps: u64) -> Resu
 /// (24→128→128→4 actor, →1 critic): best of 20 timings each, so the figure is the kernel's
 /// speed, not the machine's noise.
 fn bench_gemm(json_out: bool) {
-    // (what, transposed a, m, k, n)
-    let shapes = [
-        ("forward 24→128", false, 64, 24, 128),
-        ("forward 128→128", false, 64, 128, 128),
-        ("forward 128→4 (policy mean)", false, 64, 128, 4),
-        ("forward 128→1 (value)", false, 64, 128, 1),
-        ("weight gradient 128×128 (xᵀ·dy)", true, 128, 64, 128),
-        ("weight gradient 128×4", true, 128, 64, 4),
-        ("input gradient 128←128", false, 64, 128, 128),
-        ("acting, batch 1, 128→128", false, 1, 128, 128),
-    ];
     let mut rng = Rng::new(2);
-    for (what, transposed, m, k, n) in shapes {
+    for (what, transposed, m, k, n) in BENCH_SHAPES {
         let a: Vec<f32> = (0..m * k).map(|_| rng.normal() as f32).collect();
         let b: Vec<f32> = (0..k * n).map(|_| rng.normal() as f32).collect();
         let mut c = vec![0.0f32; m * n];

@@ -20,6 +20,21 @@ const MIN_PARALLEL_MACS: usize = 96 * 1024;
 /// Below this many values a tanh layer runs on one thread.
 const MIN_PARALLEL_TANH: usize = 4096;
 
+/// The products a minibatch of 64 makes in the study's PPO networks (24→128→128→4 actor, →1
+/// critic), and acting on one observation: what `wl bench --only mlp` and the wasm build's
+/// `benchGemm` (`scripts/bench_wasm.mjs --gemm`) time, so the two print the same rows. Each is
+/// (what, `a` stored transposed, m, k, n).
+pub const BENCH_SHAPES: [(&str, bool, usize, usize, usize); 8] = [
+    ("forward 24→128", false, 64, 24, 128),
+    ("forward 128→128", false, 64, 128, 128),
+    ("forward 128→4 (policy mean)", false, 64, 128, 4),
+    ("forward 128→1 (value)", false, 64, 128, 1),
+    ("weight gradient 128×128 (xᵀ·dy)", true, 128, 64, 128),
+    ("weight gradient 128×4", true, 128, 64, 4),
+    ("input gradient 128←128", false, 64, 128, 128),
+    ("acting, batch 1, 128→128", false, 1, 128, 128),
+];
+
 /// How the kernel reads `a`: row-major m × k ([`gemm_acc`]), or stored transposed, k rows of
 /// `stride` ≥ m values of which the first m are used ([`gemm_acc_at`], for the weight gradient
 /// `xᵀ · dy` without transposing `x`; a stride above m lets a thread take a block of rows).

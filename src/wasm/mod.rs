@@ -9,6 +9,8 @@
 //! - [`viewer`]: `Viewer`, the env the page watches, stepped by a policy or the keyboard.
 //! - [`config`]: the knob tables, config validation, the study's values and rules, for the form.
 //! - `gpu`: `GpuView`, the wgpu renderer on a canvas.
+//! - [`kernels`]: the network's matrix product in SIMD128 intrinsics, installed by the classes
+//!   that train or act (same bits as the portable build).
 //! - [`diagnostics`]: checksums and benchmark loops for the tests and `scripts/bench_*.mjs`,
 //!   not used by the page.
 
@@ -17,6 +19,7 @@ pub mod diagnostics;
 pub mod env;
 #[cfg(feature = "gpu")]
 mod gpu;
+pub mod kernels;
 pub mod lens;
 pub mod seed;
 pub mod shards;

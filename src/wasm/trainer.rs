@@ -38,6 +38,7 @@ impl JsTrainer {
         hardcore: bool,
         seed_value: f64,
     ) -> Result<JsTrainer, JsError> {
+        super::kernels::install();
         let (algo, preset) = (Algo::parse(algo).map_err(js_err)?, Preset::parse(preset).map_err(js_err)?);
         let config = AlgoConfig::from_preset(algo, preset, &parse_json(overrides, "config")?).map_err(js_err)?;
         let env = env_config(hardcore);
@@ -60,6 +61,7 @@ impl JsTrainer {
     /// corrupt, foreign or inconsistent file is refused.
     #[wasm_bindgen(js_name = fromCheckpoint)]
     pub fn from_checkpoint(text: &str) -> Result<JsTrainer, JsError> {
+        super::kernels::install();
         let c = Checkpoint::from_json(text).map_err(js_err)?;
         let mut inner = Trainer::from_checkpoint(&c).map_err(js_err)?;
         inner.set_clock(Box::new(|| js_sys::Date::now() / 1000.0));

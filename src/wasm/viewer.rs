@@ -36,6 +36,7 @@ impl Viewer {
     /// corrupt or mismatched file, keeping the current policy.
     #[wasm_bindgen(js_name = loadPolicy)]
     pub fn load_policy(&mut self, json: &str) -> Result<String, JsError> {
+        super::kernels::install();
         let file = PolicyFile::from_json(json).map_err(js_err)?;
         self.policy = Some(file.policy().map_err(js_err)?);
         Ok(file.algo.name().to_string())
