@@ -225,6 +225,52 @@ def episode(env, policy, seed):
             return {"seed": seed, "return": ret, "length": length, "final_x": x, "fell": fell, "end": end}
 
 
+_worker = None  # (hardcore, policy) of a --workers process
+
+
+def _start_worker(path, hardcore):
+    global _worker
+    _worker = (hardcore, load(path)[1])
+
+
+def _play(seed):
+    return fresh_episode(*_worker, seed)
+
+
+def fresh_episode(hardcore, policy, seed):
+    """Seed `seed`'s episode in an env made for it alone. Box2D keeps state in its world across
+    Gymnasium's resets (its contact and broad-phase bookkeeping), so in one env reused for every
+    seed an episode depends on the episodes played before it; in a fresh env it depends only on
+    its seed, and any number of workers plays the same episodes."""
+    import gymnasium as gym
+
+    env = gym.make("BipedalWalker-v3", hardcore=hardcore)
+    try:
+        return episode(env, policy, seed)
+    finally:
+        env.close()
+
+
+def episodes(path, policy, hardcore, seeds, workers, one_env):
+    """The episodes on `seeds`, in seed order, as they finish: each in its own env (in this
+    process, or shared out over `workers` processes), or with `one_env` all in one env."""
+    if one_env:
+        import gymnasium as gym
+
+        env = gym.make("BipedalWalker-v3", hardcore=hardcore)
+        for s in seeds:
+            yield episode(env, policy, s)
+        return
+    if workers == 1:
+        for s in seeds:
+            yield fresh_episode(hardcore, policy, s)
+        return
+    import multiprocessing
+
+    with multiprocessing.get_context("fork").Pool(workers, _start_worker, (path, hardcore)) as pool:
+        yield from pool.imap(_play, seeds)
+
+
 def summary(eps):
     rets = sorted(e["return"] for e in eps)
     n = len(rets)
@@ -249,10 +295,19 @@ def main():
     ap.add_argument("--episodes", type=int, default=100, help="episodes, on seeds first-seed.. (default 100)")
     ap.add_argument("--first-seed", type=int, default=0, help="first seed (default 0)")
     ap.add_argument("--hardcore", action="store_true", help="hardcore terrain whatever the policy was trained on")
-    ap.add_argument("--json", action="store_true", help="one JSON object per episode, the summary last")
+    ap.add_argument("--json", action="store_true",
+                    help="one JSON object per episode, printed as each finishes in seed order, the summary last")
+    ap.add_argument("--workers", type=int, default=1,
+                    help="processes to play the episodes on (default 1; the same episodes for any number)")
+    ap.add_argument("--one-env", action="store_true",
+                    help="play every episode in one env, reset between them, as this script did before "
+                         "2026-12-23 (then an episode also depends on those before it); only with --workers 1")
     a = ap.parse_args()
     if a.episodes < 1 or a.first_seed < 0:
         print(f"error: --episodes must be ≥ 1 and --first-seed ≥ 0, got {a.episodes} and {a.first_seed}", file=sys.stderr)
+        sys.exit(2)
+    if a.workers < 1 or (a.one_env and a.workers != 1):
+        print(f"error: --workers must be ≥ 1 (and 1 with --one-env), got {a.workers}", file=sys.stderr)
         sys.exit(2)
     try:
         file, policy = load(a.policy)
@@ -262,13 +317,17 @@ def main():
     import gymnasium as gym  # after the file checks, so a bad file is refused without the env
 
     hardcore = a.hardcore or bool(file.get("env", {}).get("hardcore", False))
-    env = gym.make("BipedalWalker-v3", hardcore=hardcore)
-    eps = [episode(env, policy, s) for s in range(a.first_seed, a.first_seed + a.episodes)]
+    seeds = range(a.first_seed, a.first_seed + a.episodes)
+    eps = []
+    # With --json each episode goes out as it finishes, so a caller can stop the evaluation once it
+    # has seen enough (`wl train --solved-in both` does, once the mean can no longer reach 300).
+    for e in episodes(a.policy, policy, hardcore, seeds, a.workers, a.one_env):
+        eps.append(e)
+        if a.json:
+            print(json.dumps(e), flush=True)
     s = summary(eps)
     solved = s["episodes"] >= SOLVED_EPISODES and s["mean"] >= SOLVED_RETURN
     if a.json:
-        for e in eps:
-            print(json.dumps(e))
         out = {"summary": "gymnasium-eval", "env": f"gymnasium {gym.__version__} BipedalWalker-v3",
                "policy": a.policy, "algo": file["algo"], "hardcore": hardcore, "result": s, "solved": solved}
         print(json.dumps(out))

@@ -8,19 +8,21 @@
 #   bash scripts/solve_bench.sh [--algo a2c] [--preset tuned] [--eval-every 200] [--threads N]
 #                               [--out target/solve] [--set JSON --name NAME]
 #                               [--physics JSON --name NAME] [--held-out-first-seed 2000000]
-#                               [--no-sb3] [--bin PATH] SEED...
+#                               [--solved-in both] [--no-sb3] [--bin PATH] SEED...
 # --set changes the preset (as `wl train --set`; --name labels its runs' directories), for the
 # preset search (docs/LEARNING.md, *Less compute per solve*), which scores on the selection seeds
 # (--held-out-first-seed 1000000) and leaves the test block alone.
 # --physics trains under other physics (as `wl train --physics`, e.g. domain randomisation; the
 # evaluations stay on the nominal port) and also needs --name. --no-sb3 skips SB3's timing (about a
-# minute per invocation), which a search, ranked on env steps, does not use. --bin runs
+# minute per invocation), which a search, ranked on env steps, does not use. --solved-in both
+# stops each run at the first policy that solves on the selection seeds in both envs (as
+# `wl train --solved-in both`; it needs the Gymnasium venv, made here if missing). --bin runs
 # that copy of walker-lab instead of building one, so a long search is not rebuilt from a work
 # tree that changes under it.
 # A seed whose run finished is not run again (delete its directory to re-run it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-algo=a2c preset=tuned every=200 threads=$(nproc) out=target/solve seeds=() set="" physics="" name="" held=2000000 nosb3="" bin=""
+algo=a2c preset=tuned every=200 threads=$(nproc) out=target/solve seeds=() set="" physics="" name="" held=2000000 nosb3="" bin="" solvedin=port
 while (($#)); do
   case "$1" in
     --algo) algo=$2; shift 2 ;;
@@ -33,18 +35,24 @@ while (($#)); do
     --name) name=$2; shift 2 ;;
     --held-out-first-seed) held=$2; shift 2 ;;
     --no-sb3) nosb3=1; shift ;;
+    --solved-in) solvedin=$2; shift 2 ;;
     --bin) bin=$2; shift 2 ;;
     -*) echo "solve_bench: unknown flag $1" >&2; exit 2 ;;
     *) [[ "$1" =~ ^[0-9]+$ ]] || { echo "solve_bench: a seed must be a whole number, got $1" >&2; exit 2; }
        seeds+=("$1"); shift ;;
   esac
 done
-((${#seeds[@]})) || { echo "usage: bash scripts/solve_bench.sh [--algo A] [--preset P] [--eval-every N] [--threads N] [--out DIR] [--set JSON --name NAME] [--held-out-first-seed S] [--no-sb3] [--bin PATH] SEED..." >&2; exit 2; }
+((${#seeds[@]})) || { echo "usage: bash scripts/solve_bench.sh [--algo A] [--preset P] [--eval-every N] [--threads N] [--out DIR] [--set JSON --name NAME] [--held-out-first-seed S] [--solved-in both] [--no-sb3] [--bin PATH] SEED..." >&2; exit 2; }
+[[ "$solvedin" == port || "$solvedin" == both ]] || { echo "solve_bench: --solved-in takes port or both, got $solvedin" >&2; exit 2; }
 [[ "$held" =~ ^[0-9]+$ ]] || { echo "solve_bench: --held-out-first-seed must be a whole number, got $held" >&2; exit 2; }
 [[ -z "$set" || -n "$name" ]] || { echo "solve_bench: --set needs --name (its runs' directories are named by it)" >&2; exit 2; }
 [[ -z "$physics" || -n "$name" ]] || { echo "solve_bench: --physics needs --name (its runs' directories are named by it)" >&2; exit 2; }
 [[ -z "$name" || "$name" =~ ^[A-Za-z0-9._-]+$ ]] || { echo "solve_bench: --name takes letters, digits, '.', '_' and '-', got $name" >&2; exit 2; }
 tag="$algo-$preset${name:+-$name}"
+if [[ $solvedin == both ]]; then
+  tag="$tag-both"
+  bash scripts/gymnasium.sh -c '' # makes the venv the runs' checks play in, if it is missing
+fi
 if [[ -n "$bin" ]]; then
   [[ -x "$bin" ]] || { echo "solve_bench: --bin $bin is not an executable file" >&2; exit 2; }
   wl=$bin
@@ -59,7 +67,7 @@ for seed in "${seeds[@]}"; do
   rm -rf "$dir"
   echo "seed $seed: training until solved ($algo $preset, evaluation every $every iterations, $threads threads)" >&2
   "$wl" train --algo "$algo" --preset "$preset" --seed "$seed" --eval-every "$every" --eval-episodes 100 \
-    --until-solved --test-first-seed "$held" --threads "$threads" ${set:+--set "$set"} ${physics:+--physics "$physics"} --out "$dir" > "$dir.log" 2>&1 \
+    --until-solved --solved-in "$solvedin" --test-first-seed "$held" --threads "$threads" ${set:+--set "$set"} ${physics:+--physics "$physics"} --out "$dir" > "$dir.log" 2>&1 \
     || { echo "seed $seed failed: see $dir.log" >&2; exit 1; }
 done
 gym=""
@@ -72,29 +80,33 @@ dirs=()
 for seed in "${seeds[@]}"; do dirs+=("$out/$tag-$seed"); done
 for d in "${dirs[@]}"; do
   if [[ -n "$gym" && -f "$d/best-policy.json" && ! -f "$d/gymnasium.json" ]]; then
-    bash scripts/gymnasium.sh scripts/gymnasium_eval.py --policy "$d/best-policy.json" --first-seed "$held" --episodes 100 --json \
+    bash scripts/gymnasium.sh scripts/gymnasium_eval.py --policy "$d/best-policy.json" --first-seed "$held" --episodes 100 --workers "$threads" --json \
       | tail -1 > "$d/gymnasium.json" || rm -f "$d/gymnasium.json"
   fi
 done
 changed=$set
 if [[ -n "$physics" ]]; then changed="${changed:+$changed, }trained under $physics"; fi
-python3 - "$algo" "$preset" "$threads" "$sb3" "$held" "$changed" "${dirs[@]}" <<'EOF'
+python3 - "$algo" "$preset" "$threads" "$sb3" "$held" "$changed" "$solvedin" "${dirs[@]}" <<'EOF'
 import json, os, statistics, sys
-algo, preset, threads, sb3, held, changed = sys.argv[1:7]
+algo, preset, threads, sb3, held, changed, solvedin = sys.argv[1:8]
 block = "test block" if held == "2000000" else f"seeds {int(held):,}+"
 rows = []
-print(f"time to solve, {algo} {preset}{' with ' + changed if changed else ''}, {threads} threads, on {os.uname().nodename} ({os.cpu_count()} cores)")
+print(f"time to solve, {algo} {preset}{' with ' + changed if changed else ''}, {threads} threads, on {os.uname().nodename} ({os.cpu_count()} cores)"
+      + ("; a run stops once a policy solves the selection seeds in both envs (the periodic evaluation s include the checks in Gymnasium's env)" if solvedin == "both" else ""))
 print(f"| seed | stopped solved (selection seeds) | env steps | wall-clock to the solving policy, s | of which training s | periodic evaluation s | {block}, our port | {block}, Gymnasium | solved in both |")
 print("|---|---|---|---|---|---|---|---|---|")
 both = ours_solved = 0
-for d in sys.argv[7:]:
+for d in sys.argv[8:]:
     s = json.load(open(os.path.join(d, "summary.json")))
     best = (s.get("best") or {}).get("eval") or {}
     g = None
     gp = os.path.join(d, "gymnasium.json")
     if os.path.exists(gp) and os.path.getsize(gp) > 0:
         g = json.load(open(gp))
-    wall = s.get("first_eval_300_wall_seconds")
+    checks = s.get("gymnasium_checks") or []
+    # The wall-clock to the policy that met the stopping rule: with --solved-in both, the check
+    # in Gymnasium's env that solved; else the first solving evaluation.
+    wall = (checks[-1]["wall_seconds"] if checks[-1]["solved"] else None) if checks else s.get("first_eval_300_wall_seconds")
     rows.append((s, wall))
     ours_ok = best.get("episodes", 0) >= 100 and best.get("mean", float("-inf")) >= 300  # the one rule, as `wl eval`
     ours = f"{best['mean']:.1f} ({'solved' if ours_ok else 'not solved'})" if best else "–"

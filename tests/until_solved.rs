@@ -32,6 +32,28 @@ fn until_solved_needs_periodic_evaluations_of_at_least_100_episodes() {
 }
 
 #[test]
+fn solved_in_both_needs_until_solved_and_the_gymnasium_venv() {
+    let out = tmp("both");
+    let o = wl(&["train", "--algo", "a2c", "--steps", "100", "--solved-in", "both", "--out", out.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--until-solved"), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = wl(&["train", "--algo", "a2c", "--steps", "100", "--solved-in", "box2d", "--out", out.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("box2d"), "{}", String::from_utf8_lossy(&o.stderr));
+    // Run from a directory without target/gymnasium-venv: refused before anything is written.
+    let args =
+        ["train", "--algo", "a2c", "--steps", "100", "--eval-every", "5", "--until-solved", "--solved-in", "both"];
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_walker-lab"))
+        .args(args)
+        .args(["--out", out.to_str().unwrap()])
+        .current_dir(std::env::temp_dir())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("no Gymnasium venv at target/gymnasium-venv"), "{err}");
+    assert!(!out.exists(), "a refused run writes nothing");
+}
+
+#[test]
 fn a_run_that_never_solves_trains_its_whole_budget() {
     let out = tmp("budget");
     let args = ["train", "--algo", "a2c", "--envs", "2", "--steps", "2000", "--eval-every", "60", "--until-solved"];

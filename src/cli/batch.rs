@@ -259,6 +259,7 @@ fn run_in(run: &PlannedRun, dir: &Path, threads: usize) -> Result<(SweepRun, boo
         threads,
         progress: false,
         until_solved: false,
+        gymnasium_check: None,
         checkpoint: Some(Checkpointing {
             path: checkpoint.clone(),
             every_iterations: run.checkpoint_every,

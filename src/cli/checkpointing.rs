@@ -59,6 +59,9 @@ pub struct StoredOptions {
     pub test_first_seed: u64,
     #[serde(default)]
     pub until_solved: bool,
+    /// `--solved-in both`: solved in Gymnasium's env too.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub solved_in_both: bool,
 }
 
 impl RunOptions {
@@ -71,6 +74,7 @@ impl RunOptions {
             eval_episodes: self.eval_episodes,
             test_first_seed: self.test_first_seed,
             until_solved: self.until_solved,
+            solved_in_both: self.gymnasium_check.is_some(),
         }
     }
 

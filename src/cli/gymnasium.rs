@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use serde::{Deserialize, Serialize};
+use walker_lab::algo::{cannot_solve, EVAL_BLOCK};
 use walker_lab::hash::Fnv1a;
 
 const PYTHON: &str = "target/gymnasium-venv/bin/python";
@@ -37,6 +38,10 @@ struct Cached {
     first_seed: u64,
     hardcore: bool,
     env: String,
+    /// Each episode played in an env made for it (`scripts/gymnasium_eval.py` since 2026-12-23):
+    /// scores cached before, from one env reset between episodes, are taken again.
+    #[serde(default)]
+    env_per_episode: bool,
     result: GymScore,
 }
 
@@ -62,6 +67,7 @@ pub fn score(policy: &Path, first_seed: u64, episodes: u64, hardcore: bool, cach
             && c.first_seed == first_seed
             && c.hardcore == hardcore
             && c.result.mean_length.is_some()
+            && c.env_per_episode
     };
     if let Some(c) = std::fs::read_to_string(cache).ok().and_then(|t| serde_json::from_str::<Cached>(&t).ok()) {
         if fresh(&c) {
@@ -90,7 +96,8 @@ pub fn score(policy: &Path, first_seed: u64, episodes: u64, hardcore: bool, cach
         .ok_or_else(|| format!("{SCRIPT} on {}: no summary line", policy.display()))?;
     let result: GymScore = serde_json::from_value(last["result"].clone()).map_err(|e| format!("{SCRIPT}: {e}"))?;
     let env = last["env"].as_str().unwrap_or("gymnasium").to_string();
-    let cached = Cached { policy: key, episodes, first_seed, hardcore, env, result: result.clone() };
+    let cached =
+        Cached { policy: key, episodes, first_seed, hardcore, env, env_per_episode: true, result: result.clone() };
     std::fs::write(cache, serde_json::to_string_pretty(&cached).expect("json"))
         .map_err(|e| format!("{}: {e}", cache.display()))?;
     Ok(result)
@@ -99,4 +106,150 @@ pub fn score(policy: &Path, first_seed: u64, episodes: u64, hardcore: bool, cach
 /// Where a run directory's best policy and its cached Gymnasium score are.
 pub fn best_policy_paths(run_dir: &Path) -> (PathBuf, PathBuf) {
     (run_dir.join("best-policy.json"), run_dir.join("gymnasium.json"))
+}
+
+/// One check of a policy in Gymnasium's env during training (`train --solved-in both`).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct GymCheck {
+    /// The policy file checked, in the run's directory.
+    pub policy: String,
+    /// The periodic evaluation it followed.
+    pub iteration: u64,
+    pub global_step: u64,
+    /// Episodes played: all it was asked for, unless it stopped once it could not solve.
+    pub episodes: u64,
+    /// Over the episodes played.
+    pub mean: f64,
+    pub share_fell: f64,
+    pub solved: bool,
+    /// Seconds this check took, and the run's wall-clock at its end.
+    pub seconds: f64,
+    pub wall_seconds: f64,
+}
+
+/// The policy at `policy` played in Gymnasium's env on seeds first_seed..first_seed + episodes
+/// over `workers` processes, read episode by episode as they finish in seed order, and stopped
+/// after the first block of [`EVAL_BLOCK`] episodes after which it cannot solve (the rule of
+/// `algo::evaluate_in_blocks`, applied here to Box2D's returns). Returns the episodes played, the
+/// mean return over them and the share that fell. Never cached: a check is part of the run.
+pub fn check(
+    policy: &Path,
+    first_seed: u64,
+    episodes: u64,
+    hardcore: bool,
+    workers: usize,
+) -> Result<(u64, f64, f64), String> {
+    let mut cmd = Command::new(PYTHON);
+    cmd.arg(SCRIPT).arg("--policy").arg(policy).args([
+        "--episodes",
+        &episodes.to_string(),
+        "--first-seed",
+        &first_seed.to_string(),
+        "--workers",
+        &workers.max(1).to_string(),
+        "--json",
+    ]);
+    if hardcore {
+        cmd.arg("--hardcore");
+    }
+    read_check(cmd, episodes, &policy.display().to_string())
+}
+
+fn kill_group(child: &mut std::process::Child) {
+    #[cfg(unix)]
+    if let Ok(pid) = libc::pid_t::try_from(child.id()) {
+        // SAFETY: kill(2) on the group this child leads (its pid, spawned with process_group(0)).
+        unsafe { libc::kill(-pid, libc::SIGKILL) };
+    }
+    let _ = child.kill();
+}
+
+/// [`check`]'s reading of the episode lines `cmd` prints, and its stop.
+fn read_check(mut cmd: Command, episodes: u64, policy: &str) -> Result<(u64, f64, f64), String> {
+    use std::io::{BufRead, BufReader, Read};
+    use std::process::Stdio;
+    // Its own process group, so a stop ends the script's worker processes with it.
+    #[cfg(unix)]
+    std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
+    let mut child =
+        cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().map_err(|e| format!("{PYTHON} {SCRIPT}: {e}"))?;
+    let stdout = child.stdout.take().expect("piped");
+    let (mut played, mut sum, mut fell, mut stopped) = (0u64, 0.0, 0u64, false);
+    for line in BufReader::new(stdout).lines() {
+        let v = match line
+            .map_err(|e| e.to_string())
+            .and_then(|l| serde_json::from_str::<serde_json::Value>(&l).map_err(|e| format!("{e} in {l:?}")))
+        {
+            Ok(v) => v,
+            Err(e) => {
+                kill_group(&mut child);
+                let _ = child.wait();
+                return Err(format!("{SCRIPT} on {policy}: {e}"));
+            }
+        };
+        let Some(ret) = v.get("return").and_then(serde_json::Value::as_f64) else {
+            continue; // the summary line
+        };
+        played += 1;
+        sum += ret;
+        fell += u64::from(v.get("fell").and_then(serde_json::Value::as_bool).unwrap_or(false));
+        if played % EVAL_BLOCK == 0 && played < episodes && cannot_solve(sum, played as usize, episodes as usize) {
+            stopped = true;
+            kill_group(&mut child);
+            break;
+        }
+    }
+    let mut err = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        let _ = e.read_to_string(&mut err);
+    }
+    let status = child.wait().map_err(|e| format!("{SCRIPT}: {e}"))?;
+    if !stopped && (!status.success() || played != episodes) {
+        return Err(format!("{SCRIPT} on {policy} ({status}, {played} of {episodes} episodes): {}", err.trim()));
+    }
+    let n = played.max(1) as f64;
+    Ok((played, sum / n, fell as f64 / n))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::{Duration, Instant};
+
+    /// A stand-in for the script: prints `lines`, then runs the shell command `then`.
+    fn fake(lines: &str, then: &str) -> Command {
+        let mut c = Command::new("sh");
+        c.arg("-c").arg(format!("printf '{lines}'; {then}"));
+        c
+    }
+
+    fn episodes(n: usize, ret: f64, fell: bool) -> String {
+        format!("{{\"seed\": 0, \"return\": {ret}, \"fell\": {fell}}}\\n").repeat(n)
+    }
+
+    #[test]
+    fn a_check_that_cannot_solve_stops_at_the_end_of_its_block_without_waiting_for_the_rest() {
+        // After 20 falls of -100, even 378.4 on each of the other 80 gives less than 300.
+        let t = Instant::now();
+        let (played, mean, fell) = read_check(fake(&episodes(40, -100.0, true), "sleep 30"), 100, "p").unwrap();
+        assert_eq!((played, mean, fell), (20, -100.0, 1.0));
+        assert!(t.elapsed() < Duration::from_secs(20), "the script was stopped, not waited for");
+        // After 10 falls it still could: it goes on to the end.
+        let lines = episodes(10, -100.0, true) + &episodes(90, 378.0, false);
+        let (played, mean, fell) = read_check(fake(&lines, "exit 0"), 100, "p").unwrap();
+        assert_eq!((played, fell), (100, 0.1));
+        assert!((mean - (10.0 * -100.0 + 90.0 * 378.0) / 100.0).abs() < 1e-9);
+        assert!(walker_lab::algo::solved(played as usize, mean));
+    }
+
+    #[test]
+    fn a_script_that_fails_or_stops_short_is_an_error_naming_it() {
+        let e =
+            read_check(fake(&episodes(3, 300.0, false), "echo 'no env here' >&2; exit 1"), 100, "p.json").unwrap_err();
+        assert!(e.contains("p.json") && e.contains("3 of 100 episodes") && e.contains("no env here"), "{e}");
+        let e = read_check(fake(&episodes(99, 310.0, false), "exit 0"), 100, "p.json").unwrap_err();
+        assert!(e.contains("99 of 100"), "{e}");
+        let e = read_check(fake("not json\\n", "exit 0"), 100, "p.json").unwrap_err();
+        assert!(e.contains("not json"), "{e}");
+    }
 }

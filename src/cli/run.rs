@@ -13,6 +13,7 @@ use walker_lab::env::episodes::{EpisodeReport, Summary};
 use walker_lab::env::EnvConfig;
 
 use super::checkpointing::{self, Checkpointing, CurvePoint, Progress, RunFiles};
+use super::gymnasium::{self, GymCheck};
 use super::parallel::evaluate_parallel;
 use super::print::progress_bar;
 
@@ -72,9 +73,14 @@ pub struct RunSummary {
     /// Seconds of the final evaluations on the held-out seeds (best and final policy), apart.
     #[serde(default)]
     pub test_eval_seconds: f64,
-    /// Whether the run stopped at its first solving evaluation (`--until-solved`).
+    /// Whether the run stopped at its first solving evaluation (`--until-solved`; with
+    /// `--solved-in both`, the first that also solved in Gymnasium's env).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub stopped_solved: bool,
+    /// With `--solved-in both`: every check in Gymnasium's env, one after each periodic
+    /// evaluation that solved on our port (their seconds are in `eval_seconds` too).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gymnasium_checks: Vec<GymCheck>,
     /// Wall-clock seconds spent in periodic evaluations, apart from `train_seconds`.
     #[serde(default)]
     pub eval_seconds: f64,
@@ -150,6 +156,29 @@ pub struct RunOptions {
     /// selection seeds), before the budget; the best policy, the solving one, is then scored on
     /// the held-out seeds.
     pub until_solved: bool,
+    /// With `until_solved`: solved must also hold in Gymnasium's own env, checked on its
+    /// selection seeds after each evaluation that solves on our port, with each policy checked
+    /// written into this directory (`gymnasium-check-ITERATION.json`; `train --solved-in both`).
+    pub gymnasium_check: Option<std::path::PathBuf>,
+}
+
+impl RunSummary {
+    /// Whether the run has met `--until-solved`'s rule: a periodic evaluation solved on the
+    /// selection seeds, and with `both` the check in Gymnasium's env that followed one.
+    pub fn solved_for_stop(&self, both: bool) -> bool {
+        match both {
+            false => self.first_iteration_eval_300.is_some(),
+            true => self.gymnasium_checks.last().is_some_and(|c| c.solved),
+        }
+    }
+
+    /// Wall-clock seconds from the start to the policy that met `--until-solved`'s rule.
+    pub fn solved_wall_seconds(&self) -> Option<f64> {
+        match self.gymnasium_checks.last() {
+            Some(c) => c.solved.then_some(c.wall_seconds),
+            None => self.first_eval_300_wall_seconds,
+        }
+    }
 }
 
 /// What `run` hands back: the trainer at the end, what it measured (every episode, the curve
@@ -199,7 +228,8 @@ fn run_on_threads(
     summary.seed = opts.seed;
     let mut last_checkpoint = (trainer.iteration(), Instant::now());
     loop {
-        let solved_now = opts.until_solved && summary.first_iteration_eval_300.is_some();
+        let both = opts.gymnasium_check.is_some();
+        let solved_now = opts.until_solved && summary.solved_for_stop(both);
         let done = solved_now
             || match budget {
                 Budget::Iterations(n) => trainer.iteration() >= n,
@@ -263,11 +293,11 @@ fn run_on_threads(
             // A slice ends at most a few iterations past an evaluation point; evaluating the
             // policy as it is at the slice's end is then a conservative (later) estimate.
             if opts.eval_every > 0 && it % opts.eval_every == 0 {
-                periodic_evaluation(opts, &trainer, p.train_seconds, &bar, &mut summary, &mut best)?;
+                periodic_evaluation(opts, &trainer, p.train_seconds, &clock, &bar, &mut summary, &mut best)?;
                 if summary.first_iteration_eval_300.is_some() && summary.first_eval_300_wall_seconds.is_none() {
                     summary.first_eval_300_wall_seconds = Some(clock());
                 }
-                if opts.until_solved && summary.first_iteration_eval_300.is_some() {
+                if opts.until_solved && summary.solved_for_stop(opts.gymnasium_check.is_some()) {
                     break; // the rest of the slice's iterations were trained after the solving policy
                 }
             }
@@ -302,6 +332,7 @@ fn periodic_evaluation(
     opts: &RunOptions,
     trainer: &Trainer,
     train_seconds: f64,
+    clock: &dyn Fn() -> f64,
     bar: &ProgressBar,
     summary: &mut RunSummary,
     best: &mut Option<PolicyFile>,
@@ -348,10 +379,47 @@ fn periodic_evaluation(
         summary.first_eval_300_steps = Some(point.global_step);
         summary.first_eval_300_seconds = Some(train_seconds);
     }
+    // With --solved-in both, a policy that solves here is played in Gymnasium's env too, on its
+    // selection seeds; one that solves there is the run's policy whatever its mean here.
+    let mut solved_both = false;
+    if let (true, Some(dir)) = (solved(&s), &opts.gymnasium_check) {
+        let t = Instant::now();
+        let name = format!("gymnasium-check-{}.json", point.iteration);
+        let path = dir.join(&name);
+        let file = PolicyFile::from_trainer(trainer, Some(opts.preset), &opts.env, opts.seed)?;
+        std::fs::write(&path, file.to_json()).map_err(|e| format!("{}: {e}", path.display()))?;
+        let (episodes, mean, share_fell) =
+            gymnasium::check(&path, SELECTION_SEEDS, opts.eval_episodes, opts.env.hardcore, opts.threads)?;
+        let seconds = t.elapsed().as_secs_f64();
+        summary.eval_seconds += seconds;
+        solved_both = algo::solved(episodes as usize, mean);
+        let check = GymCheck {
+            policy: name,
+            iteration: point.iteration,
+            global_step: point.global_step,
+            episodes,
+            mean,
+            share_fell,
+            solved: solved_both,
+            seconds,
+            wall_seconds: clock(),
+        };
+        if opts.progress {
+            bar.suspend(|| {
+                eprintln!(
+                    "  in Gymnasium's env: {:.1} over {episodes} episodes, fell {:.0}% ({seconds:.1} s){}",
+                    mean,
+                    100.0 * share_fell,
+                    if solved_both { ": solved in both" } else { "" }
+                )
+            });
+        }
+        summary.gymnasium_checks.push(check);
+    }
     // The best policy so far: one evaluated on every episode beats one whose evaluation stopped
     // early (a mean over the episodes that showed it could not solve), then the higher mean.
     let rank = |p: &EvalPoint| (p.stopped_after.is_none(), p.mean);
-    if summary.best.as_ref().is_none_or(|b| rank(&point) > rank(&b.at)) {
+    if solved_both || summary.best.as_ref().is_none_or(|b| rank(&point) > rank(&b.at)) {
         *best = Some(PolicyFile::from_trainer(trainer, None, &opts.env, opts.seed)?);
         summary.best = Some(BestPolicy { at: point.clone(), eval: None, solved: false });
     }

@@ -68,12 +68,27 @@ pub struct TrainArgs {
     /// --eval-every.
     #[arg(long, conflicts_with = "resume")]
     pub until_solved: bool,
+    /// Where --until-solved's "solved" must hold: `port` (our env, the default) or `both`: then
+    /// each periodic evaluation that solves on our port is followed by one of the same policy in
+    /// Gymnasium's own Box2D env (scripts/gymnasium_eval.py in target/gymnasium-venv, from the
+    /// repository's root, on its seeds 1,000,000.., over --threads processes, stopped once it
+    /// cannot solve), and the run stops at the first policy that solves in both. The checks are
+    /// in summary.json (`gymnasium_checks`) and their seconds in the evaluation time.
+    #[arg(long, value_enum, default_value_t = SolvedIn::Port, requires = "until_solved", conflicts_with = "resume")]
+    pub solved_in: SolvedIn,
     /// Threads for training and evaluation (default: every core). Any number gives the same
     /// run, bit for bit.
     #[arg(long, default_value_t = super::parallel::threads(), value_parser = super::args::at_least_one)]
     pub threads: usize,
     #[arg(long)]
     pub json: bool,
+}
+
+/// `--solved-in`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolvedIn {
+    Port,
+    Both,
 }
 
 pub fn train(a: TrainArgs) -> Result<(), String> {
@@ -124,6 +139,11 @@ fn fresh(a: &TrainArgs) -> Result<Start, String> {
             a.eval_episodes
         ));
     }
+    if a.solved_in == SolvedIn::Both {
+        if let Some(why) = super::gymnasium::unavailable() {
+            return Err(format!("--solved-in both plays Gymnasium's env, and there is {why}"));
+        }
+    }
     let checkpoint = dir.join(checkpointing::FILE);
     if checkpoint.exists() && !dir.join("summary.json").exists() {
         return Err(format!(
@@ -154,6 +174,7 @@ fn fresh(a: &TrainArgs) -> Result<Start, String> {
         progress: true,
         checkpoint: Some(checkpoint_at(a, &dir)),
         until_solved: a.until_solved,
+        gymnasium_check: (a.solved_in == SolvedIn::Both).then(|| dir.clone()),
     };
     Ok((dir, opts, None, files))
 }
@@ -176,6 +197,7 @@ fn resumed(a: &TrainArgs, dir: &Path) -> Result<Start, String> {
         progress: true,
         checkpoint: Some(checkpoint_at(a, dir)),
         until_solved: o.until_solved,
+        gymnasium_check: o.solved_in_both.then(|| dir.to_path_buf()),
     };
     let files = RunFiles::resume(dir, &progress.files)?;
     eprintln!(
@@ -260,13 +282,12 @@ fn print_run_summary(s: &RunSummary) {
             if s.solved { "solved (mean ≥ 300 over 100 episodes)" } else { "not solved" }
         );
     }
-    if let (true, Some(steps), Some(wall)) = (s.stopped_solved, s.first_eval_300_steps, s.first_eval_300_wall_seconds) {
+    // The best policy of a run that stopped solved is the solving one.
+    if let (true, Some(b), Some(wall)) = (s.stopped_solved, &s.best, s.solved_wall_seconds()) {
+        let both = if s.gymnasium_checks.is_empty() { "" } else { " (on our port and in Gymnasium's env)" };
         println!(
-            "  solved: stopped at the first solving evaluation, {wall:.1} s of wall-clock after the start ({} env steps, {:.1} s training, {:.1} s periodic evaluation); test evaluation {:.1} s more",
-            steps,
-            s.first_eval_300_seconds.unwrap_or(0.0),
-            s.evaluations.last().map_or(0.0, |e| e.eval_seconds),
-            s.test_eval_seconds
+            "  solved{both}: stopped at the first solving evaluation, {wall:.1} s of wall-clock after the start ({} env steps, {:.1} s training, {:.1} s periodic evaluation); test evaluation {:.1} s more",
+            b.at.global_step, b.at.train_seconds, s.eval_seconds, s.test_eval_seconds
         );
     }
     if let (Some(b), Some(first)) = (&s.best, s.first_eval_300_steps) {

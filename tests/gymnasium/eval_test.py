@@ -69,15 +69,28 @@ def main():
             print(f"gymnasium_eval reads {os.path.relpath(path, ROOT) if path == SHIPPED else path} as wl act does (largest difference {worst:.1e})")
 
         # 2. A gait that transfers scores alike in both envs.
-        gym_run = json.loads(subprocess.run([sys.executable, EVAL, "--policy", SHIPPED, "--episodes", "5", "--json"],
-                                            capture_output=True, text=True, check=True).stdout.splitlines()[-1])
+        gym_lines = subprocess.run([sys.executable, EVAL, "--policy", SHIPPED, "--episodes", "5", "--json"],
+                                   capture_output=True, text=True, check=True).stdout.splitlines()
+        gym_run = json.loads(gym_lines[-1])
         ours = json.loads(wl("eval", "--policy", SHIPPED, "--episodes", "5", "--json").splitlines()[-1])
         g, o = gym_run["result"], ours["result"]
         assert g["mean"] >= 300 and o["mean"] >= 300 and g["share_fell"] == 0 == o["share_fell"], (g, o)
         assert abs(g["mean"] - o["mean"]) < 15, (g["mean"], o["mean"])
         print(f"the shipped walker, seeds 0-4: Gymnasium {g['mean']:.1f}, our port {o['mean']:.1f}")
 
+        # 2b. Each episode is played in an env made for it, so over two worker processes (`wl train
+        # --solved-in both` reads these lines as they come) it is the same episodes, in seed order.
+        two = subprocess.run([sys.executable, EVAL, "--policy", SHIPPED, "--episodes", "5", "--json", "--workers", "2"],
+                             capture_output=True, text=True, check=True).stdout.splitlines()
+        assert [json.loads(x) for x in two[:-1]] == [json.loads(x) for x in gym_lines[:-1]], (two, gym_lines)
+        assert json.loads(two[-1])["result"] == g, (two[-1], g)
+        print("gymnasium_eval --workers 2 plays the same 5 episodes, in seed order")
+
         # 3. Refusals.
+        r = subprocess.run([sys.executable, EVAL, "--policy", SHIPPED, "--workers", "0"], capture_output=True, text=True)
+        assert r.returncode == 2 and "--workers must be ≥ 1" in r.stderr and "got 0" in r.stderr, (r.returncode, r.stderr)
+        r = subprocess.run([sys.executable, EVAL, "--policy", SHIPPED, "--workers", "2", "--one-env"], capture_output=True, text=True)
+        assert r.returncode == 2 and "1 with --one-env" in r.stderr, (r.returncode, r.stderr)
         text = open(SHIPPED).read()
         v = json.loads(text)
         p = v["policy"]["params"]
