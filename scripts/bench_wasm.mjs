@@ -1,6 +1,6 @@
 // Environment throughput of the wasm build under Node: uniform random actions, resets
 // included, one thread — the same workload as `walker-lab bench`.
-// Usage: node scripts/bench_wasm.mjs [pkg dir] [steps] [--train] [--gemm] [--portable-kernel] [--json]
+// Usage: node scripts/bench_wasm.mjs [pkg dir] [steps] [--train [--train-steps=N] [--algo=ALGO]] [--gemm] [--portable-kernel] [--json]
 // --portable-kernel: train with the portable matrix product instead of the SIMD128 one the wasm
 // build installs (the same bits; to measure what the kernel gives).
 import { createRequire } from 'node:module';
@@ -29,8 +29,12 @@ if (json) {
 // Whole-loop training throughput of each algorithm × preset inside wasm (same workload as
 // `walker-lab bench --only train`; one thread).
 if (process.argv.includes('--train')) {
-  const trainSteps = 40000;
-  for (const algo of ['q-learning', 'a2c', 'ppo']) {
+  const stepsArg = process.argv.find((a) => a.startsWith('--train-steps='));
+  const trainSteps = stepsArg ? Number(stepsArg.slice('--train-steps='.length)) : 40000;
+  if (!(Number.isInteger(trainSteps) && trainSteps > 0)) throw new Error(`${stepsArg}: give a whole number of env steps`);
+  const algoArg = process.argv.find((a) => a.startsWith('--algo='));
+  const algos = algoArg ? [algoArg.slice('--algo='.length)] : ['q-learning', 'a2c', 'ppo'];
+  for (const algo of algos) {
     for (const preset of ['paper', 'tuned']) {
       const t = new pkg.Trainer(algo, preset, '', false, 1);
       const t0 = process.hrtime.bigint();

@@ -33,7 +33,11 @@ pub fn exp(x: f32) -> f32 {
 /// Absolute error ≤ 1.2e-7 (relative error grows only for |x| < 1e-3, where tanh x ≈ x).
 #[inline]
 pub fn tanh(x: f32) -> f32 {
-    let a = x.abs().min(9.0);
+    // A compare and select, not `f32::min`: the same value for every input (NaN included: 9
+    // either way), but wasm has no instruction for `min`'s NaN rule, so `min` there is a call
+    // to libm's fminf, which kept this loop from vectorising (17% of wasm PPO's time went here).
+    let a = x.abs();
+    let a = if a < 9.0 { a } else { 9.0 };
     let t = 1.0 - 2.0 / (exp(2.0 * a) + 1.0);
     // tanh 9 = 1 − 3e-8, which is 1 in f32; make it exact rather than leave it to rounding.
     let t = if a >= 9.0 { 1.0 } else { t };
@@ -76,6 +80,22 @@ mod tests {
             worst = worst.max(((got - want) / want).abs());
         }
         assert!(worst < 4.0 * f32::EPSILON as f64, "worst relative error {worst:e}");
+    }
+
+    #[test]
+    fn tanh_clamps_as_f32_min_did_for_every_kind_of_input() {
+        // The form before the select, with `f32::min`: the same bits on every input.
+        let with_min = |x: f32| {
+            let a = x.abs().min(9.0);
+            let t = 1.0 - 2.0 / (exp(2.0 * a) + 1.0);
+            let t = if a >= 9.0 { 1.0 } else { t };
+            t.copysign(x)
+        };
+        let specials = [f32::NAN, -f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 9.0, -9.0, 8.999_999, 0.0, -0.0];
+        let more = [1e-40, -1e-40, f32::MIN_POSITIVE, 1e30, -1e30, 0.5, -3.25];
+        for x in specials.into_iter().chain(more).chain((-2000..=2000).map(|i| i as f32 * 0.0051)) {
+            assert_eq!(tanh(x).to_bits(), with_min(x).to_bits(), "tanh({x})");
+        }
     }
 
     #[test]
