@@ -12,7 +12,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 browser=1
 [[ ${1:-} == --no-browser ]] && browser=0
-bash scripts/setup.sh > /dev/null
+# --browser: Chromium and playwright-core, which the page's figures need.
+if [[ $browser == 1 ]]; then bash scripts/setup.sh --browser > /dev/null; else bash scripts/setup.sh > /dev/null; fi
 export PATH="$HOME/.cargo/bin:$PATH"
 out=target/figures
 mkdir -p "$out"

@@ -74,18 +74,8 @@ pub fn score(policy: &Path, first_seed: u64, episodes: u64, hardcore: bool, cach
             return Ok(c.result);
         }
     }
-    let mut cmd = Command::new(PYTHON);
-    cmd.arg(SCRIPT).arg("--policy").arg(policy).args([
-        "--episodes",
-        &episodes.to_string(),
-        "--first-seed",
-        &first_seed.to_string(),
-        "--json",
-    ]);
-    if hardcore {
-        cmd.arg("--hardcore");
-    }
-    let out = cmd.output().map_err(|e| format!("{PYTHON} {SCRIPT}: {e}"))?;
+    let out =
+        command(policy, first_seed, episodes, hardcore, 1).output().map_err(|e| format!("{PYTHON} {SCRIPT}: {e}"))?;
     if !out.status.success() {
         return Err(format!("{SCRIPT} on {}: {}", policy.display(), String::from_utf8_lossy(&out.stderr).trim()));
     }
@@ -139,6 +129,12 @@ pub fn check(
     hardcore: bool,
     workers: usize,
 ) -> Result<(u64, f64, f64), String> {
+    read_check(command(policy, first_seed, episodes, hardcore, workers), episodes, &policy.display().to_string())
+}
+
+/// `scripts/gymnasium_eval.py --json` on the policy at `policy`, seeds first_seed.., over
+/// `workers` processes.
+fn command(policy: &Path, first_seed: u64, episodes: u64, hardcore: bool, workers: usize) -> Command {
     let mut cmd = Command::new(PYTHON);
     cmd.arg(SCRIPT).arg("--policy").arg(policy).args([
         "--episodes",
@@ -152,7 +148,7 @@ pub fn check(
     if hardcore {
         cmd.arg("--hardcore");
     }
-    read_check(cmd, episodes, &policy.display().to_string())
+    cmd
 }
 
 fn kill_group(child: &mut std::process::Child) {
