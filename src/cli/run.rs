@@ -228,8 +228,7 @@ fn run_on_threads(
     summary.seed = opts.seed;
     let mut last_checkpoint = (trainer.iteration(), Instant::now());
     loop {
-        let both = opts.gymnasium_check.is_some();
-        let solved_now = opts.until_solved && summary.solved_for_stop(both);
+        let solved_now = opts.until_solved && summary.solved_for_stop(opts.gymnasium_check.is_some());
         let done = solved_now
             || match budget {
                 Budget::Iterations(n) => trainer.iteration() >= n,
@@ -383,37 +382,9 @@ fn periodic_evaluation(
     // selection seeds; one that solves there is the run's policy whatever its mean here.
     let mut solved_both = false;
     if let (true, Some(dir)) = (solved(&s), &opts.gymnasium_check) {
-        let t = Instant::now();
-        let name = format!("gymnasium-check-{}.json", point.iteration);
-        let path = dir.join(&name);
-        let file = PolicyFile::from_trainer(trainer, Some(opts.preset), &opts.env, opts.seed)?;
-        std::fs::write(&path, file.to_json()).map_err(|e| format!("{}: {e}", path.display()))?;
-        let (episodes, mean, share_fell) =
-            gymnasium::check(&path, SELECTION_SEEDS, opts.eval_episodes, opts.env.hardcore, opts.threads)?;
-        let seconds = t.elapsed().as_secs_f64();
-        summary.eval_seconds += seconds;
-        solved_both = algo::solved(episodes as usize, mean);
-        let check = GymCheck {
-            policy: name,
-            iteration: point.iteration,
-            global_step: point.global_step,
-            episodes,
-            mean,
-            share_fell,
-            solved: solved_both,
-            seconds,
-            wall_seconds: clock(),
-        };
-        if opts.progress {
-            bar.suspend(|| {
-                eprintln!(
-                    "  in Gymnasium's env: {:.1} over {episodes} episodes, fell {:.0}% ({seconds:.1} s){}",
-                    mean,
-                    100.0 * share_fell,
-                    if solved_both { ": solved in both" } else { "" }
-                )
-            });
-        }
+        let check = gymnasium_check(opts, trainer, dir, &point, clock, bar)?;
+        summary.eval_seconds += check.seconds;
+        solved_both = check.solved;
         summary.gymnasium_checks.push(check);
     }
     // The best policy so far: one evaluated on every episode beats one whose evaluation stopped
@@ -425,6 +396,48 @@ fn periodic_evaluation(
     }
     summary.evaluations.push(point);
     Ok(())
+}
+
+/// The check `--solved-in both` makes after an evaluation (`point`) that solved on our port: the
+/// policy written into the run's directory `dir` and played in Gymnasium's env on its selection
+/// seeds (`gymnasium::check`).
+fn gymnasium_check(
+    opts: &RunOptions,
+    trainer: &Trainer,
+    dir: &std::path::Path,
+    point: &EvalPoint,
+    clock: &dyn Fn() -> f64,
+    bar: &ProgressBar,
+) -> Result<GymCheck, String> {
+    let t = Instant::now();
+    let name = format!("gymnasium-check-{}.json", point.iteration);
+    let path = dir.join(&name);
+    let file = PolicyFile::from_trainer(trainer, Some(opts.preset), &opts.env, opts.seed)?;
+    std::fs::write(&path, file.to_json()).map_err(|e| format!("{}: {e}", path.display()))?;
+    let (episodes, mean, share_fell) =
+        gymnasium::check(&path, SELECTION_SEEDS, opts.eval_episodes, opts.env.hardcore, opts.threads)?;
+    let seconds = t.elapsed().as_secs_f64();
+    let solved = algo::solved(episodes as usize, mean);
+    if opts.progress {
+        bar.suspend(|| {
+            eprintln!(
+                "  in Gymnasium's env: {mean:.1} over {episodes} episodes, fell {:.0}% ({seconds:.1} s){}",
+                100.0 * share_fell,
+                if solved { ": solved in both" } else { "" }
+            )
+        });
+    }
+    Ok(GymCheck {
+        policy: name,
+        iteration: point.iteration,
+        global_step: point.global_step,
+        episodes,
+        mean,
+        share_fell,
+        solved,
+        seconds,
+        wall_seconds: clock(),
+    })
 }
 
 /// The end of every run: the final and best policy files go to `save` (if any) first, so an
