@@ -10,6 +10,7 @@ pub mod physics;
 mod physics_settings;
 pub mod randomization;
 pub mod rng;
+pub mod state_replay;
 pub mod terrain;
 
 pub use bipedal_walker::{check_action, Action, BipedalWalker, EnvConfig, EnvError, Observation, Step};

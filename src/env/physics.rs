@@ -44,6 +44,10 @@ pub struct BodyPose {
     pub angle: f32,
 }
 
+/// One body's full planar state: origin x, y, angle, centre-of-mass velocity x, y, angular
+/// velocity (the quantities Box2D's `b2Body` exposes).
+pub type BodyState = [f32; 6];
+
 /// A starting state of the robot: the hull's pose and CoM velocity, and the four joints.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobotState {
@@ -292,6 +296,32 @@ impl WalkerWorld {
             }
         }
         out
+    }
+
+    /// The five bodies (hull, then thigh and shin of leg −1, then of leg +1) as Box2D reports
+    /// them: origin, angle, centre-of-mass velocity, angular velocity.
+    pub fn body_states(&self) -> [BodyState; 5] {
+        self.bodies().map(|h| {
+            let b = &self.world.bodies[h];
+            let (t, v) = (b.translation(), b.linvel());
+            [t.x, t.y, b.rotation().angle(), v.x, v.y, b.angvel()]
+        })
+    }
+
+    /// Teleports the five bodies to `states` (as [`WalkerWorld::body_states`] gives them). The
+    /// contacts are found again at the next step; the solver's warm-start impulses stay.
+    pub fn set_body_states(&mut self, states: &[BodyState; 5]) {
+        for (h, s) in self.bodies().into_iter().zip(states) {
+            let b = &mut self.world.bodies[h];
+            b.set_position(Pose::new(Vector::new(s[0], s[1]), s[2]), false);
+            b.set_linvel(Vector::new(s[3], s[4]), false);
+            b.set_angvel(s[5], false);
+        }
+    }
+
+    fn bodies(&self) -> [RigidBodyHandle; 5] {
+        let l = self.robot.legs;
+        [self.robot.hull, l[0], l[1], l[2], l[3]]
     }
 
     pub fn body_pose(&self, h: RigidBodyHandle) -> BodyPose {
