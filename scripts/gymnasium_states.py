@@ -55,7 +55,7 @@ def terrain(u):
     return {"x": [float(x) for x in u.terrain_x], "y": [float(y) for y in u.terrain_y], "obstacles": obstacles}
 
 
-def record(policy, seed, hardcore):
+def record(policy, seed, hardcore, max_steps=None):
     import gymnasium as gym
 
     env = gym.make("BipedalWalker-v3", hardcore=hardcore)
@@ -74,7 +74,7 @@ def record(policy, seed, hardcore):
                 "action": action,
                 "contacts": [bool(u.legs[1].ground_contact), bool(u.legs[3].ground_contact)],
             })
-            if terminated or truncated:
+            if terminated or truncated or len(ep["steps"]) == max_steps:
                 ep["final"] = bodies(u)
                 ep["return"] = ret
                 ep["fell"] = bool(terminated) and float(reward) == gymnasium_eval.FALL_REWARD
@@ -83,12 +83,24 @@ def record(policy, seed, hardcore):
         env.close()
 
 
+def rounded(v, digits):
+    if isinstance(v, float):
+        return float(f"{v:.{digits}g}")
+    if isinstance(v, list):
+        return [rounded(x, digits) for x in v]
+    if isinstance(v, dict):
+        return {k: rounded(x, digits) for k, x in v.items()}
+    return v
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--policy", required=True, help="a policy file written by `wl train` or the page")
     ap.add_argument("--episodes", type=int, default=1, help="episodes, on seeds first-seed.. (default 1)")
     ap.add_argument("--first-seed", type=int, default=0, help="first seed (default 0)")
     ap.add_argument("--hardcore", action="store_true", help="hardcore terrain")
+    ap.add_argument("--max-steps", type=int, help="end each episode's recording after this many steps")
+    ap.add_argument("--digits", type=int, help="round every number to this many significant digits (for a small fixture)")
     ap.add_argument("--out", required=True, help="where to write the recording (JSON)")
     a = ap.parse_args()
     if a.episodes < 1:
@@ -97,6 +109,10 @@ def main():
     if a.first_seed < 0:
         print(f"--first-seed {a.first_seed}: seeds are not negative", file=sys.stderr)
         return 2
+    for flag, v in (("--max-steps", a.max_steps), ("--digits", a.digits)):
+        if v is not None and v < 1:
+            print(f"{flag} {v}: give at least 1", file=sys.stderr)
+            return 2
     try:
         meta, policy = gymnasium_eval.load(a.policy)
     except gymnasium_eval.PolicyError as e:
@@ -104,13 +120,15 @@ def main():
         return 2
     import gymnasium
 
-    eps = [record(policy, s, a.hardcore) for s in range(a.first_seed, a.first_seed + a.episodes)]
+    eps = [record(policy, s, a.hardcore, a.max_steps) for s in range(a.first_seed, a.first_seed + a.episodes)]
+    if a.digits:
+        eps = rounded(eps, a.digits)
     out = {"format": FORMAT, "version": VERSION, "gymnasium": gymnasium.__version__, "policy": a.policy,
            "hardcore": a.hardcore, "episodes": eps}
     with open(a.out, "w", encoding="utf-8") as f:
         json.dump(out, f)
     for e in eps:
-        end = "fell" if e["fell"] else "did not fall"
+        end = "fell" if e["fell"] else ("cut at --max-steps" if len(e["steps"]) == a.max_steps else "did not fall")
         print(f"seed {e['seed']}: {len(e['steps'])} steps, return {e['return']:.1f}, {end}")
     return 0
 

@@ -45,3 +45,35 @@ fn replay_of_box2d_trace_agrees_for_the_pinned_number_of_steps() {
         );
     }
 }
+
+/// The first 200 steps of a tuned-A2C gait that falls in Box2D (docs/solve/both seed 227's best
+/// policy on development seed 1003), recorded state by state in Gymnasium 1.4.0 by
+/// `bash scripts/gymnasium.sh scripts/gymnasium_states.py --policy
+/// docs/solve/both/a2c-tuned-both-227/best-policy.json --first-seed 1003 --max-steps 200
+/// --digits 7 --out tests/fixtures/box2d_states.json`.
+const BOX2D_STATES: &str = include_str!("fixtures/box2d_states.json");
+
+/// Our mean one-step error in the hull's angular velocity on those states (rad/s), as measured
+/// with the default physics and with Box2D's angular slop on the joint limits. They may only go
+/// down (docs/PHYSICS.md, *The one-step replay*).
+const PINNED_HULL_W_ERROR: [f32; 2] = [0.74, 0.161];
+
+#[test]
+fn one_step_error_on_box2d_states_stays_within_the_pinned_bound() {
+    use walker_lab::env::state_replay::{replay_episode, ErrorSummary, Recording};
+    use walker_lab::env::PhysicsSettings;
+    let rec = Recording::parse(BOX2D_STATES).unwrap();
+    let ep = &rec.episodes[0];
+    assert_eq!(ep.steps.len(), 200);
+    let slop = PhysicsSettings { limit_slop: 0.0349, ..PhysicsSettings::default() };
+    let errors: Vec<f32> = [PhysicsSettings::default(), slop]
+        .iter()
+        .map(|p| ErrorSummary::of(&replay_episode(p, ep)).unwrap().hull_velocity_mean[2])
+        .collect();
+    for (e, pinned) in errors.iter().zip(PINNED_HULL_W_ERROR) {
+        assert!(*e <= pinned, "hull ω error {e} rad/s, pinned {pinned}: {errors:?}");
+    }
+    // The finding the pins record: Box2D's resting knees sit in the slop past their limits, and
+    // a port without it pushes them back (at least 3× the error).
+    assert!(errors[0] > 3.0 * errors[1], "{errors:?}");
+}
