@@ -55,13 +55,15 @@ def terrain(u):
     return {"x": [float(x) for x in u.terrain_x], "y": [float(y) for y in u.terrain_y], "obstacles": obstacles}
 
 
-def record(policy, seed, hardcore, max_steps=None):
+def record(policy, seed, hardcore, max_steps=None, continuous=True):
     import gymnasium as gym
 
     env = gym.make("BipedalWalker-v3", hardcore=hardcore)
     try:
         obs, _ = env.reset(seed=seed)
         u = env.unwrapped
+        # Box2D's time-of-impact handling (on in Gymnasium): off only to measure what it does.
+        u.world.continuousPhysics = continuous
         ep = {"seed": seed, "terrain": terrain(u), "steps": []}
         ret = 0.0
         while True:
@@ -101,6 +103,8 @@ def main():
     ap.add_argument("--hardcore", action="store_true", help="hardcore terrain")
     ap.add_argument("--max-steps", type=int, help="end each episode's recording after this many steps")
     ap.add_argument("--digits", type=int, help="round every number to this many significant digits (for a small fixture)")
+    ap.add_argument("--no-continuous", action="store_true",
+                    help="turn off Box2D's continuous collision (time-of-impact sub-steps), which Gymnasium leaves on")
     ap.add_argument("--out", required=True, help="where to write the recording (JSON)")
     a = ap.parse_args()
     if a.episodes < 1:
@@ -120,11 +124,12 @@ def main():
         return 2
     import gymnasium
 
-    eps = [record(policy, s, a.hardcore, a.max_steps) for s in range(a.first_seed, a.first_seed + a.episodes)]
+    eps = [record(policy, s, a.hardcore, a.max_steps, not a.no_continuous)
+           for s in range(a.first_seed, a.first_seed + a.episodes)]
     if a.digits:
         eps = rounded(eps, a.digits)
     out = {"format": FORMAT, "version": VERSION, "gymnasium": gymnasium.__version__, "policy": a.policy,
-           "hardcore": a.hardcore, "episodes": eps}
+           "hardcore": a.hardcore, "continuous": not a.no_continuous, "episodes": eps}
     with open(a.out, "w", encoding="utf-8") as f:
         json.dump(out, f)
     for e in eps:

@@ -60,12 +60,12 @@ const PINNED_HULL_W_ERROR: [f32; 2] = [0.74, 0.161];
 
 #[test]
 fn one_step_error_on_box2d_states_stays_within_the_pinned_bound() {
-    use walker_lab::env::state_replay::{replay_episode, ErrorSummary, Recording};
+    use walker_lab::env::state_replay::{replay_episode, ErrorSummary, Recording, BOX2D_ANGULAR_SLOP};
     use walker_lab::env::PhysicsSettings;
     let rec = Recording::parse(BOX2D_STATES).unwrap();
     let ep = &rec.episodes[0];
     assert_eq!(ep.steps.len(), 200);
-    let slop = PhysicsSettings { limit_slop: 0.0349, ..PhysicsSettings::default() };
+    let slop = PhysicsSettings { limit_slop: BOX2D_ANGULAR_SLOP, ..PhysicsSettings::default() };
     let errors: Vec<f32> = [PhysicsSettings::default(), slop]
         .iter()
         .map(|p| ErrorSummary::of(&replay_episode(p, ep)).unwrap().hull_velocity_mean[2])

@@ -266,6 +266,8 @@ fn replay_states(
     ranked.sort_by(|a, b| b.1.max_joint_speed().total_cmp(&a.1.max_joint_speed()));
     ranked.truncate(worst);
     let fell = rec.episodes.iter().filter(|e| e.fell).count();
+    // Past the limit by more than twice the slop: beyond where Box2D's position correction holds a knee.
+    let past = rec.episodes.iter().map(|e| e.knees_past_limit(2.0 * state_replay::BOX2D_ANGULAR_SLOP)).sum::<usize>();
     if json_out {
         for (name, s) in &rows {
             println!("{}", json!({ "states": path, "steps": name, "error": s }));
@@ -281,7 +283,7 @@ fn replay_states(
         println!(
             "{}",
             json!({ "summary": "replay_states", "states": path, "episodes": rec.episodes.len(), "fell": fell,
-            "steps": all.len(), "floor": floor, "physics": physics })
+            "steps": all.len(), "knees_past_limit": past, "floor": floor, "physics": physics })
         );
         return Ok(());
     }
@@ -291,6 +293,10 @@ fn replay_states(
         rec.episodes.len(),
         all.len(),
         if floor { "our own" } else { "Box2D's" }
+    );
+    println!(
+        "knees more than twice Box2D's slop past their limit (foot strikes solved in a time-of-impact sub-step): {past} of {} knee-steps",
+        2 * all.len()
     );
     println!(
         "{:<32} {:>6}  {:>15}  {:>15}  {:>15}  {:>17}  {:>9}  {:>8}",
