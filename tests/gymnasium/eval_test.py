@@ -9,6 +9,8 @@
    port, on 5 seeds: ≥ 300 in both, no falls, means within 15.
 3. A truncated, a tampered and a future-version file are refused with exit status 2 and the
    reason.
+4. scripts/gymnasium_states.py's recordings are what `wl replay --states` reads: the shipped
+   walker's first 40 steps, replayed one step at a time, and its refusals.
 """
 import json
 import os
@@ -26,6 +28,7 @@ import gymnasium_eval as ge  # noqa: E402
 WL = os.path.abspath(sys.argv[1])
 SHIPPED = os.path.join(ROOT, "www", "pretrained", "walker.json")
 EVAL = os.path.join(ROOT, "scripts", "gymnasium_eval.py")
+STATES = os.path.join(ROOT, "scripts", "gymnasium_states.py")
 
 
 def wl(*args, stdin=None):
@@ -107,6 +110,25 @@ def main():
             r = subprocess.run([sys.executable, EVAL, "--policy", bad, "--episodes", "1"], capture_output=True, text=True)
             assert r.returncode == 2 and reason in r.stderr, f"{name}: exit {r.returncode}, {r.stderr!r}"
         print("gymnasium_eval refuses truncated, tampered and future-version files")
+
+        # 4. The state recorder and the one-step replay agree on the format.
+        rec = os.path.join(tmp, "states.json")
+        subprocess.run([sys.executable, STATES, "--policy", SHIPPED, "--first-seed", "2", "--max-steps", "40", "--out", rec],
+                       capture_output=True, text=True, check=True)
+        ep = json.load(open(rec))["episodes"][0]
+        assert len(ep["steps"]) == 40 and all(len(s["bodies"]) == 5 and all(len(b) == 6 for b in s["bodies"]) for s in ep["steps"])
+        assert len(ep["final"]) == 5 and len(ep["terrain"]["x"]) == len(ep["terrain"]["y"]) == 200, ep["terrain"].keys()
+        out = [json.loads(x) for x in wl("replay", "--states", rec, "--json").splitlines()]
+        summary = out[-1]
+        assert summary["summary"] == "replay_states" and summary["steps"] == 40 and summary["episodes"] == 1, summary
+        err = next(x for x in out if x.get("steps") == "all steps")["error"]
+        # The shipped walker's gait carries over: our one-step error on its states is small.
+        assert err["hull_velocity_mean"][2] < 0.5 and err["joint_speed_mean"] < 3.0, err
+        r = subprocess.run([sys.executable, STATES, "--policy", SHIPPED, "--episodes", "0", "--out", rec], capture_output=True, text=True)
+        assert r.returncode == 2 and "--episodes 0" in r.stderr, (r.returncode, r.stderr)
+        r = subprocess.run([WL, "replay", "--states", SHIPPED], capture_output=True, text=True)
+        assert r.returncode != 0 and "not a Box2D state recording" in r.stderr, (r.returncode, r.stderr)
+        print(f"gymnasium_states records what wl replay --states reads (the shipped walker's hull-ω error {err['hull_velocity_mean'][2]:.3f} rad/s)")
     print("gymnasium tests ok")
 
 
