@@ -1,5 +1,5 @@
-//! The CLI: one file per subcommand (`train`, `sweep`, `report`, `run_job`, `eval`, `bench`, `env_cmds`),
-//! and the plumbing they share, which imports no command file: the shared flags (`args`), one
+//! The CLI: one file per subcommand (`train`, `sweep`, `report`, `run_job`, `eval`, `bench`, `env_cmds`, with
+//! `state_replay` for `replay --states`), and the plumbing they share, which imports no command file: the shared flags (`args`), one
 //! training run (`run`), a resumable batch of runs (`batch`), its plots and tables (`batch_outputs`) and its runs as a plan (`plan`), threads (`parallel`), text output
 //! (`print`), SVG plots (`plot`) and scores in Gymnasium's own env (`gymnasium`).
 
@@ -18,5 +18,6 @@ pub mod print;
 pub mod report;
 pub mod run;
 pub mod run_job;
+pub mod state_replay;
 pub mod sweep;
 pub mod train;
