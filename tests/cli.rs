@@ -240,6 +240,37 @@ fn replay_takes_a_recorded_gymnasium_trace_and_refuses_a_bad_one_by_step_and_fie
 }
 
 #[test]
+fn replay_states_reads_a_box2d_recording_and_refuses_bad_input_by_name() {
+    // The committed 200 steps of a falling gait (tests/replay_box2d.rs).
+    let good = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/box2d_states.json");
+    for extra in [&[][..], &["--floor"][..]] {
+        let o = wl(&[&["replay", "--states", good, "--json", "--worst", "3"][..], extra].concat());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let out = String::from_utf8_lossy(&o.stdout);
+        let lines: Vec<serde_json::Value> = out.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+        let summary = lines.last().unwrap();
+        assert_eq!(
+            (summary["steps"].as_u64(), summary["floor"].as_bool()),
+            (Some(200), Some(!extra.is_empty())),
+            "{summary}"
+        );
+        assert_eq!(lines.iter().filter(|l| l.get("worst").is_some()).count(), 3);
+        let all = lines.iter().find(|l| l["steps"] == "all steps").unwrap();
+        let w = all["error"]["hull_velocity_mean"][2].as_f64().unwrap();
+        // Box2D's states: our error is well above the teleport's own floor.
+        assert!(if extra.is_empty() { w > 0.2 } else { w < 0.1 }, "{extra:?}: hull ω error {w}");
+    }
+    let dir = tmp("states");
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, r#"{"format":"walker-lab-box2d-states","version":7,"hardcore":false,"episodes":[]}"#).unwrap();
+    refused(&["replay", "--states", bad.to_str().unwrap()], "version 7 is not supported");
+    refused(&["replay", "--states", "/nonexistent/states.json"], "--states /nonexistent/states.json");
+    refused(&["replay", "--floor"], "--states");
+    refused(&["replay", "--states", good, "--trace", good], "cannot be used with");
+}
+
+#[test]
 fn a_non_finite_flag_and_a_minibatch_larger_than_the_rollout_are_refused_by_name() {
     for (flag, v, knob) in [("--lr", "nan", "actor_lr"), ("--gamma", "inf", "gamma"), ("--lambda", "-inf", "lambda")] {
         let arg = format!("{flag}={v}");
