@@ -85,6 +85,14 @@ def record(policy, seed, hardcore, max_steps=None, continuous=True):
         env.close()
 
 
+def recording(policy_path, episodes, hardcore, continuous=True):
+    """The file `wl replay --states` reads (`env::state_replay::Recording`)."""
+    import gymnasium
+
+    return {"format": FORMAT, "version": VERSION, "gymnasium": gymnasium.__version__, "policy": policy_path,
+            "hardcore": hardcore, "continuous": continuous, "episodes": episodes}
+
+
 def rounded(v, digits):
     if isinstance(v, float):
         return float(f"{v:.{digits}g}")
@@ -122,14 +130,11 @@ def main():
     except gymnasium_eval.PolicyError as e:
         print(f"{a.policy}: {e}", file=sys.stderr)
         return 2
-    import gymnasium
-
     eps = [record(policy, s, a.hardcore, a.max_steps, not a.no_continuous)
            for s in range(a.first_seed, a.first_seed + a.episodes)]
     if a.digits:
         eps = rounded(eps, a.digits)
-    out = {"format": FORMAT, "version": VERSION, "gymnasium": gymnasium.__version__, "policy": a.policy,
-           "hardcore": a.hardcore, "continuous": not a.no_continuous, "episodes": eps}
+    out = recording(a.policy, eps, a.hardcore, not a.no_continuous)
     with open(a.out, "w", encoding="utf-8") as f:
         json.dump(out, f)
     for e in eps:

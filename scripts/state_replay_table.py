@@ -99,8 +99,7 @@ def main():
         if not os.path.exists(path):
             _, pol = gymnasium_eval.load(os.path.join(ROOT, policy))
             eps = [gymnasium_states.record(pol, s, False) for s in range(a.first_seed, a.first_seed + a.episodes)]
-            rec = {"format": gymnasium_states.FORMAT, "version": gymnasium_states.VERSION, "policy": policy,
-                   "hardcore": False, "episodes": eps}
+            rec = gymnasium_states.recording(policy, eps, False)
             with open(path, "w", encoding="utf-8") as f:
                 json.dump(rec, f)
         with open(path, encoding="utf-8") as f:

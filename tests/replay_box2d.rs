@@ -60,7 +60,8 @@ const PINNED_HULL_W_ERROR: [f32; 2] = [0.74, 0.161];
 
 #[test]
 fn one_step_error_on_box2d_states_stays_within_the_pinned_bound() {
-    use walker_lab::env::state_replay::{replay_episode, ErrorSummary, Recording, BOX2D_ANGULAR_SLOP};
+    use walker_lab::env::physics::BOX2D_ANGULAR_SLOP;
+    use walker_lab::env::state_replay::{replay_episode, ErrorSummary, Recording};
     use walker_lab::env::PhysicsSettings;
     let rec = Recording::parse(BOX2D_STATES).unwrap();
     let ep = &rec.episodes[0];

@@ -3,6 +3,7 @@
 //! worst steps.
 
 use serde_json::json;
+use walker_lab::env::physics::BOX2D_ANGULAR_SLOP;
 use walker_lab::env::state_replay::{self, ErrorSummary, Recording, StepError};
 use walker_lab::env::PhysicsSettings;
 
@@ -47,7 +48,7 @@ pub fn replay_states(
     ranked.truncate(worst);
     let fell = rec.episodes.iter().filter(|e| e.fell).count();
     // Past the limit by more than twice the slop: beyond where Box2D's position correction holds a knee.
-    let past = rec.episodes.iter().map(|e| e.knees_past_limit(2.0 * state_replay::BOX2D_ANGULAR_SLOP)).sum::<usize>();
+    let past = rec.episodes.iter().map(|e| e.knees_past_limit(2.0 * BOX2D_ANGULAR_SLOP)).sum::<usize>();
     if json_out {
         for (name, s) in &rows {
             println!("{}", json!({ "states": path, "steps": name, "error": s }));

@@ -275,7 +275,7 @@ impl BipedalWalker {
         if self.world.touching(robot.hull_collider) {
             self.game_over = true;
         }
-        let shins = [robot.leg_colliders[1], robot.leg_colliders[3]];
+        let shins = robot.shins();
         self.leg_contact = if self.config.physics.box2d_contact_flags {
             let (world, flags, step) = (&self.world, &mut self.contact_flags, self.steps);
             std::array::from_fn(|i| flags[i].update(&world.terrain_contacts(shins[i]), step))

@@ -32,6 +32,9 @@ pub const FPS: f32 = 50.0;
 pub const JOINT_REF: [f32; 4] = [-0.05, 0.0, 0.05, 0.0];
 pub const HIP_LIMITS: [f32; 2] = [-0.8, 1.1];
 pub const KNEE_LIMITS: [f32; 2] = [-1.6, -0.1];
+/// Box2D's angular slop (`b2_angularSlop`, 2°): it corrects a joint limit only beyond it, so a
+/// joint held against its limit rests this far past it (`PhysicsSettings::limit_slop`).
+pub const BOX2D_ANGULAR_SLOP: f32 = 0.0349;
 
 const TERRAIN_GROUP: Group = Group::GROUP_1;
 const ROBOT_GROUP: Group = Group::GROUP_6;
@@ -95,6 +98,13 @@ fn sub(a: [f32; 2], b: [f32; 2]) -> [f32; 2] {
 /// Velocity of a point at offset `r` from a point moving with `v`, on a body spinning at `w`.
 fn carry(v: [f32; 2], w: f32, r: [f32; 2]) -> [f32; 2] {
     [v[0] - w * r[1], v[1] + w * r[0]]
+}
+
+impl Robot {
+    /// The shins' colliders (leg −1, leg +1): the ones whose ground contact is observed.
+    pub fn shins(&self) -> [ColliderHandle; 2] {
+        [self.leg_colliders[1], self.leg_colliders[3]]
+    }
 }
 
 impl WalkerWorld {

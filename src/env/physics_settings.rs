@@ -39,7 +39,8 @@ pub struct PhysicsSettings {
     pub contact_skin: f32,
     /// A manifold point closer than this (geometric distance, metres) counts as touching.
     pub touch_distance: f32,
-    /// Extra room beyond each joint limit, radians (Box2D's angular slop is 0.0349).
+    /// Extra room beyond each joint limit, radians (Box2D's angular slop is
+    /// `physics::BOX2D_ANGULAR_SLOP`, 0.0349).
     pub limit_slop: f32,
     /// Ground as one polyline (true) or 199 separate segments (false; ghost collisions).
     pub terrain_polyline: bool,

@@ -17,9 +17,6 @@ use super::physics::{BodyState, PhysicsSettings, WalkerWorld, KNEE_LIMITS};
 use super::randomization::Perturbation;
 use super::terrain::Terrain;
 
-/// Box2D's angular slop (`b2_angularSlop`, 2°): it corrects a joint limit only beyond it.
-pub const BOX2D_ANGULAR_SLOP: f32 = 0.0349;
-
 /// The recording's `format` field and the version this reads.
 pub const FORMAT: &str = "walker-lab-box2d-states";
 pub const VERSION: u32 = 1;
@@ -165,7 +162,7 @@ impl StepError {
 /// Replays one recorded episode step by step from Box2D's states (see the module docs).
 pub fn replay_episode(settings: &PhysicsSettings, ep: &RecordedEpisode) -> Vec<StepError> {
     let mut world = WalkerWorld::new(settings, &ep.terrain.to_terrain(), &SPAWN, Perturbation::NOMINAL);
-    let shins = [world.robot.leg_colliders[1], world.robot.leg_colliders[3]];
+    let shins = world.robot.shins();
     (0..ep.steps.len())
         .map(|t| {
             let step = &ep.steps[t];
@@ -184,7 +181,7 @@ pub fn replay_episode(settings: &PhysicsSettings, ep: &RecordedEpisode) -> Vec<S
 /// perfect copy of our own physics would show (`wl replay --states FILE --floor`).
 pub fn own_episode(settings: &PhysicsSettings, ep: &RecordedEpisode) -> RecordedEpisode {
     let mut world = WalkerWorld::new(settings, &ep.terrain.to_terrain(), &SPAWN, Perturbation::NOMINAL);
-    let shins = [world.robot.leg_colliders[1], world.robot.leg_colliders[3]];
+    let shins = world.robot.shins();
     world.set_body_states(&ep.steps[0].bodies);
     let steps = ep
         .steps
