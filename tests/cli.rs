@@ -40,10 +40,24 @@ fn periodic_evaluation_keeps_the_best_policy_and_scores_it_on_held_out_seeds() {
     let best_mean = evals.iter().map(|e| e["mean"].as_f64().unwrap()).fold(f64::MIN, f64::max);
     assert_eq!(summary["best"]["at"]["mean"].as_f64().unwrap(), best_mean);
     assert_eq!(summary["best"]["eval"]["episodes"], 2);
-    // The best policy is a valid policy file that eval plays.
+    // Each evaluation records the share of steps each joint spent at its two limits.
+    for e in evals {
+        let shares = e["at_limit"].as_array().unwrap_or_else(|| panic!("{e}"));
+        assert_eq!(shares.len(), 4, "{e}");
+        assert!(shares.iter().flat_map(|j| j.as_array().unwrap()).all(|v| (0.0..=1.0).contains(&v.as_f64().unwrap())));
+    }
+    // The best policy is a valid policy file that eval plays, and eval gives the same shares.
     let best = out.join("best-policy.json");
-    let o = wl(&["eval", "--policy", best.to_str().unwrap(), "--episodes", "2", "--json"]);
+    let o = wl(&["eval", "--policy", best.to_str().unwrap(), "--episodes", "2", "--first-seed", "1000000", "--json"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let eval: serde_json::Value =
+        serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap();
+    let names = ["hip 0", "knee 0", "hip 1", "knee 1"];
+    let by_name: Vec<_> = names.iter().map(|n| eval["at_limit"][n].clone()).collect();
+    assert_eq!(serde_json::Value::from(by_name), summary["best"]["at"]["at_limit"], "{eval}");
+    let text = String::from_utf8_lossy(&wl(&["eval", "--policy", best.to_str().unwrap(), "--episodes", "2"]).stdout)
+        .to_string();
+    assert!(text.contains("steps at a joint limit (lower / upper): hip 0 "), "{text}");
     let _ = std::fs::remove_dir_all(&out);
 }
 

@@ -159,3 +159,48 @@ fn longer_and_wider_legs_are_built_as_drawn_with_the_feet_starting_where_they_di
     let e = with(Randomization { leg_length: [0.4, 1.0], ..Randomization::NOMINAL }).validate().unwrap_err();
     assert!(e.contains("physics.randomize.leg_length"), "{e}");
 }
+
+#[test]
+fn a_slop_range_draws_one_slop_per_episode_each_the_same_as_setting_it_directly() {
+    let range = with(Randomization { limit_slop: Some([0.0, 0.07]), ..Randomization::NOMINAL });
+    let mut env = BipedalWalker::new(range.clone());
+    let slops: Vec<f32> = (0..30)
+        .map(|seed| {
+            env.reset(seed);
+            env.perturbation().limit_slop.expect("a slop per episode")
+        })
+        .collect();
+    assert!(slops.iter().all(|s| (0.0..=0.07).contains(s)), "{slops:?}");
+    assert!(slops.iter().any(|&s| s < 0.02) && slops.iter().any(|&s| s > 0.05), "{slops:?}");
+    // Drawn last: the other factors' draws are as without it.
+    let dynamics = Randomization { friction: [0.7, 1.3], torque: [0.8, 1.2], ..Randomization::NOMINAL };
+    let mut a = BipedalWalker::new(with(dynamics.clone()));
+    let mut b = BipedalWalker::new(with(Randomization { limit_slop: Some([0.0, 0.07]), ..dynamics }));
+    for seed in 0..10 {
+        a.reset(seed);
+        b.reset(seed);
+        let (pa, pb) = (a.perturbation(), b.perturbation());
+        assert_eq!((pa.friction, pa.torque, pa.limit_slop), (pb.friction, pb.torque, None), "seed {seed}");
+    }
+    // A range of one value: the bits of setting that slop directly; of zero, the nominal bits.
+    let only = |s: f32| with(Randomization { limit_slop: Some([s, s]), ..Randomization::NOMINAL });
+    let direct = EnvConfig {
+        physics: PhysicsSettings { limit_slop: 0.0349, ..PhysicsSettings::default() },
+        ..EnvConfig::default()
+    };
+    let nominal = trajectory_checksum(&EnvConfig::default(), 0, 800);
+    assert_eq!(trajectory_checksum(&only(0.0349), 0, 800), trajectory_checksum(&direct, 0, 800));
+    assert_ne!(trajectory_checksum(&direct, 0, 800), nominal);
+    assert_eq!(trajectory_checksum(&only(0.0), 0, 800), nominal);
+    // Left out of the JSON while none; bad ranges are refused by name and value.
+    assert!(!serde_json::to_string(&Randomization::NOMINAL).unwrap().contains("limit_slop"));
+    for (bad, says) in [
+        ([0.05, 0.01], "low end 0.05 is above its high end 0.01"),
+        ([0.0, 0.2], "physics.randomize.limit_slop"),
+        ([f32::NAN, 0.05], "physics.randomize.limit_slop"),
+        ([-0.01, 0.05], "physics.randomize.limit_slop"),
+    ] {
+        let e = with(Randomization { limit_slop: Some(bad), ..Randomization::NOMINAL }).physics.validate().unwrap_err();
+        assert!(e.contains(says), "{bad:?}: {e}");
+    }
+}

@@ -9,7 +9,7 @@ use serde_json::json;
 use walker_lab::algo::policy_file::PolicyFile;
 use walker_lab::algo::AlgoConfig;
 use walker_lab::env::bipedal_walker::OBS_DIM;
-use walker_lab::env::episodes::Summary;
+use walker_lab::env::episodes::{limit_shares, Summary};
 use walker_lab::env::Observation;
 
 use super::args::{parse_physics, RunArgs};
@@ -56,13 +56,17 @@ pub fn eval(a: EvalArgs) -> Result<(), String> {
     let reports = evaluate_parallel(&policy, &env, a.first_seed..end, a.threads)?;
     let s = Summary::of(&reports);
     let solved = solved(&s);
+    let limits = limit_shares(&reports);
     if a.json {
         for r in &reports {
             println!("{}", serde_json::to_string(r).expect("json"));
         }
+        let at_limit: serde_json::Map<String, serde_json::Value> =
+            JOINTS.iter().zip(limits).map(|(name, lo_hi)| (name.to_string(), json!(lo_hi))).collect();
         println!(
             "{}",
-            json!({ "summary": "eval", "policy": a.policy, "algo": file.algo, "hardcore": env.hardcore, "result": s, "solved": solved })
+            json!({ "summary": "eval", "policy": a.policy, "algo": file.algo, "hardcore": env.hardcore, "result": s,
+                    "at_limit": at_limit, "solved": solved })
         );
     } else {
         for r in &reports {
@@ -81,9 +85,18 @@ pub fn eval(a: EvalArgs) -> Result<(), String> {
             100.0 * s.share_fell,
             if solved { "solved" } else { "not solved (needs mean ≥ 300 over ≥ 100 episodes)" }
         );
+        let shares: Vec<String> = JOINTS
+            .iter()
+            .zip(limits)
+            .map(|(name, [lo, hi])| format!("{name} {:.0}% / {:.0}%", 100.0 * lo, 100.0 * hi))
+            .collect();
+        println!("steps at a joint limit (lower / upper): {}", shares.join(", "));
     }
     Ok(())
 }
+
+/// The joints in `EpisodeReport::limit_steps`' order.
+const JOINTS: [&str; 4] = ["hip 0", "knee 0", "hip 1", "knee 1"];
 
 /// Prints a preset's full config as JSON (the fields `--set` accepts).
 #[derive(Args)]

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use walker_lab::algo::checkpoint::Checkpoint;
 use walker_lab::algo::policy_file::PolicyFile;
 use walker_lab::algo::{self, evaluate_in_blocks, AlgoConfig, EpisodeRecord, Policy, Preset, QTableStats, Trainer};
-use walker_lab::env::episodes::{EpisodeReport, Summary};
+use walker_lab::env::episodes::{limit_shares, EpisodeReport, Summary};
 use walker_lab::env::EnvConfig;
 
 use super::checkpointing::{self, Checkpointing, CurvePoint, Progress, RunFiles};
@@ -119,6 +119,10 @@ pub struct EvalPoint {
     /// then the episodes it played, whose mean this is (absent when it played them all).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stopped_after: Option<u64>,
+    /// The share of the episodes' steps each joint (hip 0, knee 0, hip 1, knee 1) was at its
+    /// lower and upper limit (`env::episodes::limit_shares`); absent in runs written before it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at_limit: Option<[[f64; 2]; 4]>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -357,16 +361,19 @@ fn periodic_evaluation(
         std: s.std,
         share_300: s.share_300,
         stopped_after: stopped.then_some(episodes.len() as u64),
+        at_limit: Some(limit_shares(&episodes)),
     };
     if opts.progress {
         bar.suspend(|| {
             eprintln!(
-                "evaluation at iteration {} ({} steps): {:.1} ± {:.1}, ≥ 300 {:.0}%{}",
+                "evaluation at iteration {} ({} steps): {:.1} ± {:.1}, ≥ 300 {:.0}%, hips at their upper limit {:.0}% / {:.0}%{}",
                 point.iteration,
                 point.global_step,
                 s.mean,
                 s.std,
                 100.0 * s.share_300,
+                100.0 * limit_shares(&episodes)[0][1],
+                100.0 * limit_shares(&episodes)[2][1],
                 point
                     .stopped_after
                     .map_or(String::new(), |n| format!(" (stopped after {n} episodes: it cannot solve)"))

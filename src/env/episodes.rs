@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::bipedal_walker::{Action, BipedalWalker, EnvConfig, EnvError, Observation, FINISH_X, REWARD_THRESHOLD};
 use super::heuristic::{Heuristic, HeuristicParams};
+use super::physics::joint_limits;
 use super::rng::{Draws, RecordedDraws};
 use crate::hash::Fnv1a;
 use crate::random::Rng;
@@ -20,7 +21,14 @@ pub struct EpisodeReport {
     pub final_x: f32,
     pub fell: bool,
     pub finished: bool,
+    /// Steps after which each joint (hip 0, knee 0, hip 1, knee 1) was at or past its lower
+    /// and its upper limit ([`AT_LIMIT`]). A gait that holds a hip against its limit most of
+    /// the time seldom carries over to Box2D (`docs/PHYSICS.md`, *Gaits that lean on a limit*).
+    pub limit_steps: [[u32; 2]; 4],
 }
+
+/// A joint within this much of a limit, or past it, is at that limit (rad).
+pub const AT_LIMIT: f32 = 0.005;
 
 /// Runs one episode with `policy(obs) -> action` from `reset(seed)` to its end.
 /// Panics on a non-finite action: for the scripted controllers, which never produce one.
@@ -36,11 +44,17 @@ pub fn try_run_episode(
 ) -> Result<EpisodeReport, EnvError> {
     let mut obs = env.reset(seed);
     let mut ret = 0.0;
+    let mut limit_steps = [[0u32; 2]; 4];
     loop {
         let action = policy(&obs);
         let step = env.step(&action)?;
         ret += step.reward;
         obs = step.obs;
+        for (j, counts) in limit_steps.iter_mut().enumerate() {
+            let (angle, [lo, hi]) = (env.world().joint(j).0, joint_limits(j));
+            counts[0] += (angle <= lo + AT_LIMIT) as u32;
+            counts[1] += (angle >= hi - AT_LIMIT) as u32;
+        }
         if step.terminated || step.truncated {
             let final_x = env.hull_position()[0];
             return Ok(EpisodeReport {
@@ -50,6 +64,7 @@ pub fn try_run_episode(
                 final_x,
                 fell: step.terminated && step.reward == super::bipedal_walker::FALL_REWARD,
                 finished: final_x as f64 > FINISH_X,
+                limit_steps,
             });
         }
     }
@@ -114,6 +129,15 @@ impl Summary {
             mean_final_x: reports.iter().map(|r| r.final_x as f64).sum::<f64>() / n,
         }
     }
+}
+
+/// The share of all the episodes' steps after which each joint (hip 0, knee 0, hip 1, knee 1)
+/// was at its lower and its upper limit (`EpisodeReport::limit_steps`).
+pub fn limit_shares(reports: &[EpisodeReport]) -> [[f64; 2]; 4] {
+    let steps = reports.iter().map(|r| r.length as f64).sum::<f64>().max(1.0);
+    std::array::from_fn(|j| {
+        std::array::from_fn(|side| reports.iter().map(|r| r.limit_steps[j][side] as f64).sum::<f64>() / steps)
+    })
 }
 
 /// Joint speeds one step after a full action from the spawn pose (spec §18):

@@ -36,6 +36,16 @@ pub const KNEE_LIMITS: [f32; 2] = [-1.6, -0.1];
 /// joint held against its limit rests this far past it (`PhysicsSettings::limit_slop`).
 pub const BOX2D_ANGULAR_SLOP: f32 = 0.0349;
 
+/// Joint `j`'s limits (hip 0, knee 0, hip 1, knee 1), in Box2D's convention (child − parent −
+/// reference, as [`WalkerWorld::joint`] reads it).
+pub fn joint_limits(j: usize) -> [f32; 2] {
+    if j % 2 == 0 {
+        HIP_LIMITS
+    } else {
+        KNEE_LIMITS
+    }
+}
+
 const TERRAIN_GROUP: Group = Group::GROUP_1;
 const ROBOT_GROUP: Group = Group::GROUP_6;
 
@@ -219,9 +229,14 @@ impl WalkerWorld {
                 legs.push(h);
             }
             let (thigh, shin) = (legs[jh], legs[jk]);
-            joints.push(world.impulse_joints.insert(hull, thigh, revolute(settings, jh, [0.0, LEG_DOWN], leg_h), true));
+            joints.push(world.impulse_joints.insert(
+                hull,
+                thigh,
+                revolute(settings, &p, jh, [0.0, LEG_DOWN], leg_h),
+                true,
+            ));
             let knee_anchor = [0.0, -leg_h / 2.0];
-            joints.push(world.impulse_joints.insert(thigh, shin, revolute(settings, jk, knee_anchor, leg_h), true));
+            joints.push(world.impulse_joints.insert(thigh, shin, revolute(settings, &p, jk, knee_anchor, leg_h), true));
         }
 
         let robot = Robot {
@@ -357,11 +372,11 @@ fn spawn_lift(state: &RobotState, leg_length: f32) -> f32 {
     (leg_length - 1.0) * drop(0).max(drop(1))
 }
 
-fn revolute(settings: &PhysicsSettings, j: usize, anchor1: [f32; 2], leg_h: f32) -> RevoluteJoint {
+fn revolute(settings: &PhysicsSettings, p: &Perturbation, j: usize, anchor1: [f32; 2], leg_h: f32) -> RevoluteJoint {
     // Identity joint frames: rapier's angle is θ_child − θ_parent, so the limits are shifted by
     // the Box2D reference angle, and widened by Box2D's slop.
-    let [lo, hi] = if j % 2 == 0 { HIP_LIMITS } else { KNEE_LIMITS };
-    let (r, slop) = (JOINT_REF[j], settings.limit_slop);
+    let [lo, hi] = joint_limits(j);
+    let (r, slop) = (JOINT_REF[j], p.limit_slop.unwrap_or(settings.limit_slop));
     RevoluteJointBuilder::new()
         .local_anchor1(Vector::new(anchor1[0], anchor1[1]))
         .local_anchor2(Vector::new(0.0, leg_h / 2.0))

@@ -1,6 +1,6 @@
 //! Domain randomisation: the ranges of factors on the nominal physics (ground friction, motor
-//! torque cap, body densities), on the legs' geometry, and the solvers (substeps × PGS iterations) that
-//! `PhysicsSettings::randomize` gives, and one episode's draw of them, which `physics.rs`
+//! torque cap, body densities), on the legs' geometry, the solvers (substeps × PGS iterations),
+//! grounds and joint-limit slop that `PhysicsSettings::randomize` gives, and one episode's draw of them, which `physics.rs`
 //! applies when it builds the world.
 
 use serde::{Deserialize, Serialize};
@@ -42,6 +42,14 @@ pub struct Randomization {
     /// the JSON while empty.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub grounds: Vec<[f32; 2]>,
+    /// A range of extra room beyond every joint limit, in radians (`PhysicsSettings::limit_slop`):
+    /// every episode's joints take one value, uniform in it (none: the settings' own). Box2D
+    /// lets a joint held against its limit rest anywhere up to its angular slop past it, and
+    /// where depends on how fast it got there (it decides a limit's state once per step); a
+    /// gait trained across the range cannot lean on one exact stop (`docs/PHYSICS.md`, *The
+    /// one-step replay*). Left out of the JSON while none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit_slop: Option<[f32; 2]>,
 }
 
 impl Randomization {
@@ -62,6 +70,7 @@ impl Randomization {
         leg_width: [1.0, 1.0],
         solvers: Vec::new(),
         grounds: Vec::new(),
+        limit_slop: None,
     };
 }
 
@@ -107,13 +116,23 @@ impl Randomization {
             let ground = serde_json::json!({ "contact_hz": hz, "contact_damping": damping });
             check_knobs(&format!("physics.randomize.grounds[{i}]"), &ground_knobs, &ground)?;
         }
+        // The same range as the settings' own slop, for both ends.
+        if let Some(range) = self.limit_slop {
+            let slop: Vec<Knob> =
+                PHYSICS_KNOBS.iter().filter(|k| k.name == "limit_slop").map(|k| k.list(2, 2)).collect();
+            check_knobs("physics.randomize", &slop, &serde_json::json!({ "limit_slop": range }))?;
+        }
+        let slop = self.limit_slop.map(|r| ("limit_slop", r));
         for (name, [lo, hi]) in [
             ("friction", self.friction),
             ("torque", self.torque),
             ("density", self.density),
             ("leg_length", self.leg_length),
             ("leg_width", self.leg_width),
-        ] {
+        ]
+        .into_iter()
+        .chain(slop)
+        {
             if lo > hi {
                 return Err(format!("physics.randomize.{name}: the range's low end {lo} is above its high end {hi}"));
             }
@@ -122,15 +141,16 @@ impl Randomization {
     }
 
     /// One episode's factors, each uniform in its range, then its solver, then the geometry,
-    /// then the ground (each drawn after the ones before it existed, so the draws of configs
-    /// written before it are unchanged).
+    /// then the ground, then the limits' slop (each drawn after the ones before it existed, and
+    /// the slop only when it is given, so the draws of configs written before it are unchanged).
     pub fn draw(&self, rng: &mut Rng) -> Perturbation {
         let u = |rng: &mut Rng, [lo, hi]: [f32; 2]| lo + (hi - lo) * rng.uniform01() as f32;
         let (friction, torque, density) = (u(rng, self.friction), u(rng, self.torque), u(rng, self.density));
         let solver = pick(rng, &self.solvers);
         let (leg_length, leg_width) = (u(rng, self.leg_length), u(rng, self.leg_width));
         let ground = pick(rng, &self.grounds);
-        Perturbation { friction, torque, density, solver, leg_length, leg_width, ground }
+        let limit_slop = self.limit_slop.map(|range| u(rng, range));
+        Perturbation { friction, torque, density, solver, leg_length, leg_width, ground, limit_slop }
     }
 }
 
@@ -152,9 +172,19 @@ pub struct Perturbation {
     pub leg_width: f32,
     /// The ground contacts' [natural frequency (Hz), damping ratio] in place of the settings' own.
     pub ground: Option<[f32; 2]>,
+    /// Extra room beyond every joint limit (rad) in place of the settings' own.
+    pub limit_slop: Option<f32>,
 }
 
 impl Perturbation {
-    pub const NOMINAL: Self =
-        Self { friction: 1.0, torque: 1.0, density: 1.0, solver: None, leg_length: 1.0, leg_width: 1.0, ground: None };
+    pub const NOMINAL: Self = Self {
+        friction: 1.0,
+        torque: 1.0,
+        density: 1.0,
+        solver: None,
+        leg_length: 1.0,
+        leg_width: 1.0,
+        ground: None,
+        limit_slop: None,
+    };
 }
