@@ -372,8 +372,8 @@ fn periodic_evaluation(
                 s.mean,
                 s.std,
                 100.0 * s.share_300,
-                100.0 * limit_shares(&episodes)[0][1],
-                100.0 * limit_shares(&episodes)[2][1],
+                100.0 * point.at_limit.map_or(0.0, |a| a[0][1]),
+                100.0 * point.at_limit.map_or(0.0, |a| a[2][1]),
                 point
                     .stopped_after
                     .map_or(String::new(), |n| format!(" (stopped after {n} episodes: it cannot solve)"))

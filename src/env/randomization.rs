@@ -1,7 +1,7 @@
 //! Domain randomisation: the ranges of factors on the nominal physics (ground friction, motor
-//! torque cap, body densities), on the legs' geometry, the solvers (substeps × PGS iterations),
-//! grounds and joint-limit slop that `PhysicsSettings::randomize` gives, and one episode's draw of them, which `physics.rs`
-//! applies when it builds the world.
+//! torque cap, body densities), on the legs' geometry, and the solvers (substeps × PGS
+//! iterations), grounds and joint-limit slop that `PhysicsSettings::randomize` gives, and one
+//! episode's draw of them, which `physics.rs` applies when it builds the world.
 
 use serde::{Deserialize, Serialize};
 
@@ -46,8 +46,8 @@ pub struct Randomization {
     /// every episode's joints take one value, uniform in it (none: the settings' own). Box2D
     /// lets a joint held against its limit rest anywhere up to its angular slop past it, and
     /// where depends on how fast it got there (it decides a limit's state once per step); a
-    /// gait trained across the range cannot lean on one exact stop (`docs/PHYSICS.md`, *The
-    /// one-step replay*). Left out of the JSON while none.
+    /// gait trained across the range cannot lean on one exact stop (`docs/PHYSICS.md`, *Gaits
+    /// that lean on a limit*). Left out of the JSON while none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub limit_slop: Option<[f32; 2]>,
 }
