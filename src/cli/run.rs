@@ -351,6 +351,7 @@ fn periodic_evaluation(
         |block| evaluate_parallel(&policy, &env, block, opts.threads),
     )?;
     let s = Summary::of(&episodes);
+    let limits = limit_shares(&episodes);
     summary.eval_seconds += t.elapsed().as_secs_f64();
     let point = EvalPoint {
         iteration: trainer.iteration() - 1,
@@ -361,7 +362,7 @@ fn periodic_evaluation(
         std: s.std,
         share_300: s.share_300,
         stopped_after: stopped.then_some(episodes.len() as u64),
-        at_limit: Some(limit_shares(&episodes)),
+        at_limit: Some(limits),
     };
     if opts.progress {
         bar.suspend(|| {
@@ -372,8 +373,8 @@ fn periodic_evaluation(
                 s.mean,
                 s.std,
                 100.0 * s.share_300,
-                100.0 * point.at_limit.map_or(0.0, |a| a[0][1]),
-                100.0 * point.at_limit.map_or(0.0, |a| a[2][1]),
+                100.0 * limits[0][1],
+                100.0 * limits[2][1],
                 point
                     .stopped_after
                     .map_or(String::new(), |n| format!(" (stopped after {n} episodes: it cannot solve)"))
