@@ -479,6 +479,59 @@ fn a_log_std_floor_holds_the_policy_as_wide_as_it_says_and_no_floor_lets_it_narr
     assert!(e.contains("min_log_std") && e.contains("init_log_std"), "{e}");
 }
 
+/// The first rollout of a run with `hip_limit_penalty` c, with the policy's actions wide enough
+/// to swing the hips onto their stops: its rewards and the run's episodes.
+fn first_rollout(algo: Algo, penalty: Option<f32>) -> (Vec<f32>, Vec<(f64, u32)>) {
+    let mut set = json!({ "normalize_reward": false, "init_log_std": 1.0, "num_envs": 4, "rollout_steps": 256 });
+    if let Some(c) = penalty {
+        set["hip_limit_penalty"] = json!(c);
+    }
+    if algo == Algo::Ppo {
+        set["minibatch_size"] = json!(256);
+    }
+    let config = AlgoConfig::from_preset(algo, Preset::Tuned, &set).unwrap();
+    let mut t = Trainer::new(&config, &EnvConfig::default(), 3).unwrap();
+    t.keep_gae_batch(true);
+    let report = t.train_until(1 << 40, 1).unwrap();
+    let episodes = report.episodes.iter().map(|e| (e.episodic_return, e.episodic_length)).collect();
+    (t.gae_batch().unwrap().rewards.clone(), episodes)
+}
+
+#[test]
+fn the_hip_limit_penalty_takes_c_per_hip_at_a_limit_from_what_the_learner_sees_and_not_from_the_returns() {
+    for algo in [Algo::A2c, Algo::Ppo] {
+        let (plain, plain_episodes) = first_rollout(algo, None);
+        assert!(!plain_episodes.is_empty(), "{algo:?}: no episode ended in the first rollout");
+        // c = 0 changes no bit.
+        assert_eq!(first_rollout(algo, Some(0.0)), (plain.clone(), plain_episodes.clone()), "{algo:?}");
+        let (half, half_episodes) = first_rollout(algo, Some(0.5));
+        let (one, _) = first_rollout(algo, Some(1.0));
+        // The episodes (the env's returns) are the same: the first rollout's actions do not
+        // depend on the penalty, and the penalty is not in the returns.
+        assert_eq!(half_episodes, plain_episodes, "{algo:?}");
+        // Each step loses c times the hips at a limit: 0, 1 or 2, the same count for every c.
+        let mut hips = [0usize; 3];
+        for (i, ((&p, &h), &o)) in plain.iter().zip(&half).zip(&one).enumerate() {
+            let k = ((p - h) / 0.5).round();
+            assert!((0.0..=2.0).contains(&k), "{algo:?} step {i}: {p} − {h} is not 0.5 × 0, 1 or 2 hips");
+            // Within the f32 rounding of the buffer (a fall's step is worth about −100).
+            let tol = 1e-5 * (1.0 + p.abs() as f64);
+            assert!(((p as f64 - 0.5 * k as f64) - h as f64).abs() < tol, "{algo:?} step {i}: {p} against {h}");
+            assert!(((p as f64 - k as f64) - o as f64).abs() < tol, "{algo:?} step {i}: {p} against {o} at c = 1");
+            hips[k as usize] += 1;
+        }
+        assert!(
+            hips[1] + hips[2] > 0 && hips[0] > 0,
+            "{algo:?}: the rollout should have steps with and without a hip at a limit: {hips:?}"
+        );
+    }
+    // Absent from a config's JSON when there is none; refused, by name, out of its range.
+    let plain = serde_json::to_string(&AlgoConfig::preset(Algo::Ppo, Preset::Tuned)).unwrap();
+    assert!(!plain.contains("hip_limit_penalty"), "{plain}");
+    let e = AlgoConfig::from_preset(Algo::A2c, Preset::Tuned, &json!({ "hip_limit_penalty": -0.1 })).unwrap_err();
+    assert!(e.contains("hip_limit_penalty") && e.contains("-0.1"), "{e}");
+}
+
 // ---------- a learning check (slow: run by `scripts/test.sh --slow`) ----------
 
 /// The tuned PPO preset learns: within 400,000 env steps (about 30 s natively) the mean of the

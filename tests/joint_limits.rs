@@ -3,7 +3,7 @@
 //! does not.
 #![cfg(not(target_arch = "wasm32"))]
 
-use walker_lab::env::episodes::{limit_shares, run_episode, AT_LIMIT};
+use walker_lab::env::episodes::{at_limit, hips_at_limit, limit_shares, run_episode, AT_LIMIT};
 use walker_lab::env::physics::joint_limits;
 use walker_lab::env::{BipedalWalker, EnvConfig};
 
@@ -35,4 +35,30 @@ fn a_hip_driven_forward_all_episode_is_counted_at_its_upper_limit_and_the_shares
     let steps = (forward.length + back.length) as f64;
     assert_eq!(shares[2], [back.limit_steps[2][0] as f64 / steps, at_hi as f64 / steps]);
     assert_eq!(limit_shares(&[]), [[0.0; 2]; 4]);
+}
+
+#[test]
+fn the_observation_tells_the_hips_at_a_limit_as_the_joints_do() {
+    // Hip 0 driven backward and hip 1 forward, then both swung the other way: each hip meets
+    // both of its limits, one hip at a time and both at once.
+    let mut env = BipedalWalker::new(EnvConfig::default());
+    env.reset(11);
+    let mut seen = [0u32; 3];
+    for t in 0..400 {
+        let a = if (t / 40) % 2 == 0 { 1.0 } else { -1.0 };
+        let step = env.step(&[-a, 0.0, a, 0.0]).unwrap();
+        let by_joints =
+            [0, 2].into_iter().filter(|&j| at_limit(j, env.world().joint(j).0).contains(&true)).count() as u32;
+        assert_eq!(hips_at_limit(&step.obs), by_joints, "step {t}");
+        seen[by_joints as usize] += 1;
+        if step.terminated || step.truncated {
+            break;
+        }
+    }
+    assert!(seen.iter().all(|&n| n > 0), "steps with 0, 1 and 2 hips at a limit: {seen:?}");
+    // The rule: within AT_LIMIT of a limit, or past it.
+    let [lo, hi] = joint_limits(0);
+    assert_eq!(at_limit(0, hi - AT_LIMIT), [false, true]);
+    assert_eq!(at_limit(0, hi - 2.0 * AT_LIMIT), [false, false]);
+    assert_eq!(at_limit(0, lo - 0.1), [true, false]);
 }

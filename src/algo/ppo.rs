@@ -119,6 +119,7 @@ impl PpoConfig {
             bootstrap_truncation: true,
             init_log_std: -1.0,
             min_log_std: None,
+            hip_limit_penalty: None,
             tanh_mean: true,
             actor: net(0.01),
             critic: net(1.0),

@@ -37,6 +37,9 @@ pub const KNOBS: &[Knob] = &[
     Knob::real("min_log_std", -5.0, 2.0, true, true, "floor on the policy's log-std after each step (none: no floor)")
         .optional()
         .raise("the policy stays wider: it keeps exploring and its gait stays one that noise does not knock over, at the cost of a less precise one"),
+    Knob::real("hip_limit_penalty", 0.0, 10.0, true, true, "subtracted from the learner's reward for each hip at one of its limits after a step (none: no penalty; the reported returns are the env's)")
+        .optional()
+        .raise("gaits that rest a hip on its stop are learnt less often: such gaits seldom carry over to Box2D, whose limits give (docs/PHYSICS.md, Gaits that lean on a limit)"),
     Knob::int("num_envs", 1.0, 64.0, "environments stepped in lock-step"),
     Knob::int("rollout_steps", 1.0, 100_000.0, "steps per env per rollout (whole episodes: the minimum total)"),
     Knob::int("total_steps", 1.0, 1e12, "planned run length in env steps (for learning-rate annealing)"),
@@ -65,6 +68,7 @@ pub struct Settings {
     pub bootstrap_truncation: bool,
     pub init_log_std: f32,
     pub min_log_std: Option<f32>,
+    pub hip_limit_penalty: Option<f32>,
     pub tanh_mean: bool,
     pub actor: NetConfig,
     pub critic: NetConfig,
@@ -130,6 +134,11 @@ macro_rules! config {
             /// Absent from the JSON when `None`, so older configs and their checksums read the same.
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub min_log_std: Option<f32>,
+            /// Subtracted from the learner's reward for each hip at one of its limits after a step
+            /// (`env::episodes::hips_at_limit`); the episodes' returns stay the env's. `None` has
+            /// none and is absent from the JSON, as `min_log_std`.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub hip_limit_penalty: Option<f32>,
             /// tanh on the actor's mean (the study's A2C does this; its PPO does not).
             pub tanh_mean: bool,
             pub actor: $crate::algo::nets::NetConfig,
@@ -172,6 +181,7 @@ macro_rules! config {
                     bootstrap_truncation: s.bootstrap_truncation,
                     init_log_std: s.init_log_std,
                     min_log_std: s.min_log_std,
+                    hip_limit_penalty: s.hip_limit_penalty,
                     tanh_mean: s.tanh_mean,
                     actor: s.actor,
                     critic: s.critic,
@@ -211,6 +221,7 @@ macro_rules! config {
                     bootstrap_truncation: self.bootstrap_truncation,
                     init_log_std: self.init_log_std,
                     min_log_std: self.min_log_std,
+                    hip_limit_penalty: self.hip_limit_penalty,
                     tanh_mean: self.tanh_mean,
                     actor: self.actor.clone(),
                     critic: self.critic.clone(),
@@ -257,6 +268,7 @@ impl Settings {
             bootstrap_truncation: true,
             init_log_std: -1.0,
             min_log_std: None,
+            hip_limit_penalty: None,
             tanh_mean,
             actor: net.clone(),
             critic: net,

@@ -30,6 +30,20 @@ pub struct EpisodeReport {
 /// A joint within this much of a limit, or past it, is at that limit (rad).
 pub const AT_LIMIT: f32 = 0.005;
 
+/// Whether joint `j` (hip 0, knee 0, hip 1, knee 1) at `angle` is at its lower and at its upper
+/// limit ([`AT_LIMIT`]): the one rule behind `EpisodeReport::limit_steps` and the training
+/// penalty on a hip at a limit.
+pub fn at_limit(j: usize, angle: f32) -> [bool; 2] {
+    let [lo, hi] = joint_limits(j);
+    [angle <= lo + AT_LIMIT, angle >= hi - AT_LIMIT]
+}
+
+/// How many of the two hips an observation shows at one of their limits: its entries 4 and 9
+/// are the hips' angles, the same reading as `WalkerWorld::joint`.
+pub fn hips_at_limit(obs: &Observation) -> u32 {
+    [(0, 4), (2, 9)].into_iter().map(|(j, i)| at_limit(j, obs[i]).contains(&true) as u32).sum()
+}
+
 /// Runs one episode with `policy(obs) -> action` from `reset(seed)` to its end.
 /// Panics on a non-finite action: for the scripted controllers, which never produce one.
 pub fn run_episode(env: &mut BipedalWalker, seed: u64, policy: impl FnMut(&Observation) -> Action) -> EpisodeReport {
@@ -51,9 +65,9 @@ pub fn try_run_episode(
         ret += step.reward;
         obs = step.obs;
         for (j, counts) in limit_steps.iter_mut().enumerate() {
-            let (angle, [lo, hi]) = (env.world().joint(j).0, joint_limits(j));
-            counts[0] += (angle <= lo + AT_LIMIT) as u32;
-            counts[1] += (angle >= hi - AT_LIMIT) as u32;
+            let [lower, upper] = at_limit(j, env.world().joint(j).0);
+            counts[0] += lower as u32;
+            counts[1] += upper as u32;
         }
         if step.terminated || step.truncated {
             let final_x = env.hull_position()[0];
