@@ -1,16 +1,30 @@
 """The table of docs/browser/README.md: each browser --solve line of the given files beside the
 native run of the same seed (NATIVE_DIR/a2c-tuned-SEED/summary.json, by default
-docs/solve/every1600), and the median.
+docs/solve/every1600, or the one NATIVE_DIR/a2c-tuned-*-SEED of a named or `--solved-in both`
+run), and the median.
 
 Usage: python3 scripts/browser_solve_table.py [--native DIR] FILE...
   e.g. python3 scripts/browser_solve_table.py docs/browser/solve-201.txt docs/browser/solve-202-205.txt
        python3 scripts/browser_solve_table.py --native docs/solve/chunked docs/browser/solve-211-216.txt
 """
 
+import glob
 import json
+import os
 import re
 import statistics
 import sys
+
+def native_summary(native_dir, seed):
+    """NATIVE_DIR/a2c-tuned-SEED/summary.json, or else the only a2c-tuned-*-SEED run there."""
+    plain = f"{native_dir}/a2c-tuned-{seed}/summary.json"
+    if os.path.exists(plain):
+        return plain
+    found = glob.glob(f"{native_dir}/a2c-tuned-*-{seed}/summary.json")
+    if len(found) != 1:
+        sys.exit(f"{native_dir}: want one native run of seed {seed}, found {len(found) or 'none'}: {found}")
+    return found[0]
+
 
 LINE = re.compile(
     r"seed (\d+), (\d+) worker\(s\): solved \(selection mean ([\d.]+)\) at ([\d,]+) env steps, (\d+) s of wall-clock"
@@ -37,7 +51,7 @@ def main(args):
     print("| seed | workers | env steps (native's) | selection mean (native's) | wall-clock to solved, s | training s | evaluation s | native wall-clock, s (both cores) | browser / native, training env steps/s |")
     print("|---|---|---|---|---|---|---|---|---|")
     for seed, workers, mean, steps, wall, train, ev in sorted(rows):
-        native = json.load(open(f"{native_dir}/a2c-tuned-{seed}/summary.json"))
+        native = json.load(open(native_summary(native_dir, seed)))
         same = "same" if native["first_eval_300_steps"] == steps else f"native {native['first_eval_300_steps']:,}"
         point = next(e for e in native["evaluations"] if e["global_step"] == native["first_eval_300_steps"])
         n_train = point["train_seconds"]

@@ -482,10 +482,8 @@ fn a_log_std_floor_holds_the_policy_as_wide_as_it_says_and_no_floor_lets_it_narr
 /// The first rollout of a run with `hip_limit_penalty` c, with the policy's actions wide enough
 /// to swing the hips onto their stops: its rewards and the run's episodes.
 fn first_rollout(algo: Algo, penalty: Option<f32>) -> (Vec<f32>, Vec<(f64, u32)>) {
-    let mut set = json!({ "normalize_reward": false, "init_log_std": 1.0, "num_envs": 4, "rollout_steps": 256 });
-    if let Some(c) = penalty {
-        set["hip_limit_penalty"] = json!(c);
-    }
+    let mut set = json!({ "normalize_reward": false, "init_log_std": 1.0, "num_envs": 4, "rollout_steps": 256,
+                      "hip_limit_penalty": penalty });
     if algo == Algo::Ppo {
         set["minibatch_size"] = json!(256);
     }
@@ -525,9 +523,15 @@ fn the_hip_limit_penalty_takes_c_per_hip_at_a_limit_from_what_the_learner_sees_a
             "{algo:?}: the rollout should have steps with and without a hip at a limit: {hips:?}"
         );
     }
-    // Absent from a config's JSON when there is none; refused, by name, out of its range.
-    let plain = serde_json::to_string(&AlgoConfig::preset(Algo::Ppo, Preset::Tuned)).unwrap();
-    assert!(!plain.contains("hip_limit_penalty"), "{plain}");
+    // Absent from a config's JSON when there is none (PPO's presets, A2C's paper), so their older
+    // files read and hash the same; tuned A2C has it; refused, by name, out of its range.
+    for (algo, preset) in [(Algo::Ppo, Preset::Tuned), (Algo::Ppo, Preset::Paper), (Algo::A2c, Preset::Paper)] {
+        let plain = serde_json::to_string(&AlgoConfig::preset(algo, preset)).unwrap();
+        assert!(!plain.contains("hip_limit_penalty"), "{plain}");
+    }
+    let tuned: serde_json::Value =
+        serde_json::from_str(&serde_json::to_string(&AlgoConfig::preset(Algo::A2c, Preset::Tuned)).unwrap()).unwrap();
+    assert_eq!(tuned["config"]["hip_limit_penalty"], json!(0.05), "{tuned}");
     let e = AlgoConfig::from_preset(Algo::A2c, Preset::Tuned, &json!({ "hip_limit_penalty": -0.1 })).unwrap_err();
     assert!(e.contains("hip_limit_penalty") && e.contains("-0.1"), "{e}");
 }

@@ -11,7 +11,10 @@
 //!
 //! `tuned` follows RL Zoo's A2C for this env: 16 envs × 8 steps, λ 0.9, γ 0.99, observation and
 //! reward normalisation, gradient norm 0.5, lr annealed, orthogonal init (Adam stands in for
-//! RMSprop; there is no gSDE).
+//! RMSprop; there is no gSDE). Ours: the learner pays 0.05 a step for each hip at one of its limits
+//! (`hip_limit_penalty`), which keeps the gaits off the stops that Box2D's limits do not have
+//! (`docs/solve/README.md`, *A cost on a hip at its limit*); `{"hip_limit_penalty": null}` is the
+//! preset before 2026-12-23.
 
 use super::actor_critic::{config, ActorCritic, ActorCriticConfig, Learner, Losses, Settings};
 use super::metrics::IterationMetrics;
@@ -89,7 +92,7 @@ impl A2cConfig {
             bootstrap_truncation: true,
             init_log_std: -1.0,
             min_log_std: None,
-            hip_limit_penalty: None,
+            hip_limit_penalty: Some(0.05),
             tanh_mean: false,
             actor: net(0.01),
             critic: net(1.0),
