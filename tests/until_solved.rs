@@ -74,13 +74,15 @@ fn a_run_that_never_solves_trains_its_whole_budget() {
     let _ = std::fs::remove_dir_all(out);
 }
 
-/// Minutes: tuned A2C on the fresh seed of the shipped walker, until a periodic evaluation solves.
+/// About a minute: tuned A2C until a periodic evaluation solves, on seed 262 (a fresh seed of
+/// `docs/solve/README.md`, *A cost on a hip at its limit*; 1,536,000 env steps at this cadence).
+/// Seed 101, the shipped walker's, solved with the preset before its hip cost and does not with it.
 #[test]
 #[ignore]
 fn tuned_a2c_stops_at_its_first_solving_evaluation() {
     let out = tmp("solve");
     let args =
-        ["train", "--algo", "a2c", "--preset", "tuned", "--seed", "101", "--eval-every", "800", "--until-solved"];
+        ["train", "--algo", "a2c", "--preset", "tuned", "--seed", "262", "--eval-every", "800", "--until-solved"];
     let o = wl(&[&args[..], &["--test-first-seed", "2000000", "--out", out.to_str().unwrap()]].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s = summary(&out);
