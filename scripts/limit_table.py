@@ -4,13 +4,16 @@ Box2D env (the joint angles of Gymnasium's own observations), beside the policy'
 Gymnasium's test block (the run's committed `gymnasium.json`).
 
     bash scripts/gymnasium.sh scripts/limit_table.py --out docs/transfer/limits \
-        [--episodes 10] [--first-seed 1000] [--threshold 0.6] [RUN_DIR ...]
+        [--episodes 10] [--first-seed 1000] [--threshold 0.6] [--workers N] [RUN_DIR ...]
 
 RUN_DIR defaults to every directory under docs/solve holding both best-policy.json and gymnasium.json.
 The episodes are development seeds (1000..), neither a run's selection seeds (1,000,000..) nor its
-test block (2,000,000..). Writes OUT/table.md and OUT/table.json.
+test block (2,000,000..). --workers scores that many runs at once (default 1; each run is one
+process in our port and one in Gymnasium's env, so the table is the same for any count).
+Writes OUT/table.md and OUT/table.json.
 """
 import argparse
+import concurrent.futures
 import glob
 import json
 import os
@@ -64,6 +67,10 @@ def box2d_shares(policy_path, seeds):
             "mean": sum(rets) / len(rets)}
 
 
+def score_run(policy, seeds):
+    return port_shares(policy, seeds), box2d_shares(policy, seeds)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", required=True)
@@ -71,6 +78,7 @@ def main():
     ap.add_argument("--first-seed", type=int, default=1000)
     ap.add_argument("--threshold", type=float, default=0.6,
                     help="a hip at its upper limit on at least this share of steps leans on it (default 0.6)")
+    ap.add_argument("--workers", type=int, default=1, help="runs scored at once (default 1)")
     ap.add_argument("runs", nargs="*", help="run directories (default: every one under docs/solve)")
     a = ap.parse_args()
     if not os.path.exists(WL):
@@ -79,12 +87,14 @@ def main():
         sys.exit(f"--episodes {a.episodes}: give at least 1")
     if not 0.0 < a.threshold <= 1.0:
         sys.exit(f"--threshold {a.threshold}: give a share in (0, 1]")
+    if a.workers < 1:
+        sys.exit(f"--workers {a.workers}: give at least 1")
     both = lambda d: os.path.exists(os.path.join(d, "best-policy.json"))  # noqa: E731
     runs = a.runs or sorted(d for d in (os.path.dirname(p) for p in glob.glob(
         os.path.join(ROOT, "docs/solve/**/gymnasium.json"), recursive=True)) if both(d))
     seeds = list(range(a.first_seed, a.first_seed + a.episodes))
     os.makedirs(a.out, exist_ok=True)
-    rows, seen = [], set()
+    todo, seen = [], set()
     for run in runs:
         policy, scored = os.path.join(run, "best-policy.json"), os.path.join(run, "gymnasium.json")
         if not (os.path.exists(policy) and os.path.exists(scored)):
@@ -97,12 +107,16 @@ def main():
             continue
         seen.add(weights)
         with open(scored, encoding="utf-8") as f:
-            test = json.load(f)["result"]
-        port, box2d = port_shares(policy, seeds), box2d_shares(policy, seeds)
-        rows.append({"run": os.path.relpath(run, ROOT), "port": port, "box2d": box2d,
-                     "test_gymnasium_mean": test["mean"], "test_gymnasium_solved": test["mean"] >= 300.0})
-        print(f"{rows[-1]['run']}: port hips {[round(x, 3) for x in port['hip_upper']]}, Box2D hips {[round(float(x), 3) for x in box2d['hip_upper']]}, "
-              f"Gymnasium test {test['mean']:.1f}", file=sys.stderr)
+            todo.append((run, policy, json.load(f)["result"]))
+    rows = []
+    with concurrent.futures.ProcessPoolExecutor(max_workers=a.workers) as pool:
+        # map keeps the runs' order, so the table does not depend on --workers.
+        for (run, _, test), (port, box2d) in zip(todo, pool.map(score_run, [p for _, p, _ in todo],
+                                                                 [seeds] * len(todo))):
+            rows.append({"run": os.path.relpath(run, ROOT), "port": port, "box2d": box2d,
+                         "test_gymnasium_mean": test["mean"], "test_gymnasium_solved": test["mean"] >= 300.0})
+            print(f"{rows[-1]['run']}: port hips {[round(x, 3) for x in port['hip_upper']]}, Box2D hips "
+                  f"{[round(float(x), 3) for x in box2d['hip_upper']]}, Gymnasium test {test['mean']:.1f}", file=sys.stderr)
     leans = lambda r: max(r["port"]["hip_upper"]) >= a.threshold  # noqa: E731
     walks = [r for r in rows if r["test_gymnasium_mean"] > 0]
     groups = {"leans": [r for r in walks if leans(r)], "free": [r for r in walks if not leans(r)]}
