@@ -63,7 +63,15 @@ class GaussianMean:
         params, buffers = f32s(params, "params"), f32s(buffers, "buffers")
         if not (np.all(np.isfinite(params)) and np.all(np.isfinite(buffers))):
             raise PolicyError("non-finite weights")
-        self.norm = p.get("obs_norm")
+        # The normaliser's mean, divisor and clip, worked out once (in f64, as the Rust side
+        # does) rather than on every step: the same arithmetic, so the same actions.
+        self.norm = None
+        if p.get("obs_norm") is not None:
+            n = p["obs_norm"]
+            st = n["stats"]
+            mean, m2, count = np.asarray(st["mean"], dtype=np.float64), np.asarray(st["m2"], dtype=np.float64), st["count"]
+            var = m2 / (count - 1.0) if count >= 2 else np.ones(OBS_DIM)
+            self.norm = (mean, np.sqrt(var) + 1e-8, np.float32(n["clip"]))
         width, at, bat, self.layers = p["inputs"], 0, 0, []
         if width != OBS_DIM:
             raise PolicyError(f"the network takes {width} inputs, not the {OBS_DIM} observations")
@@ -105,11 +113,8 @@ class GaussianMean:
     def __call__(self, obs):
         x = np.asarray(obs, dtype=np.float32)
         if self.norm is not None:
-            s = self.norm["stats"]
-            mean, m2, count = np.asarray(s["mean"]), np.asarray(s["m2"]), s["count"]
-            var = m2 / (count - 1.0) if count >= 2 else np.ones(OBS_DIM)
-            z = (x.astype(np.float64) - mean) / (np.sqrt(var) + 1e-8)
-            clip = np.float32(self.norm["clip"])
+            mean, denom, clip = self.norm
+            z = (x.astype(np.float64) - mean) / denom
             x = np.clip(z.astype(np.float32), -clip, clip)
         for layer in self.layers:
             kind = layer[0]
