@@ -479,11 +479,13 @@ fn a_log_std_floor_holds_the_policy_as_wide_as_it_says_and_no_floor_lets_it_narr
     assert!(e.contains("min_log_std") && e.contains("init_log_std"), "{e}");
 }
 
-/// The first rollout of a run with `hip_limit_penalty` c, with the policy's actions wide enough
-/// to swing the hips onto their stops: its rewards and the run's episodes.
-fn first_rollout(algo: Algo, penalty: Option<f32>) -> (Vec<f32>, Vec<(f64, u32)>) {
+/// The first rollout of a run with the limit penalty `knob` (`hip_limit_penalty` or
+/// `knee_limit_penalty`) c and no other, with the policy's actions wide enough to swing the
+/// joints onto their stops: its rewards and the run's episodes.
+fn first_rollout(algo: Algo, knob: &str, penalty: Option<f32>) -> (Vec<f32>, Vec<(f64, u32)>) {
     let mut set = json!({ "normalize_reward": false, "init_log_std": 1.0, "num_envs": 4, "rollout_steps": 256,
-                      "hip_limit_penalty": penalty });
+                      "hip_limit_penalty": null, "knee_limit_penalty": null });
+    set[knob] = json!(penalty);
     if algo == Algo::Ppo {
         set["minibatch_size"] = json!(256);
     }
@@ -496,44 +498,52 @@ fn first_rollout(algo: Algo, penalty: Option<f32>) -> (Vec<f32>, Vec<(f64, u32)>
 }
 
 #[test]
-fn the_hip_limit_penalty_takes_c_per_hip_at_a_limit_from_what_the_learner_sees_and_not_from_the_returns() {
-    for algo in [Algo::A2c, Algo::Ppo] {
-        let (plain, plain_episodes) = first_rollout(algo, None);
+fn the_limit_penalties_take_c_per_hip_or_knee_at_a_limit_from_what_the_learner_sees_and_not_from_the_returns() {
+    for (algo, knob) in
+        [Algo::A2c, Algo::Ppo].into_iter().flat_map(|a| [(a, "hip_limit_penalty"), (a, "knee_limit_penalty")])
+    {
+        let (plain, plain_episodes) = first_rollout(algo, knob, None);
         assert!(!plain_episodes.is_empty(), "{algo:?}: no episode ended in the first rollout");
         // c = 0 changes no bit.
-        assert_eq!(first_rollout(algo, Some(0.0)), (plain.clone(), plain_episodes.clone()), "{algo:?}");
-        let (half, half_episodes) = first_rollout(algo, Some(0.5));
-        let (one, _) = first_rollout(algo, Some(1.0));
+        assert_eq!(first_rollout(algo, knob, Some(0.0)), (plain.clone(), plain_episodes.clone()), "{algo:?} {knob}");
+        let (half, half_episodes) = first_rollout(algo, knob, Some(0.5));
+        let (one, _) = first_rollout(algo, knob, Some(1.0));
         // The episodes (the env's returns) are the same: the first rollout's actions do not
         // depend on the penalty, and the penalty is not in the returns.
-        assert_eq!(half_episodes, plain_episodes, "{algo:?}");
-        // Each step loses c times the hips at a limit: 0, 1 or 2, the same count for every c.
+        assert_eq!(half_episodes, plain_episodes, "{algo:?} {knob}");
+        // Each step loses c times the joints at a limit: 0, 1 or 2, the same count for every c.
         let mut hips = [0usize; 3];
         for (i, ((&p, &h), &o)) in plain.iter().zip(&half).zip(&one).enumerate() {
             let k = ((p - h) / 0.5).round();
-            assert!((0.0..=2.0).contains(&k), "{algo:?} step {i}: {p} − {h} is not 0.5 × 0, 1 or 2 hips");
+            assert!((0.0..=2.0).contains(&k), "{algo:?} {knob} step {i}: {p} − {h} is not 0.5 × 0, 1 or 2 joints");
             // Within the f32 rounding of the buffer (a fall's step is worth about −100).
             let tol = 1e-5 * (1.0 + p.abs() as f64);
-            assert!(((p as f64 - 0.5 * k as f64) - h as f64).abs() < tol, "{algo:?} step {i}: {p} against {h}");
-            assert!(((p as f64 - k as f64) - o as f64).abs() < tol, "{algo:?} step {i}: {p} against {o} at c = 1");
+            assert!(((p as f64 - 0.5 * k as f64) - h as f64).abs() < tol, "{algo:?} {knob} step {i}: {p} against {h}");
+            assert!(
+                ((p as f64 - k as f64) - o as f64).abs() < tol,
+                "{algo:?} {knob} step {i}: {p} against {o} at c = 1"
+            );
             hips[k as usize] += 1;
         }
         assert!(
             hips[1] + hips[2] > 0 && hips[0] > 0,
-            "{algo:?}: the rollout should have steps with and without a hip at a limit: {hips:?}"
+            "{algo:?} {knob}: the rollout should have steps with and without a joint at a limit: {hips:?}"
         );
     }
     // Absent from a config's JSON when there is none (PPO's presets, A2C's paper), so their older
     // files read and hash the same; tuned A2C has it; refused, by name, out of its range.
     for (algo, preset) in [(Algo::Ppo, Preset::Tuned), (Algo::Ppo, Preset::Paper), (Algo::A2c, Preset::Paper)] {
         let plain = serde_json::to_string(&AlgoConfig::preset(algo, preset)).unwrap();
-        assert!(!plain.contains("hip_limit_penalty"), "{plain}");
+        assert!(!plain.contains("hip_limit_penalty") && !plain.contains("knee_limit_penalty"), "{plain}");
     }
     let tuned: serde_json::Value =
         serde_json::from_str(&serde_json::to_string(&AlgoConfig::preset(Algo::A2c, Preset::Tuned)).unwrap()).unwrap();
     assert_eq!(tuned["config"]["hip_limit_penalty"], json!(0.05), "{tuned}");
     let e = AlgoConfig::from_preset(Algo::A2c, Preset::Tuned, &json!({ "hip_limit_penalty": -0.1 })).unwrap_err();
     assert!(e.contains("hip_limit_penalty") && e.contains("-0.1"), "{e}");
+    assert!(tuned["config"].get("knee_limit_penalty").is_none(), "{tuned}");
+    let e = AlgoConfig::from_preset(Algo::A2c, Preset::Tuned, &json!({ "knee_limit_penalty": 11.0 })).unwrap_err();
+    assert!(e.contains("knee_limit_penalty") && e.contains("11"), "{e}");
 }
 
 // ---------- a learning check (slow: run by `scripts/test.sh --slow`) ----------

@@ -3,7 +3,7 @@
 //! does not.
 #![cfg(not(target_arch = "wasm32"))]
 
-use walker_lab::env::episodes::{at_limit, hips_at_limit, limit_shares, run_episode, AT_LIMIT};
+use walker_lab::env::episodes::{at_limit, hips_at_limit, knees_at_limit, limit_shares, run_episode, AT_LIMIT};
 use walker_lab::env::physics::joint_limits;
 use walker_lab::env::{BipedalWalker, EnvConfig};
 
@@ -61,4 +61,34 @@ fn the_observation_tells_the_hips_at_a_limit_as_the_joints_do() {
     assert_eq!(at_limit(0, hi - AT_LIMIT), [false, true]);
     assert_eq!(at_limit(0, hi - 2.0 * AT_LIMIT), [false, false]);
     assert_eq!(at_limit(0, lo - 0.1), [true, false]);
+}
+
+#[test]
+fn the_observation_tells_the_knees_at_a_limit_as_the_joints_do() {
+    // Knee 0 folded and knee 1 straightened, then the other way round: each knee meets both of
+    // its limits, one knee at a time and both at once. The observation carries a knee's angle
+    // plus 1; `knees_at_limit` reads it back.
+    let mut env = BipedalWalker::new(EnvConfig::default());
+    env.reset(5);
+    let mut seen = [0u32; 3];
+    let mut met = [[false; 2]; 2];
+    for t in 0..400 {
+        let a = if (t / 25) % 2 == 0 { 1.0 } else { -1.0 };
+        let b = if (t / 35) % 2 == 0 { -1.0 } else { 1.0 };
+        let step = env.step(&[0.0, a, 0.0, b]).unwrap();
+        let mut by_joints = 0;
+        for (side, j) in [1, 3].into_iter().enumerate() {
+            let at = at_limit(j, env.world().joint(j).0);
+            by_joints += at.contains(&true) as u32;
+            met[side][0] |= at[0];
+            met[side][1] |= at[1];
+        }
+        assert_eq!(knees_at_limit(&step.obs), by_joints, "step {t}");
+        seen[by_joints as usize] += 1;
+        if step.terminated || step.truncated {
+            break;
+        }
+    }
+    assert!(seen.iter().all(|&n| n > 0), "steps with 0, 1 and 2 knees at a limit: {seen:?}");
+    assert_eq!(met, [[true; 2]; 2], "each knee at each of its limits");
 }

@@ -93,6 +93,7 @@ impl A2cConfig {
             init_log_std: -1.0,
             min_log_std: None,
             hip_limit_penalty: Some(0.05),
+            knee_limit_penalty: None,
             tanh_mean: false,
             actor: net(0.01),
             critic: net(1.0),

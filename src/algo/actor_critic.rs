@@ -15,7 +15,7 @@ use super::rollout::{compute_gae, explained_variance, RolloutBuffer};
 pub(crate) use super::shared_config::config;
 pub use super::shared_config::{Settings, SharedSettings, KNOBS};
 use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
-use crate::env::episodes::hips_at_limit;
+use crate::env::episodes::{hips_at_limit, knees_at_limit};
 use crate::env::{Action, EnvConfig};
 use crate::nn::gaussian::{entropy, log_prob};
 use crate::nn::Adam;
@@ -295,10 +295,13 @@ impl ActorCritic {
         for (e, (s, action)) in steps.into_iter().zip(actions).enumerate() {
             let logp = log_prob(&means[e * ACT_DIM..(e + 1) * ACT_DIM], &self.nets.actor.log_std, &action);
             let ended = s.step.terminated || s.step.truncated;
-            let learnt = match self.settings.hip_limit_penalty {
-                Some(c) => s.step.reward - c as f64 * hips_at_limit(&s.step.obs) as f64,
-                None => s.step.reward,
-            };
+            let mut learnt = s.step.reward;
+            if let Some(c) = self.settings.hip_limit_penalty {
+                learnt -= c as f64 * hips_at_limit(&s.step.obs) as f64;
+            }
+            if let Some(c) = self.settings.knee_limit_penalty {
+                learnt -= c as f64 * knees_at_limit(&s.step.obs) as f64;
+            }
             let reward =
                 if self.settings.normalize_reward { self.reward_scaler.scale(e, learnt, ended) } else { learnt as f32 };
             let truncated = s.step.truncated && !s.step.terminated;

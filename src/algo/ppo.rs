@@ -120,6 +120,7 @@ impl PpoConfig {
             init_log_std: -1.0,
             min_log_std: None,
             hip_limit_penalty: None,
+            knee_limit_penalty: None,
             tanh_mean: true,
             actor: net(0.01),
             critic: net(1.0),

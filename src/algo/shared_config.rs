@@ -40,6 +40,9 @@ pub const KNOBS: &[Knob] = &[
     Knob::real("hip_limit_penalty", 0.0, 10.0, true, true, "subtracted from the learner's reward for each hip at one of its limits after a step (none: no penalty; the reported returns are the env's)")
         .optional()
         .raise("gaits that rest a hip on its stop are learnt less often: such gaits seldom carry over to Box2D, whose limits give (docs/PHYSICS.md, Gaits that lean on a limit)"),
+    Knob::real("knee_limit_penalty", 0.0, 10.0, true, true, "subtracted from the learner's reward for each knee at one of its limits after a step (none: no penalty; the reported returns are the env's)")
+        .optional()
+        .raise("gaits that fold or lock a knee against its stop are learnt less often: Box2D's knee limits give where ours do not (docs/PHYSICS.md, The one-step replay)"),
     Knob::int("num_envs", 1.0, 64.0, "environments stepped in lock-step"),
     Knob::int("rollout_steps", 1.0, 100_000.0, "steps per env per rollout (whole episodes: the minimum total)"),
     Knob::int("total_steps", 1.0, 1e12, "planned run length in env steps (for learning-rate annealing)"),
@@ -69,6 +72,7 @@ pub struct Settings {
     pub init_log_std: f32,
     pub min_log_std: Option<f32>,
     pub hip_limit_penalty: Option<f32>,
+    pub knee_limit_penalty: Option<f32>,
     pub tanh_mean: bool,
     pub actor: NetConfig,
     pub critic: NetConfig,
@@ -139,6 +143,9 @@ macro_rules! config {
             /// none and is absent from the JSON, as `min_log_std`.
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub hip_limit_penalty: Option<f32>,
+            /// The same for each knee at one of its limits (`env::episodes::knees_at_limit`).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub knee_limit_penalty: Option<f32>,
             /// tanh on the actor's mean (the study's A2C does this; its PPO does not).
             pub tanh_mean: bool,
             pub actor: $crate::algo::nets::NetConfig,
@@ -182,6 +189,7 @@ macro_rules! config {
                     init_log_std: s.init_log_std,
                     min_log_std: s.min_log_std,
                     hip_limit_penalty: s.hip_limit_penalty,
+                    knee_limit_penalty: s.knee_limit_penalty,
                     tanh_mean: s.tanh_mean,
                     actor: s.actor,
                     critic: s.critic,
@@ -222,6 +230,7 @@ macro_rules! config {
                     init_log_std: self.init_log_std,
                     min_log_std: self.min_log_std,
                     hip_limit_penalty: self.hip_limit_penalty,
+                    knee_limit_penalty: self.knee_limit_penalty,
                     tanh_mean: self.tanh_mean,
                     actor: self.actor.clone(),
                     critic: self.critic.clone(),
@@ -269,6 +278,7 @@ impl Settings {
             init_log_std: -1.0,
             min_log_std: None,
             hip_limit_penalty: None,
+            knee_limit_penalty: None,
             tanh_mean,
             actor: net.clone(),
             critic: net,

@@ -32,7 +32,7 @@ pub const AT_LIMIT: f32 = 0.005;
 
 /// Whether joint `j` (hip 0, knee 0, hip 1, knee 1) at `angle` is at its lower and at its upper
 /// limit ([`AT_LIMIT`]): the one rule behind `EpisodeReport::limit_steps` and the training
-/// penalty on a hip at a limit.
+/// penalties on a hip and a knee at a limit.
 pub fn at_limit(j: usize, angle: f32) -> [bool; 2] {
     let [lo, hi] = joint_limits(j);
     [angle <= lo + AT_LIMIT, angle >= hi - AT_LIMIT]
@@ -42,6 +42,14 @@ pub fn at_limit(j: usize, angle: f32) -> [bool; 2] {
 /// are the hips' angles, the same reading as `WalkerWorld::joint`.
 pub fn hips_at_limit(obs: &Observation) -> u32 {
     [(0, 4), (2, 9)].into_iter().map(|(j, i)| at_limit(j, obs[i]).contains(&true) as u32).sum()
+}
+
+/// How many of the two knees an observation shows at one of their limits: its entries 6 and 11
+/// are the knees' angles plus 1 (Gymnasium's layout), read back by subtracting it. The sum and
+/// the difference are rounded in f32, so an angle within about 1e-7 rad of the rule's threshold
+/// may read the other way; nothing nearer to it than that is a different gait.
+pub fn knees_at_limit(obs: &Observation) -> u32 {
+    [(1, 6), (3, 11)].into_iter().map(|(j, i)| at_limit(j, obs[i] - 1.0).contains(&true) as u32).sum()
 }
 
 /// Runs one episode with `policy(obs) -> action` from `reset(seed)` to its end.
