@@ -13,8 +13,9 @@
 //! reward normalisation, gradient norm 0.5, lr annealed, orthogonal init (Adam stands in for
 //! RMSprop; there is no gSDE). Ours: the learner pays 0.05 a step for each hip at one of its limits
 //! (`hip_limit_penalty`), which keeps the gaits off the stops that Box2D's limits do not have
-//! (`docs/solve/README.md`, *A cost on a hip at its limit*); `{"hip_limit_penalty": null}` is the
-//! preset before 2026-12-23.
+//! (`docs/solve/README.md`, *A cost on a hip at its limit*), and as much for each knee at one of
+//! its limits (`knee_limit_penalty`, *A cost on a knee too*). `{"knee_limit_penalty": null}` is the
+//! preset of 2026-12-23 before the knee cost; with `"hip_limit_penalty": null` too, the one before.
 
 use super::actor_critic::{config, ActorCritic, ActorCriticConfig, Learner, Losses, Settings};
 use super::metrics::IterationMetrics;
@@ -93,7 +94,7 @@ impl A2cConfig {
             init_log_std: -1.0,
             min_log_std: None,
             hip_limit_penalty: Some(0.05),
-            knee_limit_penalty: None,
+            knee_limit_penalty: Some(0.05),
             tanh_mean: false,
             actor: net(0.01),
             critic: net(1.0),
