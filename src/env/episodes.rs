@@ -41,7 +41,7 @@ pub fn at_limit(j: usize, angle: f32) -> [bool; 2] {
 /// How many of the two hips an observation shows at one of their limits: its entries 4 and 9
 /// are the hips' angles, the same reading as `WalkerWorld::joint`.
 pub fn hips_at_limit(obs: &Observation) -> u32 {
-    [(0, 4), (2, 9)].into_iter().map(|(j, i)| at_limit(j, obs[i]).contains(&true) as u32).sum()
+    joints_at_limit(obs, [(0, 4, 0.0), (2, 9, 0.0)])
 }
 
 /// How many of the two knees an observation shows at one of their limits: its entries 6 and 11
@@ -49,7 +49,12 @@ pub fn hips_at_limit(obs: &Observation) -> u32 {
 /// the difference are rounded in f32, so an angle within about 1e-7 rad of the rule's threshold
 /// may read the other way; nothing nearer to it than that is a different gait.
 pub fn knees_at_limit(obs: &Observation) -> u32 {
-    [(1, 6), (3, 11)].into_iter().map(|(j, i)| at_limit(j, obs[i] - 1.0).contains(&true) as u32).sum()
+    joints_at_limit(obs, [(1, 6, 1.0), (3, 11, 1.0)])
+}
+
+/// The joints `(j, entry, offset)` at one of their limits, each read as `obs[entry] - offset`.
+fn joints_at_limit(obs: &Observation, joints: [(usize, usize, f32); 2]) -> u32 {
+    joints.into_iter().map(|(j, i, offset)| at_limit(j, obs[i] - offset).contains(&true) as u32).sum()
 }
 
 /// Runs one episode with `policy(obs) -> action` from `reset(seed)` to its end.
