@@ -479,8 +479,45 @@ fn a_log_std_floor_holds_the_policy_as_wide_as_it_says_and_no_floor_lets_it_narr
     assert!(e.contains("min_log_std") && e.contains("init_log_std"), "{e}");
 }
 
-/// The first rollout of a run with the limit penalty `knob` (`hip_limit_penalty` or
-/// `knee_limit_penalty`) c and no other, with the policy's actions wide enough to swing the
+/// `speed_cap` takes from each step's learnt reward what the shaping paid for the hull's speed
+/// above the cap, and nothing from the returns: a cap no walker reaches changes no bit, and
+/// lowering the cap by 0.1 m/s takes exactly `progress_reward(0.1)` more from every step that
+/// was already over the higher one.
+#[test]
+fn the_speed_cap_takes_the_shaping_paid_for_the_speed_above_it_from_what_the_learner_sees() {
+    use walker_lab::env::bipedal_walker::progress_reward;
+    for algo in [Algo::A2c, Algo::Ppo] {
+        let (plain, plain_episodes) = first_rollout(algo, "speed_cap", None);
+        assert_eq!(first_rollout(algo, "speed_cap", Some(100.0)), (plain.clone(), plain_episodes.clone()), "{algo:?}");
+        let (high, high_episodes) = first_rollout(algo, "speed_cap", Some(0.2));
+        let (low, _) = first_rollout(algo, "speed_cap", Some(0.1));
+        assert_eq!(high_episodes, plain_episodes, "{algo:?}");
+        let step = progress_reward(0.1);
+        let mut over = 0;
+        for (i, ((&p, &h), &l)) in plain.iter().zip(&high).zip(&low).enumerate() {
+            let (p, h, l) = (p as f64, h as f64, l as f64);
+            let tol = 1e-5 * (1.0 + p.abs());
+            let (taken_high, taken_low) = (p - h, p - l);
+            assert!(taken_high > -tol && taken_low > taken_high - tol, "{algo:?} step {i}: {p}, {h}, {l}");
+            if taken_high > tol {
+                assert!((taken_low - taken_high - step).abs() < tol, "{algo:?} step {i}: {p}, {h}, {l}");
+                over += 1;
+            }
+        }
+        assert!(over > 0 && over < plain.len(), "{algo:?}: {over} of {} steps over 0.2 m/s", plain.len());
+    }
+    for algo in [Algo::A2c, Algo::Ppo] {
+        for preset in [Preset::Tuned, Preset::Paper] {
+            let plain = serde_json::to_string(&AlgoConfig::preset(algo, preset)).unwrap();
+            assert!(!plain.contains("speed_cap"), "{plain}");
+        }
+    }
+    let e = AlgoConfig::from_preset(Algo::A2c, Preset::Tuned, &json!({ "speed_cap": -1.0 })).unwrap_err();
+    assert!(e.contains("speed_cap") && e.contains("-1"), "{e}");
+}
+
+/// The first rollout of a run with the learner-side cost `knob` (`hip_limit_penalty`,
+/// `knee_limit_penalty` or `speed_cap`) set to c and no other, with the policy's actions wide enough to swing the
 /// joints onto their stops: its rewards and the run's episodes.
 fn first_rollout(algo: Algo, knob: &str, penalty: Option<f32>) -> (Vec<f32>, Vec<(f64, u32)>) {
     let mut set = json!({ "normalize_reward": false, "init_log_std": 1.0, "num_envs": 4, "rollout_steps": 256,

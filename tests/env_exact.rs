@@ -226,3 +226,35 @@ fn invalid_configs_are_refused_with_a_message() {
     let c = EnvConfig { max_episode_steps: Some(0), ..EnvConfig::default() };
     assert!(BipedalWalker::try_new(c).is_err());
 }
+
+/// `hull_speed` reads the hull's forward speed back from the observation as the world has it,
+/// and `over_speed_reward` is the shaping's `130/30 · Δx` for the part of it above the cap. A walk
+/// forward and a fall backward give speeds on both sides of zero.
+#[test]
+fn the_observation_tells_the_hull_speed_and_the_reward_for_the_part_above_a_cap() {
+    use walker_lab::env::bipedal_walker::{hull_speed, progress_reward};
+    use walker_lab::env::episodes::over_speed_reward;
+    let mut env = BipedalWalker::new(EnvConfig::default());
+    env.reset(3);
+    let (mut fastest, mut slowest) = (0.0f32, 0.0f32);
+    for t in 0..300 {
+        let a = if (t / 20) % 2 == 0 { 1.0 } else { -1.0 };
+        let step = env.step(&[a, -a, -a, a]).unwrap();
+        let w = env.world();
+        let v = w.world.bodies[w.robot.hull].linvel().x;
+        let read = hull_speed(&step.obs);
+        close(read, v, 1e-5 * (1.0 + v.abs()), &format!("step {t}: hull speed"));
+        (fastest, slowest) = (fastest.max(read), slowest.min(read));
+        for cap in [0.0f32, 0.3] {
+            let want = if read > cap { 130.0 * (read - cap) as f64 / 30.0 / 50.0 } else { 0.0 };
+            let got = over_speed_reward(&step.obs, cap);
+            assert!((got - want).abs() < 1e-9, "step {t}, cap {cap}: {got} against {want}");
+        }
+        if step.terminated || step.truncated {
+            break;
+        }
+    }
+    assert!(fastest > 0.3 && slowest < 0.0, "speeds from {slowest} to {fastest}");
+    // One metre per second for a step of 1/50 s, at 130/30 per metre.
+    assert!((progress_reward(1.0) - 130.0 / 30.0 / 50.0).abs() < 1e-12);
+}

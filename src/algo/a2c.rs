@@ -95,6 +95,7 @@ impl A2cConfig {
             min_log_std: None,
             hip_limit_penalty: Some(0.05),
             knee_limit_penalty: Some(0.05),
+            speed_cap: None,
             tanh_mean: false,
             actor: net(0.01),
             critic: net(1.0),

@@ -15,7 +15,7 @@ use super::rollout::{compute_gae, explained_variance, RolloutBuffer};
 pub(crate) use super::shared_config::config;
 pub use super::shared_config::{Settings, SharedSettings, KNOBS};
 use crate::env::bipedal_walker::{ACT_DIM, OBS_DIM};
-use crate::env::episodes::{hips_at_limit, knees_at_limit};
+use crate::env::episodes::{hips_at_limit, knees_at_limit, over_speed_reward};
 use crate::env::{Action, EnvConfig};
 use crate::nn::gaussian::{entropy, log_prob};
 use crate::nn::Adam;
@@ -301,6 +301,9 @@ impl ActorCritic {
             }
             if let Some(c) = self.settings.knee_limit_penalty {
                 learnt -= c as f64 * knees_at_limit(&s.step.obs) as f64;
+            }
+            if let Some(cap) = self.settings.speed_cap {
+                learnt -= over_speed_reward(&s.step.obs, cap);
             }
             let reward =
                 if self.settings.normalize_reward { self.reward_scaler.scale(e, learnt, ended) } else { learnt as f32 };

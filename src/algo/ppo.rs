@@ -121,6 +121,7 @@ impl PpoConfig {
             min_log_std: None,
             hip_limit_penalty: None,
             knee_limit_penalty: None,
+            speed_cap: None,
             tanh_mean: true,
             actor: net(0.01),
             critic: net(1.0),

@@ -43,6 +43,9 @@ pub const KNOBS: &[Knob] = &[
     Knob::real("knee_limit_penalty", 0.0, 10.0, true, true, "subtracted from the learner's reward for each knee at one of its limits after a step (none: no penalty; the reported returns are the env's)")
         .optional()
         .raise("gaits that fold or lock a knee against its stop are learnt less often: Box2D's knee limits give where ours do not (docs/PHYSICS.md, The one-step replay)"),
+    Knob::real("speed_cap", 0.0, 100.0, true, true, "hull speed (m/s) above which the learner forfeits the shaping's reward for going faster (none: no cap; the reported returns are the env's)")
+        .optional()
+        .raise("the fastest gaits are learnt less often: gaits that finish in under about 750 steps seldom carry over to Box2D (docs/PHYSICS.md, Fast gaits)"),
     Knob::int("num_envs", 1.0, 64.0, "environments stepped in lock-step"),
     Knob::int("rollout_steps", 1.0, 100_000.0, "steps per env per rollout (whole episodes: the minimum total)"),
     Knob::int("total_steps", 1.0, 1e12, "planned run length in env steps (for learning-rate annealing)"),
@@ -73,6 +76,7 @@ pub struct Settings {
     pub min_log_std: Option<f32>,
     pub hip_limit_penalty: Option<f32>,
     pub knee_limit_penalty: Option<f32>,
+    pub speed_cap: Option<f32>,
     pub tanh_mean: bool,
     pub actor: NetConfig,
     pub critic: NetConfig,
@@ -146,6 +150,10 @@ macro_rules! config {
             /// The same for each knee at one of its limits (`env::episodes::knees_at_limit`).
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub knee_limit_penalty: Option<f32>,
+            /// The hull speed (m/s) above which the learner's reward loses what the shaping paid
+            /// for the excess (`env::episodes::over_speed_reward`); none and absent as above.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub speed_cap: Option<f32>,
             /// tanh on the actor's mean (the study's A2C does this; its PPO does not).
             pub tanh_mean: bool,
             pub actor: $crate::algo::nets::NetConfig,
@@ -190,6 +198,7 @@ macro_rules! config {
                     min_log_std: s.min_log_std,
                     hip_limit_penalty: s.hip_limit_penalty,
                     knee_limit_penalty: s.knee_limit_penalty,
+                    speed_cap: s.speed_cap,
                     tanh_mean: s.tanh_mean,
                     actor: s.actor,
                     critic: s.critic,
@@ -231,6 +240,7 @@ macro_rules! config {
                     min_log_std: self.min_log_std,
                     hip_limit_penalty: self.hip_limit_penalty,
                     knee_limit_penalty: self.knee_limit_penalty,
+                    speed_cap: self.speed_cap,
                     tanh_mean: self.tanh_mean,
                     actor: self.actor.clone(),
                     critic: self.critic.clone(),
@@ -279,6 +289,7 @@ impl Settings {
             min_log_std: None,
             hip_limit_penalty: None,
             knee_limit_penalty: None,
+            speed_cap: None,
             tanh_mean,
             actor: net.clone(),
             critic: net,

@@ -145,6 +145,21 @@ pub enum EnvError {
 }
 
 /// The error [`BipedalWalker::step`] refuses `action` with, if any: its first non-finite component.
+/// What the observation's entry 2 is per m/s of the hull's forward speed (Gymnasium's scaling).
+pub const OBS_SPEED_X: f32 = 0.3 * (VIEWPORT_W / SCALE) as f32 / FPS;
+
+/// The hull's forward speed (m/s) an observation shows: its entry 2 read back (to within an
+/// f32 rounding or two: the entry is computed left to right, `0.3 · v · 20 / 50`).
+pub fn hull_speed(obs: &Observation) -> f32 {
+    obs[2] / OBS_SPEED_X
+}
+
+/// The shaping reward one step earns for moving forward at `speed` m/s for its 1/FPS s: the
+/// `130/30 · Δx` of the shaping.
+pub fn progress_reward(speed: f32) -> f64 {
+    130.0 * speed as f64 / SCALE / FPS as f64
+}
+
 pub fn check_action(action: &Action) -> Result<(), EnvError> {
     match action.iter().enumerate().find(|(_, a)| !a.is_finite()) {
         Some((index, &value)) => Err(EnvError::NonFiniteAction { index, value }),

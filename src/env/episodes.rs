@@ -4,7 +4,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::bipedal_walker::{Action, BipedalWalker, EnvConfig, EnvError, Observation, FINISH_X, REWARD_THRESHOLD};
+use super::bipedal_walker::{
+    hull_speed, progress_reward, Action, BipedalWalker, EnvConfig, EnvError, Observation, FINISH_X, REWARD_THRESHOLD,
+};
 use super::heuristic::{Heuristic, HeuristicParams};
 use super::physics::joint_limits;
 use super::rng::{Draws, RecordedDraws};
@@ -50,6 +52,18 @@ pub fn hips_at_limit(obs: &Observation) -> u32 {
 /// may read the other way; nothing nearer to it than that is a different gait.
 pub fn knees_at_limit(obs: &Observation) -> u32 {
     joints_at_limit(obs, [(1, 6, 1.0), (3, 11, 1.0)])
+}
+
+/// The part of a step's shaping reward earned by the hull's speed above `cap` (m/s), as the
+/// observation after the step shows the speed: `progress_reward(v - cap)` when `v > cap`, else
+/// 0. What the `speed_cap` knob takes from the learner's reward.
+pub fn over_speed_reward(obs: &Observation, cap: f32) -> f64 {
+    let over = hull_speed(obs) - cap;
+    if over > 0.0 {
+        progress_reward(over)
+    } else {
+        0.0
+    }
 }
 
 /// The joints `(j, entry, offset)` at one of their limits, each read as `obs[entry] - offset`.
