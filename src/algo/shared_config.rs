@@ -45,7 +45,7 @@ pub const KNOBS: &[Knob] = &[
         .raise("gaits that fold or lock a knee against its stop are learnt less often: Box2D's knee limits give where ours do not (docs/PHYSICS.md, The one-step replay)"),
     Knob::real("speed_cap", 0.0, 100.0, true, true, "hull speed (m/s) above which the learner forfeits the shaping's reward for going faster (none: no cap; the reported returns are the env's)")
         .optional()
-        .raise("the fastest gaits are learnt less often: gaits that finish in under about 750 steps seldom carry over to Box2D (docs/PHYSICS.md, Fast gaits)"),
+        .raise("faster gaits keep more of their reward; at 5 m/s (a walk that finishes in about 840 steps) the gaits learnt were slower but carried over to Box2D no more often (docs/solve/README.md, A cap on the hull's speed)"),
     Knob::int("num_envs", 1.0, 64.0, "environments stepped in lock-step"),
     Knob::int("rollout_steps", 1.0, 100_000.0, "steps per env per rollout (whole episodes: the minimum total)"),
     Knob::int("total_steps", 1.0, 1e12, "planned run length in env steps (for learning-rate annealing)"),
