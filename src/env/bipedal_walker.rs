@@ -144,7 +144,6 @@ pub enum EnvError {
     NonFiniteAction { index: usize, value: f32 },
 }
 
-/// The error [`BipedalWalker::step`] refuses `action` with, if any: its first non-finite component.
 /// What the observation's entry 2 is per m/s of the hull's forward speed (Gymnasium's scaling).
 pub const OBS_SPEED_X: f32 = 0.3 * (VIEWPORT_W / SCALE) as f32 / FPS;
 
@@ -160,6 +159,7 @@ pub fn progress_reward(speed: f32) -> f64 {
     130.0 * speed as f64 / SCALE / FPS as f64
 }
 
+/// The error [`BipedalWalker::step`] refuses `action` with, if any: its first non-finite component.
 pub fn check_action(action: &Action) -> Result<(), EnvError> {
     match action.iter().enumerate().find(|(_, a)| !a.is_finite()) {
         Some((index, &value)) => Err(EnvError::NonFiniteAction { index, value }),
