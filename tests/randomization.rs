@@ -4,7 +4,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use walker_lab::env::episodes::{motor_check, trajectory_checksum};
-use walker_lab::env::{BipedalWalker, EnvConfig, Perturbation, PhysicsSettings, Randomization};
+use walker_lab::env::{BipedalWalker, EnvConfig, HullKicks, Perturbation, PhysicsSettings, Randomization};
 
 fn with(randomize: Randomization) -> EnvConfig {
     EnvConfig {
@@ -202,5 +202,67 @@ fn a_slop_range_draws_one_slop_per_episode_each_the_same_as_setting_it_directly(
     ] {
         let e = with(Randomization { limit_slop: Some(bad), ..Randomization::NOMINAL }).physics.validate().unwrap_err();
         assert!(e.contains(says), "{bad:?}: {e}");
+    }
+}
+
+#[test]
+fn kicks_to_the_hull_are_drawn_per_seed_from_their_own_stream_and_act() {
+    let kicked = |sd: [f32; 2]| with(Randomization { hull_kick: Some(sd), ..Randomization::NOMINAL });
+    let nominal = trajectory_checksum(&EnvConfig::default(), 0, 800);
+    // No kick at all: every bit as the nominal physics; a kick: another walk, the same each time.
+    assert_eq!(trajectory_checksum(&kicked([0.0, 0.0]), 0, 800), nominal);
+    let a = trajectory_checksum(&kicked([0.05, 0.1]), 0, 800);
+    assert_ne!(a, nominal);
+    assert_eq!(trajectory_checksum(&kicked([0.05, 0.1]), 0, 800), a, "the same seed, the same kicks");
+    // Their own stream: the terrain and the other factors' draws are those without kicks.
+    let dynamics = Randomization { friction: [0.7, 1.3], torque: [0.8, 1.2], ..Randomization::NOMINAL };
+    let mut plain = BipedalWalker::new(with(dynamics.clone()));
+    let mut env = BipedalWalker::new(with(Randomization { hull_kick: Some([0.1, 0.2]), ..dynamics }));
+    for seed in 0..5 {
+        assert_eq!(plain.reset(seed), env.reset(seed), "seed {seed}: the kicks start with the first step");
+        assert_eq!(plain.perturbation(), env.perturbation());
+        assert_eq!(plain.terrain().y, env.terrain().y);
+    }
+    // Kicks of the size the walker's gait must recover from cost the heuristic walker return.
+    let returns = |config: &EnvConfig| {
+        let mut env = BipedalWalker::new(config.clone());
+        (0..8u64)
+            .map(|seed| {
+                let mut h = walker_lab::env::Heuristic::new(walker_lab::env::HeuristicParams::tuned());
+                let mut obs = env.reset(seed);
+                let mut total = 0.0;
+                loop {
+                    let s = env.step(&h.act(&obs)).unwrap();
+                    total += s.reward;
+                    obs = s.obs;
+                    if s.terminated || s.truncated {
+                        break total;
+                    }
+                }
+            })
+            .sum::<f64>()
+            / 8.0
+    };
+    let (calm, rough) = (returns(&EnvConfig::default()), returns(&kicked([0.3, 0.6])));
+    assert!(rough < calm - 20.0, "heuristic mean {rough:.1} kicked, {calm:.1} without");
+}
+
+#[test]
+fn a_kick_is_a_normal_draw_of_its_standard_deviation_and_bad_ones_are_refused_by_name() {
+    let mut kicks = HullKicks::new([0.1, 0.4], walker_lab::random::Rng::new(3));
+    let n = 20_000;
+    let draws: Vec<[f32; 3]> = (0..n).map(|_| kicks.draw()).collect();
+    for (axis, sd) in [(0, 0.1), (1, 0.1), (2, 0.4)] {
+        let mean = draws.iter().map(|d| d[axis] as f64).sum::<f64>() / n as f64;
+        let var = draws.iter().map(|d| (d[axis] as f64 - mean).powi(2)).sum::<f64>() / n as f64;
+        assert!(mean.abs() < 4.0 * sd / (n as f64).sqrt(), "axis {axis}: mean {mean}");
+        assert!((var.sqrt() / sd - 1.0).abs() < 0.03, "axis {axis}: sd {} against {sd}", var.sqrt());
+    }
+    assert_ne!(draws[0][0], draws[0][1], "each axis its own draw");
+    // Left out of the JSON while none; out of range or not a number, refused by name and value.
+    assert!(!serde_json::to_string(&Randomization::NOMINAL).unwrap().contains("hull_kick"));
+    for bad in [[-0.1, 0.2], [0.1, 1.5], [f32::NAN, 0.1]] {
+        let e = with(Randomization { hull_kick: Some(bad), ..Randomization::NOMINAL }).physics.validate().unwrap_err();
+        assert!(e.contains("physics.randomize.hull_kick"), "{bad:?}: {e}");
     }
 }

@@ -36,7 +36,7 @@ use std::fmt;
 use super::contact_flags::ContactFlag;
 use super::lidar::{LidarScene, LIDAR_RAYS};
 use super::physics::{BodyPose, PhysicsSettings, RobotState, WalkerWorld, FPS, MOTORS_TORQUE, SPEED_HIP, SPEED_KNEE};
-use super::randomization::Perturbation;
+use super::randomization::{HullKicks, Perturbation};
 use super::rng::Draws;
 use super::terrain::{Terrain, SCALE, TERRAIN_GRASS, TERRAIN_LENGTH, TERRAIN_STARTPAD, TERRAIN_STEP};
 use crate::random::{splitmix64, Rng};
@@ -54,6 +54,9 @@ pub const REWARD_THRESHOLD: f64 = 300.0;
 /// Mixed into an episode's seed for its domain-randomisation draws, so they never share the
 /// terrain's stream.
 const RANDOMIZATION_STREAM: u64 = 0xd0_a1b2_4e5a_7d01;
+/// Mixed into an episode's seed for its kicks to the hull (`Randomization::hull_kick`), a stream
+/// apart from the other draws so that adding kicks changes nothing else.
+const KICK_STREAM: u64 = 0x6b1c_4e7f_29d3_85a7;
 /// Reward lost per N·m of motor torque used, per step (Gymnasium's `0.00035 * MOTORS_TORQUE`).
 pub const TORQUE_COST: f64 = 0.00035;
 /// The hull's initial x-force is drawn from U(−INITIAL_RANDOM, INITIAL_RANDOM) newtons.
@@ -195,6 +198,8 @@ pub struct BipedalWalker {
     /// Gymnasium's contact flags, replayed (with `PhysicsSettings::box2d_contact_flags`).
     contact_flags: [ContactFlag; 2],
     steps: u32,
+    /// This episode's kicks to the hull, if the physics randomises them.
+    kicks: Option<HullKicks>,
 }
 
 impl BipedalWalker {
@@ -224,6 +229,7 @@ impl BipedalWalker {
             leg_contact: [false; 2],
             contact_flags: Default::default(),
             steps: 0,
+            kicks: None,
         };
         env.start(push);
         Ok(env)
@@ -239,19 +245,26 @@ impl BipedalWalker {
     }
 
     /// Starts a new episode; the same seed gives the same terrain, push, physics (with
-    /// `PhysicsSettings::randomize`, drawn from a stream of its own) and trajectory.
+    /// `PhysicsSettings::randomize`, drawn from a stream of its own), kicks (another stream) and
+    /// trajectory.
     pub fn reset(&mut self, seed: u64) -> Observation {
-        let p = match &self.config.physics.randomize {
+        let randomize = self.config.physics.randomize.as_ref();
+        let p = match randomize {
             Some(r) => r.draw(&mut Rng::new(splitmix64(seed) ^ RANDOMIZATION_STREAM)),
             None => Perturbation::NOMINAL,
         };
-        self.reset_perturbed(&mut Rng::new(seed), p)
+        let kicks = randomize.and_then(|r| r.hull_kick);
+        let obs = self.reset_perturbed(&mut Rng::new(seed), p);
+        self.kicks = kicks.map(|sd| HullKicks::new(sd, Rng::new(splitmix64(seed) ^ KICK_STREAM)));
+        obs
     }
 
     /// Starts a new episode from any source of draws (e.g. Gymnasium's recorded ones), with
-    /// the nominal physics.
+    /// the nominal physics and no kicks.
     pub fn reset_with(&mut self, draws: &mut impl Draws) -> Observation {
-        self.reset_perturbed(draws, Perturbation::NOMINAL)
+        let obs = self.reset_perturbed(draws, Perturbation::NOMINAL);
+        self.kicks = None;
+        obs
     }
 
     fn reset_perturbed(&mut self, draws: &mut impl Draws, p: Perturbation) -> Observation {
@@ -283,6 +296,9 @@ impl BipedalWalker {
     pub fn step(&mut self, action: &Action) -> Result<Step, EnvError> {
         check_action(action)?;
         self.world.set_motors(action);
+        if let Some(kicks) = &mut self.kicks {
+            self.world.kick_hull(kicks.draw());
+        }
         self.world.step();
         self.steps += 1;
 

@@ -16,6 +16,6 @@ pub mod terrain;
 pub use bipedal_walker::{check_action, Action, BipedalWalker, EnvConfig, EnvError, Observation, Step};
 pub use heuristic::{Heuristic, HeuristicParams};
 pub use physics::PhysicsSettings;
-pub use randomization::{Perturbation, Randomization};
+pub use randomization::{HullKicks, Perturbation, Randomization};
 pub use rng::{Draws, RecordedDraws};
 pub use terrain::Terrain;

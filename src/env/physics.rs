@@ -282,6 +282,15 @@ impl WalkerWorld {
         self.world.step();
     }
 
+    /// Changes the hull's velocity by [Δvx, Δvy, Δω] (m/s, m/s, rad/s), as a blow would.
+    pub fn kick_hull(&mut self, [dvx, dvy, dw]: [f32; 3]) {
+        let hull = &mut self.world.bodies[self.robot.hull];
+        let v = hull.linvel();
+        hull.set_linvel(Vector::new(v.x + dvx, v.y + dvy), true);
+        let w = hull.angvel();
+        hull.set_angvel(w + dw, true);
+    }
+
     /// Box2D joint angle (child − parent − reference) and speed of joint `j`.
     pub fn joint(&self, j: usize) -> (f32, f32) {
         let (a, b) = if j % 2 == 0 {

@@ -50,6 +50,15 @@ pub struct Randomization {
     /// that lean on a limit*). Left out of the JSON while none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub limit_slop: Option<[f32; 2]>,
+    /// Random kicks to the hull, [m/s, rad/s]: before every step the hull's velocity changes by
+    /// a normal draw of this standard deviation along each axis, and its angular velocity by one
+    /// of the second (none: no kicks). Our port and Box2D differ by about 0.07–0.2 m/s and
+    /// 0.4 rad/s in the hull's velocities after one step from the same state (`docs/PHYSICS.md`,
+    /// *The one-step replay*); a gait that recovers from kicks of that size does not need our
+    /// port's exact step. The draws come from a stream of their own, so the terrain and the
+    /// other factors are those of the same seed without them. Left out of the JSON while none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hull_kick: Option<[f32; 2]>,
 }
 
 impl Randomization {
@@ -71,6 +80,7 @@ impl Randomization {
         solvers: Vec::new(),
         grounds: Vec::new(),
         limit_slop: None,
+        hull_kick: None,
     };
 }
 
@@ -81,6 +91,12 @@ fn nominal() -> [f32; 2] {
 fn is_nominal(range: &[f32; 2]) -> bool {
     *range == nominal()
 }
+
+/// The kicks' two standard deviations (m/s, rad/s): up to several times the one-step
+/// differences between the engines, and no more than a walker survives.
+pub const HULL_KICK_KNOB: Knob =
+    Knob::real("hull_kick", 0.0, 1.0, true, true, "standard deviations of the hull's kicks per step, [m/s, rad/s]")
+        .list(2, 2);
 
 /// Each range's ends are factors within 0.5–2 (a list knob of two values, low then high).
 pub const RANDOMIZATION_KNOBS: &[Knob] = &[
@@ -122,6 +138,9 @@ impl Randomization {
                 PHYSICS_KNOBS.iter().filter(|k| k.name == "limit_slop").map(|k| k.list(2, 2)).collect();
             check_knobs("physics.randomize", &slop, &serde_json::json!({ "limit_slop": range }))?;
         }
+        if let Some(kick) = self.hull_kick {
+            check_knobs("physics.randomize", &[HULL_KICK_KNOB], &serde_json::json!({ "hull_kick": kick }))?;
+        }
         let slop = self.limit_slop.map(|r| ("limit_slop", r));
         for (name, [lo, hi]) in [
             ("friction", self.friction),
@@ -151,6 +170,26 @@ impl Randomization {
         let ground = pick(rng, &self.grounds);
         let limit_slop = self.limit_slop.map(|range| u(rng, range));
         Perturbation { friction, torque, density, solver, leg_length, leg_width, ground, limit_slop }
+    }
+}
+
+/// An episode's kicks to the hull ([`Randomization::hull_kick`]): their standard deviations and
+/// the stream they are drawn from.
+#[derive(Clone, Debug)]
+pub struct HullKicks {
+    sd: [f32; 2],
+    rng: Rng,
+}
+
+impl HullKicks {
+    pub fn new(sd: [f32; 2], rng: Rng) -> Self {
+        Self { sd, rng }
+    }
+
+    /// The next step's change to the hull's [vx, vy, ω]: three normal draws, scaled.
+    pub fn draw(&mut self) -> [f32; 3] {
+        let [v, w] = self.sd;
+        [v, v, w].map(|sd| sd * self.rng.normal() as f32)
     }
 }
 
