@@ -25,12 +25,15 @@ WL = os.path.join(ROOT, "target", "release", "walker-lab")
 EDGES = [0, 750, 775, 800, 850, 900]
 
 
-def port_gait(policy, episodes, first_seed):
+def port_gait(policy, episodes, first_seed, physics=None):
+    """The policy's development episodes in our port (under `physics`, a JSON text, if given): its
+    mean, mean length, mean final x and the share of episodes that fell."""
     cmd = [WL, "eval", "--policy", policy, "--episodes", str(episodes), "--first-seed", str(first_seed),
-           "--threads", "1", "--json"]
-    out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
-    r = json.loads(out.splitlines()[-1])["result"]
-    return {"mean": r["mean"], "mean_length": r["mean_length"], "mean_final_x": r["mean_final_x"]}
+           "--threads", "1", "--json"] + (["--physics", physics] if physics else [])
+    lines = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout.splitlines()
+    r = json.loads(lines[-1])["result"]
+    fell = sum(json.loads(line)["fell"] for line in lines[:-1]) / episodes
+    return {"mean": r["mean"], "mean_length": r["mean_length"], "mean_final_x": r["mean_final_x"], "fell": fell}
 
 
 def costs(config):
@@ -39,22 +42,11 @@ def costs(config):
     return {k: c[k] for k in ("hip_limit_penalty", "knee_limit_penalty", "speed_cap") if c.get(k) is not None}
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--episodes", type=int, default=20)
-    ap.add_argument("--first-seed", type=int, default=1000)
-    ap.add_argument("--min-port-mean", type=float, default=290.0)
-    ap.add_argument("--workers", type=int, default=1, help="policies scored at once (default 1)")
-    ap.add_argument("runs", nargs="*", help="run directories (default: every one under docs/solve)")
-    a = ap.parse_args()
-    if not os.path.exists(WL):
-        sys.exit(f"{WL} is missing: run `cargo build --release` first")
-    if a.episodes < 1:
-        sys.exit(f"--episodes {a.episodes}: give at least 1")
-    if a.workers < 1:
-        sys.exit(f"--workers {a.workers}: give at least 1")
-    runs = a.runs or sorted(os.path.dirname(p) for p in glob.glob(
+def stored_policies(runs):
+    """(run, policy file, Gymnasium test-block result, costs) for each run directory given, or by
+    default every one under docs/solve holding a best-policy.json and its gymnasium.json; a policy
+    stored by two runs counts once (its first)."""
+    runs = runs or sorted(os.path.dirname(p) for p in glob.glob(
         os.path.join(ROOT, "docs/solve/**/gymnasium.json"), recursive=True))
     todo, seen = [], set()
     for run in runs:
@@ -72,6 +64,25 @@ def main():
         with open(scored, encoding="utf-8") as f:
             test = json.load(f)["result"]
         todo.append((run, policy, test, costs(file.get("config", {}))))
+    return todo
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--episodes", type=int, default=20)
+    ap.add_argument("--first-seed", type=int, default=1000)
+    ap.add_argument("--min-port-mean", type=float, default=290.0)
+    ap.add_argument("--workers", type=int, default=1, help="policies scored at once (default 1)")
+    ap.add_argument("runs", nargs="*", help="run directories (default: every one under docs/solve)")
+    a = ap.parse_args()
+    if not os.path.exists(WL):
+        sys.exit(f"{WL} is missing: run `cargo build --release` first")
+    if a.episodes < 1:
+        sys.exit(f"--episodes {a.episodes}: give at least 1")
+    if a.workers < 1:
+        sys.exit(f"--workers {a.workers}: give at least 1")
+    todo = stored_policies(a.runs)
     rows = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.workers) as pool:
         # map keeps the runs' order, so the table does not depend on --workers.
