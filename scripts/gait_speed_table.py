@@ -67,14 +67,21 @@ def stored_policies(runs):
     return todo
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def table_args(doc, episodes):
+    """The arguments of a port-only table over the stored policies (this one and kick_table.py's):
+    a parser to add a table's own to, then `checked_args`."""
+    ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
     ap.add_argument("--out", required=True)
-    ap.add_argument("--episodes", type=int, default=20)
+    ap.add_argument("--episodes", type=int, default=episodes)
     ap.add_argument("--first-seed", type=int, default=1000)
     ap.add_argument("--min-port-mean", type=float, default=290.0)
     ap.add_argument("--workers", type=int, default=1, help="policies scored at once (default 1)")
     ap.add_argument("runs", nargs="*", help="run directories (default: every one under docs/solve)")
+    return ap
+
+
+def checked_args(ap):
+    """The arguments parsed, or an exit naming the one that cannot be used."""
     a = ap.parse_args()
     if not os.path.exists(WL):
         sys.exit(f"{WL} is missing: run `cargo build --release` first")
@@ -82,6 +89,11 @@ def main():
         sys.exit(f"--episodes {a.episodes}: give at least 1")
     if a.workers < 1:
         sys.exit(f"--workers {a.workers}: give at least 1")
+    return a
+
+
+def main():
+    a = checked_args(table_args(__doc__, 20))
     todo = stored_policies(a.runs)
     rows = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.workers) as pool:
