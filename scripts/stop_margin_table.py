@@ -1,0 +1,65 @@
+"""How close to 300 a stop was, and whether its policy then held: over every stored run that
+`wl train --until-solved --solved-in both` stopped (its summary.json says so and holds the checks
+in Gymnasium's env), the stops binned by the selection evaluation's mean in our port and, apart,
+by the passing check's mean in Gymnasium's env, with how many of their policies then missed our
+port's test block, Gymnasium's, or either. Reads the committed files only (no env is stepped).
+
+    python3 scripts/stop_margin_table.py [--edges 300,302,305] [RUN_DIR ...]
+
+RUN_DIR defaults to every directory under docs/solve holding summary.json and gymnasium.json.
+"""
+import argparse
+import glob
+import json
+import os
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def stops(runs):
+    runs = runs or sorted(os.path.dirname(p) for p in glob.glob(os.path.join(ROOT, "docs/solve/**/summary.json"),
+                                                                 recursive=True))
+    out = []
+    for run in runs:
+        summary, scored = os.path.join(run, "summary.json"), os.path.join(run, "gymnasium.json")
+        if not (os.path.exists(summary) and os.path.exists(scored)):
+            continue
+        with open(summary, encoding="utf-8") as f:
+            s = json.load(f)
+        if not (s.get("stopped_solved") and s.get("gymnasium_checks")):
+            continue
+        with open(scored, encoding="utf-8") as f:
+            gym_test = json.load(f)["result"]["mean"]
+        out.append({"selection_port": s["best"]["at"]["mean"], "check_gymnasium": s["gymnasium_checks"][-1]["mean"],
+                    "test_port": s["best"]["eval"]["mean"], "test_gymnasium": gym_test})
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--edges", default="300,302,305", help="the bins' lower edges (default 300,302,305)")
+    ap.add_argument("runs", nargs="*")
+    a = ap.parse_args()
+    try:
+        edges = [float(x) for x in a.edges.split(",")]
+    except ValueError:
+        sys.exit(f"--edges {a.edges!r}: give numbers separated by commas, e.g. 300,302,305")
+    if edges != sorted(edges) or len(set(edges)) != len(edges):
+        sys.exit(f"--edges {a.edges!r}: give increasing numbers")
+    rows = stops(a.runs)
+    print(f"{len(rows)} stopped runs")
+    for key, what in [("selection_port", "the selection evaluation's mean in our port"),
+                      ("check_gymnasium", "the passing check's mean in Gymnasium's env")]:
+        print(f"\n| {what} | stops | then missed our port's test block | Gymnasium's | either |\n|---|---|---|---|---|")
+        for lo, hi in zip(edges, edges[1:] + [None]):
+            b = [r for r in rows if r[key] >= lo and (hi is None or r[key] < hi)]
+            port = sum(r["test_port"] < 300 for r in b)
+            gym = sum(r["test_gymnasium"] < 300 for r in b)
+            either = sum(r["test_port"] < 300 or r["test_gymnasium"] < 300 for r in b)
+            span = f"{lo:g}–{hi:g}" if hi is not None else f"{lo:g} and more"
+            print(f"| {span} | {len(b)} | {port} | {gym} | {either} |")
+
+
+if __name__ == "__main__":
+    main()
