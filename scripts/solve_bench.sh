@@ -8,7 +8,8 @@
 #   bash scripts/solve_bench.sh [--algo a2c] [--preset tuned] [--eval-every 200] [--threads N]
 #                               [--out target/solve] [--set JSON --name NAME]
 #                               [--physics JSON --name NAME] [--held-out-first-seed 2000000]
-#                               [--solved-in both] [--no-sb3] [--bin PATH] SEED...
+#                               [--solved-in both] [--stop-margin POINTS --name NAME] [--no-sb3]
+#                               [--bin PATH] SEED...
 # --set changes the preset (as `wl train --set`; --name labels its runs' directories), for the
 # preset search (docs/LEARNING.md, *Less compute per solve*), which scores on the selection seeds
 # (--held-out-first-seed 1000000) and leaves the test block alone.
@@ -18,11 +19,12 @@
 # stops each run at the first policy that solves on the selection seeds in both envs (as
 # `wl train --solved-in both`; it needs the Gymnasium venv, made here if missing). --bin runs
 # that copy of walker-lab instead of building one, so a long search is not rebuilt from a work
-# tree that changes under it.
+# tree that changes under it. --stop-margin asks each stop for that many points above 300 (as
+# `wl train --stop-margin`) and also needs --name.
 # A seed whose run finished is not run again (delete its directory to re-run it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-algo=a2c preset=tuned every=200 threads=$(nproc) out=target/solve seeds=() set="" physics="" name="" held=2000000 nosb3="" bin="" solvedin=port
+algo=a2c preset=tuned every=200 threads=$(nproc) out=target/solve seeds=() set="" physics="" name="" held=2000000 nosb3="" bin="" solvedin=port margin=""
 while (($#)); do
   case "$1" in
     --algo) algo=$2; shift 2 ;;
@@ -36,17 +38,19 @@ while (($#)); do
     --held-out-first-seed) held=$2; shift 2 ;;
     --no-sb3) nosb3=1; shift ;;
     --solved-in) solvedin=$2; shift 2 ;;
+    --stop-margin) margin=$2; shift 2 ;;
     --bin) bin=$2; shift 2 ;;
     -*) echo "solve_bench: unknown flag $1" >&2; exit 2 ;;
     *) [[ "$1" =~ ^[0-9]+$ ]] || { echo "solve_bench: a seed must be a whole number, got $1" >&2; exit 2; }
        seeds+=("$1"); shift ;;
   esac
 done
-((${#seeds[@]})) || { echo "usage: bash scripts/solve_bench.sh [--algo A] [--preset P] [--eval-every N] [--threads N] [--out DIR] [--set JSON --name NAME] [--held-out-first-seed S] [--solved-in both] [--no-sb3] [--bin PATH] SEED..." >&2; exit 2; }
+((${#seeds[@]})) || { echo "usage: bash scripts/solve_bench.sh [--algo A] [--preset P] [--eval-every N] [--threads N] [--out DIR] [--set JSON --name NAME] [--held-out-first-seed S] [--solved-in both] [--stop-margin POINTS --name NAME] [--no-sb3] [--bin PATH] SEED..." >&2; exit 2; }
 [[ "$solvedin" == port || "$solvedin" == both ]] || { echo "solve_bench: --solved-in takes port or both, got $solvedin" >&2; exit 2; }
 [[ "$held" =~ ^[0-9]+$ ]] || { echo "solve_bench: --held-out-first-seed must be a whole number, got $held" >&2; exit 2; }
 [[ -z "$set" || -n "$name" ]] || { echo "solve_bench: --set needs --name (its runs' directories are named by it)" >&2; exit 2; }
 [[ -z "$physics" || -n "$name" ]] || { echo "solve_bench: --physics needs --name (its runs' directories are named by it)" >&2; exit 2; }
+[[ -z "$margin" || -n "$name" ]] || { echo "solve_bench: --stop-margin needs --name (its runs' directories are named by it)" >&2; exit 2; }
 [[ -z "$name" || "$name" =~ ^[A-Za-z0-9._-]+$ ]] || { echo "solve_bench: --name takes letters, digits, '.', '_' and '-', got $name" >&2; exit 2; }
 tag="$algo-$preset${name:+-$name}"
 if [[ $solvedin == both ]]; then
@@ -67,7 +71,7 @@ for seed in "${seeds[@]}"; do
   rm -rf "$dir"
   echo "seed $seed: training until solved ($algo $preset, evaluation every $every iterations, $threads threads)" >&2
   "$wl" train --algo "$algo" --preset "$preset" --seed "$seed" --eval-every "$every" --eval-episodes 100 \
-    --until-solved --solved-in "$solvedin" --test-first-seed "$held" --threads "$threads" ${set:+--set "$set"} ${physics:+--physics "$physics"} --out "$dir" > "$dir.log" 2>&1 \
+    --until-solved --solved-in "$solvedin" --test-first-seed "$held" --threads "$threads" ${set:+--set "$set"} ${physics:+--physics "$physics"} ${margin:+--stop-margin "$margin"} --out "$dir" > "$dir.log" 2>&1 \
     || { echo "seed $seed failed: see $dir.log" >&2; exit 1; }
 done
 gym=""
@@ -86,9 +90,10 @@ for d in "${dirs[@]}"; do
 done
 changed=$set
 if [[ -n "$physics" ]]; then changed="${changed:+$changed, }trained under $physics"; fi
-python3 - "$algo" "$preset" "$threads" "$sb3" "$held" "$changed" "$solvedin" "${dirs[@]}" <<'EOF'
+if [[ -n "$margin" ]]; then changed="${changed:+$changed, }stopping $margin points above 300"; fi
+python3 - "$algo" "$preset" "$threads" "$sb3" "$held" "$changed" "$solvedin" "$margin" "${dirs[@]}" <<'EOF'
 import json, os, statistics, sys
-algo, preset, threads, sb3, held, changed, solvedin = sys.argv[1:8]
+algo, preset, threads, sb3, held, changed, solvedin, margin = sys.argv[1:9]
 block = "test block" if held == "2000000" else f"seeds {int(held):,}+"
 rows = []
 print(f"time to solve, {algo} {preset}{' with ' + changed if changed else ''}, {threads} threads, on {os.uname().nodename} ({os.cpu_count()} cores)"
@@ -96,7 +101,7 @@ print(f"time to solve, {algo} {preset}{' with ' + changed if changed else ''}, {
 print(f"| seed | stopped solved (selection seeds) | env steps | wall-clock to the solving policy, s | of which training s | periodic evaluation s | {block}, our port | {block}, Gymnasium | solved in both |")
 print("|---|---|---|---|---|---|---|---|---|")
 both = ours_solved = 0
-for d in sys.argv[8:]:
+for d in sys.argv[9:]:
     s = json.load(open(os.path.join(d, "summary.json")))
     best = (s.get("best") or {}).get("eval") or {}
     g = None
@@ -106,7 +111,10 @@ for d in sys.argv[8:]:
     checks = s.get("gymnasium_checks") or []
     # The wall-clock to the policy that met the stopping rule: with --solved-in both, the check
     # in Gymnasium's env that solved; else the first solving evaluation.
+    # With --stop-margin, the evaluation or check that solved with the margin to spare.
     wall = (checks[-1]["wall_seconds"] if checks[-1]["solved"] else None) if checks else s.get("first_eval_300_wall_seconds")
+    if margin:
+        wall = s.get("margin_met_wall_seconds")
     rows.append((s, wall))
     ours_ok = best.get("episodes", 0) >= 100 and best.get("mean", float("-inf")) >= 300  # the one rule, as `wl eval`
     ours = f"{best['mean']:.1f} ({'solved' if ours_ok else 'not solved'})" if best else "–"

@@ -54,6 +54,22 @@ fn solved_in_both_needs_until_solved_and_the_gymnasium_venv() {
 }
 
 #[test]
+fn a_stop_margin_needs_until_solved_and_is_refused_out_of_range_naming_the_value() {
+    let out = tmp("margin");
+    let o = wl(&["train", "--algo", "a2c", "--steps", "100", "--stop-margin", "2", "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--until-solved"), "{err}");
+    for bad in ["-1", "51", "NaN", "two"] {
+        let args = ["train", "--algo", "a2c", "--steps", "100", "--eval-every", "5", "--until-solved"];
+        let flag = format!("--stop-margin={bad}");
+        let o = wl(&[&args[..], &[flag.as_str(), "--out", out.to_str().unwrap()]].concat());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains("--stop-margin") && err.contains(bad), "{bad}: {err}");
+    }
+    assert!(!out.exists(), "a refused run writes nothing");
+}
+
+#[test]
 fn a_run_that_never_solves_trains_its_whole_budget() {
     let out = tmp("budget");
     let args = ["train", "--algo", "a2c", "--envs", "2", "--steps", "2000", "--eval-every", "60", "--until-solved"];
@@ -96,5 +112,25 @@ fn tuned_a2c_stops_at_its_first_solving_evaluation() {
     );
     assert!(s["best"]["eval"]["episodes"] == 100, "the solving policy is scored on the test seeds");
     println!("{}", String::from_utf8_lossy(&o.stdout));
+    // With a margin of 3 points the same run (the same bits up to there) stops at the first
+    // evaluation of at least 303, no sooner, and says when.
+    let first = s["evaluations"].as_array().unwrap().last().unwrap()["mean"].as_f64().unwrap();
+    let margin = tmp("solve-margin");
+    let o =
+        wl(&[&args[..], &["--stop-margin", "3", "--test-first-seed", "2000000", "--out", margin.to_str().unwrap()]]
+            .concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m = summary(&margin);
+    let evals = m["evaluations"].as_array().unwrap();
+    let means: Vec<f64> = evals.iter().map(|e| e["mean"].as_f64().unwrap()).collect();
+    assert!(means[..means.len() - 1].iter().all(|&x| x < 303.0), "{means:?}");
+    if m["stopped_solved"] == true {
+        assert!(*means.last().unwrap() >= 303.0 && m["margin_met_wall_seconds"].as_f64().is_some(), "{m}");
+        assert!(m["env_steps"].as_u64().unwrap() >= steps, "not before the margin-free stop");
+    }
+    if first >= 303.0 {
+        assert_eq!(m["env_steps"].as_u64().unwrap(), steps, "a stop with the margin to spare is the same stop");
+    }
+    let _ = std::fs::remove_dir_all(margin);
     let _ = std::fs::remove_dir_all(out);
 }

@@ -33,6 +33,14 @@ pub fn parse_physics(text: &str) -> Result<PhysicsSettings, String> {
     serde_json::from_str(text).map_err(|e| format!("--physics {text}: {e}"))
 }
 
+/// `--stop-margin`: points in [0, 50].
+pub fn stop_margin(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(m) if (0.0..=50.0).contains(&m) => Ok(m),
+        _ => Err(format!("a margin in points, from 0 to 50, got {text}")),
+    }
+}
+
 /// `--threads`: a whole number of at least 1 (clap names the value refused).
 pub fn at_least_one(text: &str) -> Result<usize, String> {
     match text.parse::<usize>() {

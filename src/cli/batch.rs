@@ -259,6 +259,7 @@ fn run_in(run: &PlannedRun, dir: &Path, threads: usize) -> Result<(SweepRun, boo
         threads,
         progress: false,
         until_solved: false,
+        stop_margin: 0.0,
         gymnasium_check: None,
         checkpoint: Some(Checkpointing {
             path: checkpoint.clone(),

@@ -62,6 +62,13 @@ pub struct StoredOptions {
     /// `--solved-in both`: solved in Gymnasium's env too.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub solved_in_both: bool,
+    /// `--stop-margin` (0, and absent, without one).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub stop_margin: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl RunOptions {
@@ -75,6 +82,7 @@ impl RunOptions {
             test_first_seed: self.test_first_seed,
             until_solved: self.until_solved,
             solved_in_both: self.gymnasium_check.is_some(),
+            stop_margin: self.stop_margin,
         }
     }
 

@@ -81,6 +81,10 @@ pub struct RunSummary {
     /// evaluation that solved on our port (their seconds are in `eval_seconds` too).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub gymnasium_checks: Vec<GymCheck>,
+    /// With a stop margin above 0 (`--stop-margin`): the wall-clock seconds at the evaluation,
+    /// or the check after it, that solved with the margin to spare, the one the run stopped at.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin_met_wall_seconds: Option<f64>,
     /// Wall-clock seconds spent in periodic evaluations, apart from `train_seconds`.
     #[serde(default)]
     pub eval_seconds: f64,
@@ -164,20 +168,30 @@ pub struct RunOptions {
     /// selection seeds after each evaluation that solves on our port, with each policy checked
     /// written into this directory (`gymnasium-check-ITERATION.json`; `train --solved-in both`).
     pub gymnasium_check: Option<std::path::PathBuf>,
+    /// With `until_solved`: points above 300 that a stop asks for, of the periodic evaluation
+    /// and (with `gymnasium_check`) of the check in Gymnasium's env (`train --stop-margin`; 0:
+    /// the rule itself). "Solved" is still the one rule; only when to stop changes.
+    pub stop_margin: f64,
 }
 
 impl RunSummary {
     /// Whether the run has met `--until-solved`'s rule: a periodic evaluation solved on the
     /// selection seeds, and with `both` the check in Gymnasium's env that followed one.
-    pub fn solved_for_stop(&self, both: bool) -> bool {
-        match both {
-            false => self.first_iteration_eval_300.is_some(),
-            true => self.gymnasium_checks.last().is_some_and(|c| c.solved),
+    /// With a `margin` above 0, only an evaluation (and check) that solved with the margin to
+    /// spare counts.
+    pub fn solved_for_stop(&self, both: bool, margin: f64) -> bool {
+        match (margin > 0.0, both) {
+            (true, _) => self.margin_met_wall_seconds.is_some(),
+            (false, false) => self.first_iteration_eval_300.is_some(),
+            (false, true) => self.gymnasium_checks.last().is_some_and(|c| c.solved),
         }
     }
 
     /// Wall-clock seconds from the start to the policy that met `--until-solved`'s rule.
     pub fn solved_wall_seconds(&self) -> Option<f64> {
+        if self.margin_met_wall_seconds.is_some() {
+            return self.margin_met_wall_seconds;
+        }
         match self.gymnasium_checks.last() {
             Some(c) => c.solved.then_some(c.wall_seconds),
             None => self.first_eval_300_wall_seconds,
@@ -232,7 +246,7 @@ fn run_on_threads(
     summary.seed = opts.seed;
     let mut last_checkpoint = (trainer.iteration(), Instant::now());
     loop {
-        let solved_now = opts.until_solved && summary.solved_for_stop(opts.gymnasium_check.is_some());
+        let solved_now = opts.until_solved && summary.solved_for_stop(opts.gymnasium_check.is_some(), opts.stop_margin);
         let done = solved_now
             || match budget {
                 Budget::Iterations(n) => trainer.iteration() >= n,
@@ -300,7 +314,7 @@ fn run_on_threads(
                 if summary.first_iteration_eval_300.is_some() && summary.first_eval_300_wall_seconds.is_none() {
                     summary.first_eval_300_wall_seconds = Some(clock());
                 }
-                if opts.until_solved && summary.solved_for_stop(opts.gymnasium_check.is_some()) {
+                if opts.until_solved && summary.solved_for_stop(opts.gymnasium_check.is_some(), opts.stop_margin) {
                     break; // the rest of the slice's iterations were trained after the solving policy
                 }
             }
@@ -386,14 +400,21 @@ fn periodic_evaluation(
         summary.first_eval_300_steps = Some(point.global_step);
         summary.first_eval_300_seconds = Some(train_seconds);
     }
-    // With --solved-in both, a policy that solves here is played in Gymnasium's env too, on its
-    // selection seeds; one that solves there is the run's policy whatever its mean here.
+    // With --solved-in both, a policy that solves here (with --stop-margin's points to spare)
+    // is played in Gymnasium's env too, on its selection seeds; one that solves there is the
+    // run's policy whatever its mean here.
+    let spares = |mean: f64| mean >= algo::solved::SOLVED_RETURN + opts.stop_margin;
     let mut solved_both = false;
-    if let (true, Some(dir)) = (solved(&s), &opts.gymnasium_check) {
+    if let (true, Some(dir)) = (solved(&s) && spares(s.mean), &opts.gymnasium_check) {
         let check = gymnasium_check(opts, trainer, dir, &point, clock, bar)?;
         summary.eval_seconds += check.seconds;
         solved_both = check.solved;
+        if opts.stop_margin > 0.0 && check.solved && spares(check.mean) {
+            summary.margin_met_wall_seconds = Some(check.wall_seconds);
+        }
         summary.gymnasium_checks.push(check);
+    } else if opts.stop_margin > 0.0 && opts.gymnasium_check.is_none() && solved(&s) && spares(s.mean) {
+        summary.margin_met_wall_seconds = Some(clock());
     }
     // The best policy so far: one evaluated on every episode beats one whose evaluation stopped
     // early (a mean over the episodes that showed it could not solve), then the higher mean.

@@ -76,6 +76,14 @@ pub struct TrainArgs {
     /// in summary.json (`gymnasium_checks`) and their seconds in the evaluation time.
     #[arg(long, value_enum, default_value_t = SolvedIn::Port, requires = "until_solved", conflicts_with = "resume")]
     pub solved_in: SolvedIn,
+    /// Points above 300 that --until-solved asks of the solving evaluation and, with
+    /// `--solved-in both`, of the check in Gymnasium's env before it stops (0: the rule itself).
+    /// A policy a point over 300 on 100 selection episodes goes either way on the next 100: of
+    /// the stored stops under 302 in our port, 11 of 24 missed our port's test block, of those
+    /// at 302 or more none (docs/solve/README.md, *Stops close to 300*). "Solved" itself is
+    /// unchanged.
+    #[arg(long, default_value_t = 0.0, value_parser = super::args::stop_margin, requires = "until_solved", conflicts_with = "resume")]
+    pub stop_margin: f64,
     /// Threads for training and evaluation (default: every core). Any number gives the same
     /// run, bit for bit.
     #[arg(long, default_value_t = super::parallel::threads(), value_parser = super::args::at_least_one)]
@@ -175,6 +183,7 @@ fn fresh(a: &TrainArgs) -> Result<Start, String> {
         checkpoint: Some(checkpoint_at(a, &dir)),
         until_solved: a.until_solved,
         gymnasium_check: (a.solved_in == SolvedIn::Both).then(|| dir.clone()),
+        stop_margin: a.stop_margin,
     };
     Ok((dir, opts, None, files))
 }
@@ -198,6 +207,7 @@ fn resumed(a: &TrainArgs, dir: &Path) -> Result<Start, String> {
         checkpoint: Some(checkpoint_at(a, dir)),
         until_solved: o.until_solved,
         gymnasium_check: o.solved_in_both.then(|| dir.to_path_buf()),
+        stop_margin: o.stop_margin,
     };
     let files = RunFiles::resume(dir, &progress.files)?;
     eprintln!(
