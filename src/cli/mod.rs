@@ -10,6 +10,7 @@ pub mod bench;
 pub mod checkpointing;
 pub mod env_cmds;
 pub mod eval;
+pub mod evaluation;
 pub mod gymnasium;
 pub mod parallel;
 pub mod plan;

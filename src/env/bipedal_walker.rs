@@ -39,7 +39,7 @@ use super::physics::{BodyPose, PhysicsSettings, RobotState, WalkerWorld, FPS, MO
 use super::randomization::{HullKicks, Perturbation};
 use super::rng::Draws;
 use super::terrain::{Terrain, SCALE, TERRAIN_GRASS, TERRAIN_LENGTH, TERRAIN_STARTPAD, TERRAIN_STEP};
-use crate::random::{splitmix64, Rng};
+use crate::random::Rng;
 use serde::{Deserialize, Serialize};
 
 /// Observation values: hull angle and velocities, per-leg joints and contact, 10 lidar rays.
@@ -51,12 +51,6 @@ pub type Action = [f32; ACT_DIM];
 /// The return at which BipedalWalker-v3 counts as solved (Gymnasium registers the env with
 /// `reward_threshold=300`); the rule built on it is `algo::solved`.
 pub const REWARD_THRESHOLD: f64 = 300.0;
-/// Mixed into an episode's seed for its domain-randomisation draws, so they never share the
-/// terrain's stream.
-const RANDOMIZATION_STREAM: u64 = 0xd0_a1b2_4e5a_7d01;
-/// Mixed into an episode's seed for its kicks to the hull (`Randomization::hull_kick`), a stream
-/// apart from the other draws so that adding kicks changes nothing else.
-const KICK_STREAM: u64 = 0x6b1c_4e7f_29d3_85a7;
 /// Reward lost per N·m of motor torque used, per step (Gymnasium's `0.00035 * MOTORS_TORQUE`).
 pub const TORQUE_COST: f64 = 0.00035;
 /// The hull's initial x-force is drawn from U(−INITIAL_RANDOM, INITIAL_RANDOM) newtons.
@@ -248,14 +242,12 @@ impl BipedalWalker {
     /// `PhysicsSettings::randomize`, drawn from a stream of its own), kicks (another stream) and
     /// trajectory.
     pub fn reset(&mut self, seed: u64) -> Observation {
-        let randomize = self.config.physics.randomize.as_ref();
-        let p = match randomize {
-            Some(r) => r.draw(&mut Rng::new(splitmix64(seed) ^ RANDOMIZATION_STREAM)),
-            None => Perturbation::NOMINAL,
+        let (p, kicks) = match &self.config.physics.randomize {
+            Some(r) => r.for_episode(seed),
+            None => (Perturbation::NOMINAL, None),
         };
-        let kicks = randomize.and_then(|r| r.hull_kick);
         let obs = self.reset_perturbed(&mut Rng::new(seed), p);
-        self.kicks = kicks.map(|sd| HullKicks::new(sd, Rng::new(splitmix64(seed) ^ KICK_STREAM)));
+        self.kicks = kicks;
         obs
     }
 

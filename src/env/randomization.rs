@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::physics::PHYSICS_KNOBS;
 use crate::knobs::{check_knobs, Knob};
-use crate::random::Rng;
+use crate::random::{splitmix64, Rng};
 
 /// Ranges of the factors [`Randomization::draw`] applies to the nominal physics, per episode.
 /// A range left out is [1, 1] (nominal).
@@ -170,6 +170,23 @@ impl Randomization {
         let ground = pick(rng, &self.grounds);
         let limit_slop = self.limit_slop.map(|range| u(rng, range));
         Perturbation { friction, torque, density, solver, leg_length, leg_width, ground, limit_slop }
+    }
+}
+
+/// Mixed into an episode's seed for its domain-randomisation draws, so they never share the
+/// terrain's stream.
+const RANDOMIZATION_STREAM: u64 = 0xd0_a1b2_4e5a_7d01;
+/// Mixed into an episode's seed for its kicks to the hull ([`Randomization::hull_kick`]), a
+/// stream apart from the other draws so that adding kicks changes nothing else.
+const KICK_STREAM: u64 = 0x6b1c_4e7f_29d3_85a7;
+
+impl Randomization {
+    /// The episode of `seed`'s factors ([`Randomization::draw`]) and kicks, each drawn from a
+    /// stream of that seed of its own, apart from the terrain's.
+    pub fn for_episode(&self, seed: u64) -> (Perturbation, Option<HullKicks>) {
+        let p = self.draw(&mut Rng::new(splitmix64(seed) ^ RANDOMIZATION_STREAM));
+        let kicks = self.hull_kick.map(|sd| HullKicks::new(sd, Rng::new(splitmix64(seed) ^ KICK_STREAM)));
+        (p, kicks)
     }
 }
 
