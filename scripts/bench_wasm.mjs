@@ -1,6 +1,6 @@
 // Environment throughput of the wasm build under Node: uniform random actions, resets
 // included, one thread — the same workload as `walker-lab bench`.
-// Usage: node scripts/bench_wasm.mjs [pkg dir] [steps] [--train [--train-steps=N] [--algo=ALGO]] [--gemm] [--portable-kernel] [--json]
+// Usage: node scripts/bench_wasm.mjs [pkg dir] [steps (0: skip the env figure)] [--train [--train-steps=N] [--algo=ALGO]] [--gemm] [--portable-kernel] [--json]
 // --portable-kernel: train with the portable matrix product instead of the SIMD128 one the wasm
 // build installs (the same bits; to measure what the kernel gives).
 import { createRequire } from 'node:module';
@@ -15,15 +15,18 @@ const steps = Number(args[1] ?? 200000);
 if (process.argv.includes('--portable-kernel') && !pkg.keepPortableKernel()) {
   throw new Error('--portable-kernel: the SIMD128 kernel was already installed');
 }
-pkg.benchRandomSteps(false, 2000); // warm up the JIT
-const t0 = process.hrtime.bigint();
-const episodes = pkg.benchRandomSteps(false, steps);
-const secs = Number(process.hrtime.bigint() - t0) / 1e9;
-const sps = steps / secs;
-if (json) {
-  console.log(JSON.stringify({ summary: 'bench_wasm', steps, episodes, seconds: secs, steps_per_second: sps, node: process.version }));
-} else {
-  console.log(`wasm (Node ${process.version}): ${steps} steps, ${episodes} episodes in ${secs.toFixed(2)} s: ${sps.toFixed(0)} steps/s, one thread`);
+if (!(Number.isInteger(steps) && steps >= 0)) throw new Error(`${args[1]}: give a whole number of env steps (0: no env figure)`);
+if (steps > 0) {
+  pkg.benchRandomSteps(false, 2000); // warm up the JIT
+  const t0 = process.hrtime.bigint();
+  const episodes = pkg.benchRandomSteps(false, steps);
+  const secs = Number(process.hrtime.bigint() - t0) / 1e9;
+  const sps = steps / secs;
+  if (json) {
+    console.log(JSON.stringify({ summary: 'bench_wasm', steps, episodes, seconds: secs, steps_per_second: sps, node: process.version }));
+  } else {
+    console.log(`wasm (Node ${process.version}): ${steps} steps, ${episodes} episodes in ${secs.toFixed(2)} s: ${sps.toFixed(0)} steps/s, one thread`);
+  }
 }
 
 // Whole-loop training throughput of each algorithm × preset inside wasm (same workload as
@@ -36,6 +39,12 @@ if (process.argv.includes('--train')) {
   const algos = algoArg ? [algoArg.slice('--algo='.length)] : ['q-learning', 'a2c', 'ppo'];
   for (const algo of algos) {
     for (const preset of ['paper', 'tuned']) {
+      // Warm up: V8 compiles wasm in tiers, so a loop's first seconds run slower code than the
+      // rest. A throwaway run of the same loop first, so that every loop is timed at full speed
+      // (as natively) whether or not the env figure above ran before it.
+      const warm = new pkg.Trainer(algo, preset, '', false, 1);
+      while (warm.globalStep < 5000) warm.trainIteration();
+      warm.free?.();
       const t = new pkg.Trainer(algo, preset, '', false, 1);
       const t0 = process.hrtime.bigint();
       // Whole iterations, each to the end of its update, as in `walker-lab bench`.

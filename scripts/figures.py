@@ -70,6 +70,23 @@ def pick(results, bench, **match):
     return [r for r in results if r.get("bench") == bench and all(r.get(k) == v for k, v in match.items())]
 
 
+def runs_by_loop(lines, key):
+    """Per (algo, preset): the best and median of its runs and how many there were. One line may
+    itself be the best and median of --repeat runs (its `repeats`, `median_<key>`)."""
+    out = {}
+    for x in lines:
+        out.setdefault((x["algo"], x["preset"]), []).append(x)
+    res = {}
+    for loop, xs in out.items():
+        if len(xs) == 1:
+            x = xs[0]
+            res[loop] = {"best": x[key], "median": x.get("median_" + key, x[key]), "runs": x.get("repeats", 1)}
+        else:
+            v = [x[key] for x in xs]
+            res[loop] = {"best": max(v), "median": statistics.median(v), "runs": len(v)}
+    return res
+
+
 def fmt(x, digits=0):
     return "—" if x is None else f"{x:,.{digits}f}"
 
@@ -97,25 +114,34 @@ def render_tables(d):
     if wasm_env:
         w = wasm_env[0]["steps_per_second"]
         out.append(f"| env in wasm (Node {wasm_env[0].get('node', '')}, SIMD128) | {fmt(w)} steps/s | {100 * w / max(env):.0f}% of native |" if env else f"| env in wasm | {fmt(w)} steps/s | |")
-    native = {(x["algo"], x["preset"]): x for x in pick(r, "train")}
-    wasm = {(x["algo"], x["preset"]): x for x in pick(r, "wasm_train")}
+    native = runs_by_loop(pick(r, "train"), "env_steps_per_second")
+    wasm = runs_by_loop(pick(r, "wasm_train"), "env_steps_per_second")
     browser = {(x["algo"], x["preset"]): x for x in pick(r, "browser_train")}
     sb3 = {x["algo"]: x for x in pick(r, "sb3_train")}
     for a, p in LOOPS:
         n = native.get((a, p))
         if not n:
             continue
-        cells = [f"{fmt(n['env_steps_per_second'])} env steps/s native (best of {n['repeats']}; median {fmt(n['median_env_steps_per_second'])})"]
+        # Single wasm runs (figures.json before 2026-12-24) are set against native's best; runs
+        # in rounds against native's runs of the same rounds, median to median.
+        rounds = (a, p) in wasm and wasm[(a, p)]["runs"] > 1
+        base = n["median"] if rounds else n["best"]
+        against = "native's median" if rounds else "native's best"
+        cells = [f"{fmt(n['best'])} env steps/s native (best of {n['runs']}; median {fmt(n['median'])})"]
         if (a, p) in wasm:
-            w = wasm[(a, p)]["env_steps_per_second"]
-            cells.append(f"wasm in Node {fmt(w)} ({100 * w / n['env_steps_per_second']:.0f}%)")
+            w = wasm[(a, p)]
+            if rounds:
+                cells.append(f"wasm in Node {fmt(w['median'])} (median of {w['runs']}, {100 * w['median'] / base:.0f}% of {against}; "
+                             f"best {fmt(w['best'])}, {100 * w['best'] / n['best']:.0f}% of native's best)")
+            else:
+                cells.append(f"wasm in Node {fmt(w['best'])} ({100 * w['best'] / base:.0f}%)")
         if (a, p) in browser:
             b = browser[(a, p)]["sps"]
-            cells.append(f"Chromium, one worker {fmt(b)} ({100 * b / n['env_steps_per_second']:.0f}%)")
+            cells.append(f"Chromium, one worker {fmt(b)} ({100 * b / base:.0f}%{' of ' + against if rounds else ''})")
         if p == "paper" and a in sb3:
             x = sb3[a]
             cells.append(f"SB3 {x['sb3']} {a.upper()} with its defaults (torch, 1 thread, Gymnasium's env): "
-                         f"{fmt(x['steps_per_cpu_second'])} per CPU-second, ours {n['env_steps_per_second'] / x['steps_per_cpu_second']:.0f}×")
+                         f"{fmt(x['steps_per_cpu_second'])} per CPU-second, ours {n['best'] / x['steps_per_cpu_second']:.0f}×")
         out.append(f"| training loop, {a} `{p}` | {cells[0]} | {'; '.join(cells[1:])} |")
     mlp = pick(r, "mlp")
     if mlp:

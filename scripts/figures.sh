@@ -2,7 +2,7 @@
 # Measures every speed and size figure of the README on this host, in one run, and writes them
 # with the host's CPU model to docs/figures.json; then regenerates the README's *Speed* tables
 # from that file (scripts/figures.py). Run it on a quiet machine: a training run beside it
-# slows every figure down. About 8 minutes on 2 cores.
+# slows every figure down. About 14 minutes on 2 cores.
 #   bash scripts/figures.sh            # everything
 #   bash scripts/figures.sh --no-browser
 # Gymnasium's own env is timed when its venv is there (bash scripts/gymnasium.sh makes it), and
@@ -30,10 +30,16 @@ note "env, native (3 runs)"
 for _ in 1 2 3; do "$wl" bench --only env --json >> "$raw"; done
 note "MLP and its kernel, native"
 "$wl" bench --only mlp --json >> "$raw"
-note "training loops, native (best and median of 3 per loop)"
-"$wl" bench --only train --repeat 3 --json >> "$raw"
-note "wasm under Node: env and training loops"
-node scripts/bench_wasm.mjs target/pkg-node 200000 --train --json >> "$raw"
+note "env in wasm under Node"
+node scripts/bench_wasm.mjs target/pkg-node 200000 --json >> "$raw"
+# Native and wasm loops alternate, three rounds, so that a slow minute of a shared host slows
+# both; figures.py sets the median against the median and the best against the best. 100,000
+# env steps per loop: this VM's speed drifts by ±15% within a minute, and 40,000 were 1–4 s.
+for round in 1 2 3; do
+  note "training loops, round $round of 3: native, then wasm under Node"
+  "$wl" bench --only train --train-steps 100000 --json >> "$raw"
+  node scripts/bench_wasm.mjs target/pkg-node 0 --train --train-steps=100000 --json >> "$raw"
+done
 wasm=www/pkg/walker_lab_bg.wasm
 printf '{"bench":"wasm_size","bytes":%d,"gzip_bytes":%d}\n' "$(stat -c %s "$wasm")" "$(gzip -9 -c "$wasm" | wc -c)" >> "$raw"
 if [[ -x target/gymnasium-venv/bin/python ]]; then
