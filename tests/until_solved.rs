@@ -70,6 +70,28 @@ fn a_stop_margin_needs_until_solved_and_is_refused_out_of_range_naming_the_value
 }
 
 #[test]
+fn an_eval_stop_needs_until_solved_and_a_rule_it_knows() {
+    let out = tmp("eval-stop");
+    let o = wl(&["train", "--algo", "a2c", "--steps", "100", "--eval-stop", "likely", "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--until-solved"), "{err}");
+    let args = ["train", "--algo", "a2c", "--steps", "100", "--eval-every", "5", "--until-solved"];
+    let o = wl(&[&args[..], &["--eval-stop", "maybe", "--out", out.to_str().unwrap()]].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("--eval-stop") && err.contains("maybe") && err.contains("likely"),
+        "{err}"
+    );
+    assert!(!out.exists(), "a refused run writes nothing");
+    // The rule is part of the run: its checkpoint keeps it for --resume.
+    let args = ["train", "--algo", "a2c", "--envs", "2", "--steps", "200", "--eval-every", "60", "--until-solved"];
+    let o = wl(&[&args[..], &["--eval-stop", "likely", "--out", out.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("checkpoint.json")).unwrap();
+    assert!(text.contains("\"eval_stop\":\"likely\""), "the checkpoint records the rule");
+}
+
+#[test]
 fn a_run_that_never_solves_trains_its_whole_budget() {
     let out = tmp("budget");
     let args = ["train", "--algo", "a2c", "--envs", "2", "--steps", "2000", "--eval-every", "60", "--until-solved"];

@@ -43,5 +43,8 @@ pub use metrics::{Clock, EpisodeRecord, IterationMetrics, Timings, TrainReport};
 pub use policy::{evaluate, Policy};
 pub use ppo::{Ppo, PpoConfig};
 pub use q_learning::{QLearning, QLearningConfig, QTableStats};
-pub use solved::{cannot_solve, evaluate_in_blocks, solved, Milestones, EVAL_BLOCK, SOLVED_EPISODES, SOLVED_RETURN};
+pub use solved::{
+    cannot_solve, evaluate_in_blocks, solved, unlikely_to_solve, EvalStop, Milestones, Tally, EVAL_BLOCK,
+    SOLVED_EPISODES, SOLVED_RETURN,
+};
 pub use trainer::Trainer;

@@ -42,32 +42,103 @@ pub fn cannot_solve(sum: f64, done: usize, total: usize) -> bool {
     total >= SOLVED_EPISODES && sum + best_rest < SOLVED_RETURN * total as f64
 }
 
-/// A deterministic evaluation on `seeds` that, with `stop_early`, stops after the first block
-/// of [`EVAL_BLOCK`] episodes (in seed order) after which it [`cannot_solve`]: `run` plays the
-/// episodes of a block of seeds and returns them in seed order, and `ret` reads an episode's
-/// return. Returns the episodes played, in seed order, and whether it stopped early. A solving
-/// evaluation is never cut short, so it gives the same episodes as one that runs them all; and
-/// where it stops depends only on the returns, not on how `run` shares out its blocks.
+/// When an evaluation racing to a solving policy (`--until-solved`) gives up, at the end of a
+/// block of [`EVAL_BLOCK`] episodes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EvalStop {
+    /// Once it [`cannot_solve`]: a solving evaluation is never cut short.
+    #[default]
+    Bound,
+    /// Also once it is [`unlikely_to_solve`]: an evaluation whose episodes so far make a
+    /// solving mean a less than one-in-a-thousand chance. It may cut short an evaluation that
+    /// would have solved (it never passes one that does not), so it changes which policy a race
+    /// stops at, never what "solved" means.
+    Likely,
+}
+
+impl EvalStop {
+    pub const NAMES: [&'static str; 2] = ["bound", "likely"];
+
+    pub fn parse(text: &str) -> Result<Self, String> {
+        match text {
+            "bound" => Ok(Self::Bound),
+            "likely" => Ok(Self::Likely),
+            _ => Err(format!("eval stop must be one of {}, got {text:?}", Self::NAMES.join(", "))),
+        }
+    }
+
+    /// Whether an evaluation of `total` episodes whose first episodes are `so_far` gives up.
+    pub fn gives_up(self, so_far: &Tally, total: usize) -> bool {
+        cannot_solve(so_far.sum, so_far.n, total) || (self == Self::Likely && unlikely_to_solve(so_far, total))
+    }
+}
+
+/// The count, sum and sum of squares of the returns an evaluation has played so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Tally {
+    pub n: usize,
+    pub sum: f64,
+    pub sum_sq: f64,
+}
+
+impl Tally {
+    pub fn add(&mut self, ret: f64) {
+        self.n += 1;
+        self.sum += ret;
+        self.sum_sq += ret * ret;
+    }
+}
+
+/// The one-sided normal quantile of [`unlikely_to_solve`]'s one-in-a-thousand (Φ(−3.09) ≈ 0.001).
+pub const UNLIKELY_Z: f64 = 3.09;
+
+/// Whether an evaluation of `total` episodes whose first episodes are `so_far` has less than a
+/// one-in-a-thousand chance of a solving mean, by a normal prediction of the episodes left: their
+/// sum is drawn around `rest · m` (m the mean so far) with variance `rest · s² · (1 + rest / n)`
+/// (s² the variance so far: the spread of one episode and the doubt about m), s at least one
+/// point. The episodes are one policy's on independent seeds. A gait's returns have a long tail
+/// down (falls) and a short one up (about 330 at best), so the normal prediction overrates the
+/// chance of catching up, and the rule errs towards playing on. Needs at least [`EVAL_BLOCK`]
+/// episodes played and [`SOLVED_EPISODES`] in all.
+pub fn unlikely_to_solve(so_far: &Tally, total: usize) -> bool {
+    let (n, rest) = (so_far.n as f64, total.saturating_sub(so_far.n) as f64);
+    if total < SOLVED_EPISODES || (so_far.n as u64) < EVAL_BLOCK || rest == 0.0 {
+        return false;
+    }
+    let mean = so_far.sum / n;
+    let var = ((so_far.sum_sq - n * mean * mean) / (n - 1.0)).max(1.0);
+    let shortfall = SOLVED_RETURN * total as f64 - so_far.sum - rest * mean;
+    shortfall > UNLIKELY_Z * (rest * var * (1.0 + rest / n)).sqrt()
+}
+
+/// A deterministic evaluation on `seeds` that, with `stop` (racing to a solving policy), stops
+/// after the first block of [`EVAL_BLOCK`] episodes (in seed order) after which it
+/// [gives up](EvalStop::gives_up): `run` plays the episodes of a block of seeds and returns them
+/// in seed order, and `ret` reads an episode's return. Returns the episodes played, in seed order,
+/// and whether it stopped early. Under [`EvalStop::Bound`] a solving evaluation is never cut
+/// short, so it gives the same episodes as one that runs them all; under either rule where it
+/// stops depends only on the returns, not on how `run` shares out its blocks.
 pub fn evaluate_in_blocks<T>(
     seeds: std::ops::Range<u64>,
-    stop_early: bool,
+    stop: Option<EvalStop>,
     ret: impl Fn(&T) -> f64,
     mut run: impl FnMut(std::ops::Range<u64>) -> Result<Vec<T>, String>,
 ) -> Result<(Vec<T>, bool), String> {
     let total = (seeds.end - seeds.start) as usize;
-    if !stop_early || total < SOLVED_EPISODES {
+    let Some(rule) = stop.filter(|_| total >= SOLVED_EPISODES) else {
         return Ok((run(seeds)?, false));
-    }
-    let (mut out, mut sum) = (Vec::with_capacity(total), 0.0);
+    };
+    let (mut out, mut tally) = (Vec::with_capacity(total), Tally::default());
     let mut at = seeds.start;
     while at < seeds.end {
         let end = (at + EVAL_BLOCK).min(seeds.end);
         for e in run(at..end)? {
-            sum += ret(&e);
+            tally.add(ret(&e));
             out.push(e);
         }
         at = end;
-        if at < seeds.end && cannot_solve(sum, out.len(), total) {
+        if at < seeds.end && rule.gives_up(&tally, total) {
             return Ok((out, true));
         }
     }
@@ -144,7 +215,7 @@ mod tests {
             let mut blocks = Vec::new();
             let (played, stopped) = evaluate_in_blocks(
                 1000..1100,
-                true,
+                Some(EvalStop::Bound),
                 |r: &f64| *r,
                 |seeds| {
                     blocks.push(seeds.clone());
@@ -160,8 +231,8 @@ mod tests {
             assert!(k == 100 || cannot_solve(score * k as f64, k, 100), "{score}");
             assert!(!cannot_solve(score * (k - 10) as f64, k - 10, 100), "{score}");
         }
-        // Without stop_early, or with fewer than 100 episodes, one call plays them all.
-        for (seeds, stop) in [(0..100, false), (0..50, true)] {
+        // Without a stop rule, or with fewer than 100 episodes, one call plays them all.
+        for (seeds, stop) in [(0..100, None), (0..50, Some(EvalStop::Bound)), (0..50, Some(EvalStop::Likely))] {
             let (played, stopped) = evaluate_in_blocks(
                 seeds.clone(),
                 stop,
@@ -175,7 +246,76 @@ mod tests {
             assert_eq!((played.len(), stopped), (seeds.count(), false));
         }
         // A failing block fails the evaluation.
-        assert!(evaluate_in_blocks(0..100, true, |r: &f64| *r, |_| Err("bad action".into())).is_err());
+        assert!(evaluate_in_blocks(0..100, Some(EvalStop::Bound), |r: &f64| *r, |_| Err("bad action".into())).is_err());
+    }
+
+    /// Plays `returns` through `evaluate_in_blocks` under `rule`: the episodes played.
+    fn played(rule: EvalStop, returns: &[f64]) -> usize {
+        let (out, _) = evaluate_in_blocks(
+            0..returns.len() as u64,
+            Some(rule),
+            |r: &f64| *r,
+            |s| Ok(s.map(|i| returns[i as usize]).collect()),
+        )
+        .unwrap();
+        out.len()
+    }
+
+    #[test]
+    fn the_likely_rule_gives_up_on_a_gait_clearly_short_of_300_and_plays_on_when_it_may_still_solve() {
+        // 280 and 300 in turn (mean 290): the bound waits until the 90th episode, the likely rule
+        // stops after the first block.
+        let short: Vec<f64> = (0..100).map(|i| if i % 2 == 0 { 280.0 } else { 300.0 }).collect();
+        assert_eq!((played(EvalStop::Bound, &short), played(EvalStop::Likely, &short)), (90, 10));
+        // 299.9 on every episode misses by a tenth: too close to call before the end.
+        assert_eq!(played(EvalStop::Likely, &[299.9; 100]), 100);
+        // Two falls in the first ten of a gait at 312 (mean 229.6 after them): it still plays on,
+        // and solves.
+        let mut falls = vec![312.0; 100];
+        falls[3] = -100.0;
+        falls[7] = -100.0;
+        assert_eq!(played(EvalStop::Likely, &falls), 100);
+        assert!(solved(100, falls.iter().sum::<f64>() / 100.0));
+        // Fewer than ten played, or fewer than 100 in all: never.
+        let t = |n: usize, ret: f64| {
+            let mut t = Tally::default();
+            (0..n).for_each(|_| t.add(ret));
+            t
+        };
+        assert!(!unlikely_to_solve(&t(9, 0.0), 100));
+        assert!(!unlikely_to_solve(&t(10, 0.0), 99));
+        assert!(unlikely_to_solve(&t(10, 0.0), 100));
+    }
+
+    #[test]
+    fn the_likely_rule_rarely_cuts_short_an_evaluation_that_would_have_solved() {
+        // Gaits that fall on 1.5% of episodes (about -100) and otherwise score 310 ± 8: a mean of
+        // about 304. Of the 2,000 evaluations of 100 such episodes that solve, the likely rule
+        // may cut short under 1% (it aims at 0.1%); of gaits at 285 ± 8 that never fall, it gives
+        // up on nearly all within 30 episodes, where the bound plays about 80.
+        let mut rng = crate::random::Rng::new(7);
+        let mut gait = |fall: f64, mean: f64| -> Vec<f64> {
+            (0..100)
+                .map(|_| if rng.uniform01() < fall { -100.0 + 20.0 * rng.normal() } else { mean + 8.0 * rng.normal() })
+                .collect()
+        };
+        let (mut solving, mut cut_short) = (0, 0);
+        while solving < 2000 {
+            let r = gait(0.015, 310.0);
+            if solved(100, r.iter().sum::<f64>() / 100.0) {
+                solving += 1;
+                cut_short += usize::from(played(EvalStop::Likely, &r) < 100);
+            }
+        }
+        assert!(cut_short < 20, "{cut_short} of 2000 solving evaluations cut short");
+        let (mut quick, mut bound) = (0, 0);
+        for _ in 0..200 {
+            let r = gait(0.0, 285.0);
+            quick += usize::from(played(EvalStop::Likely, &r) <= 30);
+            bound += played(EvalStop::Bound, &r);
+        }
+        assert!(quick >= 190, "{quick} of 200 stopped within 30 episodes");
+        assert!(bound >= 200 * 70, "the bound played {bound} episodes in all");
     }
 
     #[test]

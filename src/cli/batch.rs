@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use walker_lab::algo::policy_file::PolicyFile;
-use walker_lab::algo::{AlgoConfig, Preset};
+use walker_lab::algo::{AlgoConfig, EvalStop, Preset};
 use walker_lab::env::EnvConfig;
 
 use super::checkpointing::{self, Checkpointing, RunFiles};
@@ -260,6 +260,7 @@ fn run_in(run: &PlannedRun, dir: &Path, threads: usize) -> Result<(SweepRun, boo
         progress: false,
         until_solved: false,
         stop_margin: 0.0,
+        eval_stop: EvalStop::Bound,
         gymnasium_check: None,
         checkpoint: Some(Checkpointing {
             path: checkpoint.clone(),

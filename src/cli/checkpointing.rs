@@ -12,7 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use serde::{Deserialize, Serialize};
 use walker_lab::algo::checkpoint::Checkpoint;
-use walker_lab::algo::{EpisodeRecord, IterationMetrics};
+use walker_lab::algo::{EpisodeRecord, EvalStop, IterationMetrics};
 
 use super::run::{Budget, RunOptions, RunSummary};
 
@@ -65,6 +65,13 @@ pub struct StoredOptions {
     /// `--stop-margin` (0, and absent, without one).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub stop_margin: f64,
+    /// `--eval-stop` (`bound`, and absent, without one).
+    #[serde(default, skip_serializing_if = "is_bound")]
+    pub eval_stop: EvalStop,
+}
+
+fn is_bound(rule: &EvalStop) -> bool {
+    *rule == EvalStop::Bound
 }
 
 fn is_zero(x: &f64) -> bool {
@@ -83,6 +90,7 @@ impl RunOptions {
             until_solved: self.until_solved,
             solved_in_both: self.gymnasium_check.is_some(),
             stop_margin: self.stop_margin,
+            eval_stop: self.eval_stop,
         }
     }
 

@@ -27,8 +27,9 @@ pub struct EvalPoint {
     pub mean: f64,
     pub std: f64,
     pub share_300: f64,
-    /// With `--until-solved`, an evaluation stops once it cannot solve (`algo::evaluate_in_blocks`):
-    /// then the episodes it played, whose mean this is (absent when it played them all).
+    /// With `--until-solved`, an evaluation stops once it gives up (`--eval-stop`,
+    /// `algo::evaluate_in_blocks`): then the episodes it played, whose mean this is (absent when
+    /// it played them all).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stopped_after: Option<u64>,
     /// The share of the episodes' steps each joint (hip 0, knee 0, hip 1, knee 1) was at its
@@ -86,10 +87,10 @@ pub(super) fn periodic_evaluation(
     let t = Instant::now();
     let seeds = SELECTION_SEEDS..SELECTION_SEEDS + opts.eval_episodes.max(1);
     let (policy, env) = (trainer.policy(), opts.env.nominal());
-    // Racing to a solving policy, an evaluation that can no longer solve stops there.
+    // Racing to a solving policy, an evaluation that gives up (`--eval-stop`) stops there.
     let (episodes, stopped) = evaluate_in_blocks(
         seeds,
-        opts.until_solved,
+        opts.until_solved.then_some(opts.eval_stop),
         |e: &EpisodeReport| e.ret,
         |block| evaluate_parallel(&policy, &env, block, opts.threads),
     )?;
@@ -118,9 +119,15 @@ pub(super) fn periodic_evaluation(
                 100.0 * s.share_300,
                 100.0 * limits[0][1],
                 100.0 * limits[2][1],
-                point
-                    .stopped_after
-                    .map_or(String::new(), |n| format!(" (stopped after {n} episodes: it cannot solve)"))
+                point.stopped_after.map_or(String::new(), |n| {
+                    let total = opts.eval_episodes as usize;
+                    let why = if algo::cannot_solve(s.mean * n as f64, n as usize, total) {
+                        "it cannot solve"
+                    } else {
+                        "a solving mean is unlikely"
+                    };
+                    format!(" (stopped after {n} episodes: {why})")
+                })
             )
         });
     }
@@ -173,7 +180,7 @@ fn gymnasium_check(
     let file = PolicyFile::from_trainer(trainer, Some(opts.preset), &opts.env, opts.seed)?;
     std::fs::write(&path, file.to_json()).map_err(|e| format!("{}: {e}", path.display()))?;
     let (episodes, mean, share_fell) =
-        gymnasium::check(&path, SELECTION_SEEDS, opts.eval_episodes, opts.env.hardcore, opts.threads)?;
+        gymnasium::check(&path, SELECTION_SEEDS, opts.eval_episodes, opts.env.hardcore, opts.threads, opts.eval_stop)?;
     let seconds = t.elapsed().as_secs_f64();
     let solved = algo::solved(episodes as usize, mean);
     if opts.progress {

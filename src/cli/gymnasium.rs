@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use serde::{Deserialize, Serialize};
-use walker_lab::algo::{cannot_solve, EVAL_BLOCK};
+use walker_lab::algo::{EvalStop, Tally, EVAL_BLOCK};
 use walker_lab::hash::Fnv1a;
 
 const PYTHON: &str = "target/gymnasium-venv/bin/python";
@@ -119,8 +119,8 @@ pub struct GymCheck {
 
 /// The policy at `policy` played in Gymnasium's env on seeds first_seed..first_seed + episodes
 /// over `workers` processes, read episode by episode as they finish in seed order, and stopped
-/// after the first block of [`EVAL_BLOCK`] episodes after which it cannot solve (the rule of
-/// `algo::evaluate_in_blocks`, applied here to Box2D's returns). Returns the episodes played, the
+/// after the first block of [`EVAL_BLOCK`] episodes after which it gives up by `rule` (the rule
+/// of `algo::evaluate_in_blocks`, applied here to Box2D's returns). Returns the episodes played, the
 /// mean return over them and the share that fell. Never cached: a check is part of the run.
 pub fn check(
     policy: &Path,
@@ -128,8 +128,9 @@ pub fn check(
     episodes: u64,
     hardcore: bool,
     workers: usize,
+    rule: EvalStop,
 ) -> Result<(u64, f64, f64), String> {
-    read_check(command(policy, first_seed, episodes, hardcore, workers), episodes, &policy.display().to_string())
+    read_check(command(policy, first_seed, episodes, hardcore, workers), episodes, rule, &policy.display().to_string())
 }
 
 /// `scripts/gymnasium_eval.py --json` on the policy at `policy`, seeds first_seed.., over
@@ -161,7 +162,7 @@ fn kill_group(child: &mut std::process::Child) {
 }
 
 /// [`check`]'s reading of the episode lines `cmd` prints, and its stop.
-fn read_check(mut cmd: Command, episodes: u64, policy: &str) -> Result<(u64, f64, f64), String> {
+fn read_check(mut cmd: Command, episodes: u64, rule: EvalStop, policy: &str) -> Result<(u64, f64, f64), String> {
     use std::io::{BufRead, BufReader, Read};
     use std::process::Stdio;
     // Its own process group, so a stop ends the script's worker processes with it.
@@ -170,7 +171,7 @@ fn read_check(mut cmd: Command, episodes: u64, policy: &str) -> Result<(u64, f64
     let mut child =
         cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().map_err(|e| format!("{PYTHON} {SCRIPT}: {e}"))?;
     let stdout = child.stdout.take().expect("piped");
-    let (mut played, mut sum, mut fell, mut stopped) = (0u64, 0.0, 0u64, false);
+    let (mut tally, mut fell, mut stopped) = (Tally::default(), 0u64, false);
     for line in BufReader::new(stdout).lines() {
         let v = match line
             .map_err(|e| e.to_string())
@@ -186,10 +187,10 @@ fn read_check(mut cmd: Command, episodes: u64, policy: &str) -> Result<(u64, f64
         let Some(ret) = v.get("return").and_then(serde_json::Value::as_f64) else {
             continue; // the summary line
         };
-        played += 1;
-        sum += ret;
+        tally.add(ret);
         fell += u64::from(v.get("fell").and_then(serde_json::Value::as_bool).unwrap_or(false));
-        if played % EVAL_BLOCK == 0 && played < episodes && cannot_solve(sum, played as usize, episodes as usize) {
+        let played = tally.n as u64;
+        if played % EVAL_BLOCK == 0 && played < episodes && rule.gives_up(&tally, episodes as usize) {
             stopped = true;
             kill_group(&mut child);
             break;
@@ -200,11 +201,12 @@ fn read_check(mut cmd: Command, episodes: u64, policy: &str) -> Result<(u64, f64
         let _ = e.read_to_string(&mut err);
     }
     let status = child.wait().map_err(|e| format!("{SCRIPT}: {e}"))?;
+    let played = tally.n as u64;
     if !stopped && (!status.success() || played != episodes) {
         return Err(format!("{SCRIPT} on {policy} ({status}, {played} of {episodes} episodes): {}", err.trim()));
     }
     let n = played.max(1) as f64;
-    Ok((played, sum / n, fell as f64 / n))
+    Ok((played, tally.sum / n, fell as f64 / n))
 }
 
 #[cfg(test)]
@@ -227,25 +229,43 @@ mod tests {
     fn a_check_that_cannot_solve_stops_at_the_end_of_its_block_without_waiting_for_the_rest() {
         // After 20 falls of -100, even 378.4 on each of the other 80 gives less than 300.
         let t = Instant::now();
-        let (played, mean, fell) = read_check(fake(&episodes(40, -100.0, true), "sleep 30"), 100, "p").unwrap();
+        let (played, mean, fell) =
+            read_check(fake(&episodes(40, -100.0, true), "sleep 30"), 100, EvalStop::Bound, "p").unwrap();
         assert_eq!((played, mean, fell), (20, -100.0, 1.0));
         assert!(t.elapsed() < Duration::from_secs(20), "the script was stopped, not waited for");
         // After 10 falls it still could: it goes on to the end.
         let lines = episodes(10, -100.0, true) + &episodes(90, 378.0, false);
-        let (played, mean, fell) = read_check(fake(&lines, "exit 0"), 100, "p").unwrap();
+        let (played, mean, fell) = read_check(fake(&lines, "exit 0"), 100, EvalStop::Bound, "p").unwrap();
         assert_eq!((played, fell), (100, 0.1));
         assert!((mean - (10.0 * -100.0 + 90.0 * 378.0) / 100.0).abs() < 1e-9);
         assert!(walker_lab::algo::solved(played as usize, mean));
     }
 
     #[test]
+    fn under_the_likely_rule_a_check_of_a_gait_short_of_300_stops_after_its_first_block() {
+        // 280 and 300 in turn: the bound plays 90 episodes, the likely rule 10.
+        let lines =
+            "{\"seed\": 0, \"return\": 280, \"fell\": false}\\n{\"seed\": 1, \"return\": 300, \"fell\": false}\\n"
+                .repeat(50);
+        let (played, mean, _) = read_check(fake(&lines, "exit 0"), 100, EvalStop::Likely, "p").unwrap();
+        assert_eq!((played, mean), (10, 290.0));
+        let (played, _, _) = read_check(fake(&lines, "exit 0"), 100, EvalStop::Bound, "p").unwrap();
+        assert_eq!(played, 90);
+    }
+
+    #[test]
     fn a_script_that_fails_or_stops_short_is_an_error_naming_it() {
-        let e =
-            read_check(fake(&episodes(3, 300.0, false), "echo 'no env here' >&2; exit 1"), 100, "p.json").unwrap_err();
+        let e = read_check(
+            fake(&episodes(3, 300.0, false), "echo 'no env here' >&2; exit 1"),
+            100,
+            EvalStop::Bound,
+            "p.json",
+        )
+        .unwrap_err();
         assert!(e.contains("p.json") && e.contains("3 of 100 episodes") && e.contains("no env here"), "{e}");
-        let e = read_check(fake(&episodes(99, 310.0, false), "exit 0"), 100, "p.json").unwrap_err();
+        let e = read_check(fake(&episodes(99, 310.0, false), "exit 0"), 100, EvalStop::Bound, "p.json").unwrap_err();
         assert!(e.contains("99 of 100"), "{e}");
-        let e = read_check(fake("not json\\n", "exit 0"), 100, "p.json").unwrap_err();
+        let e = read_check(fake("not json\\n", "exit 0"), 100, EvalStop::Bound, "p.json").unwrap_err();
         assert!(e.contains("not json"), "{e}");
     }
 }

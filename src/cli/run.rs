@@ -7,7 +7,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 use walker_lab::algo::checkpoint::Checkpoint;
 use walker_lab::algo::policy_file::PolicyFile;
-use walker_lab::algo::{self, AlgoConfig, EpisodeRecord, Preset, QTableStats, Trainer};
+use walker_lab::algo::{self, AlgoConfig, EpisodeRecord, EvalStop, Preset, QTableStats, Trainer};
 use walker_lab::env::episodes::Summary;
 use walker_lab::env::EnvConfig;
 
@@ -140,6 +140,8 @@ pub struct RunOptions {
     /// and (with `gymnasium_check`) of the check in Gymnasium's env (`train --stop-margin`; 0:
     /// the rule itself). "Solved" is still the one rule; only when to stop changes.
     pub stop_margin: f64,
+    /// With `until_solved`: when its evaluations and checks give up (`train --eval-stop`).
+    pub eval_stop: EvalStop,
 }
 
 /// What `run` hands back: the trainer at the end, what it measured (every episode, the curve

@@ -8,7 +8,7 @@ use clap::Args;
 use serde_json::json;
 use walker_lab::algo::checkpoint::Checkpoint;
 use walker_lab::algo::policy_file::PolicyFile;
-use walker_lab::algo::{AlgoConfig, EpisodeRecord, Preset, SOLVED_EPISODES};
+use walker_lab::algo::{AlgoConfig, EpisodeRecord, EvalStop, Preset, SOLVED_EPISODES};
 
 use super::args::{RunArgs, SeedArg};
 use super::checkpointing::{self, Checkpointing, CurvePoint, Progress, RunFiles};
@@ -84,6 +84,14 @@ pub struct TrainArgs {
     /// unchanged.
     #[arg(long, default_value_t = 0.0, value_parser = super::args::stop_margin, requires = "until_solved", conflicts_with = "resume")]
     pub stop_margin: f64,
+    /// With --until-solved: when an evaluation (and a check in Gymnasium's env) gives up after a
+    /// block of 10 episodes. `bound`: once even a perfect score on every episode left could not
+    /// reach a solving mean, so a solving evaluation is never cut short. `likely`: also once a
+    /// normal prediction from the episodes so far gives a solving mean less than a 1-in-1000
+    /// chance (`algo::unlikely_to_solve`); quicker on gaits that score 270-295, and it may cut
+    /// short one that would just have solved. "Solved" itself is unchanged.
+    #[arg(long, default_value = "bound", value_parser = EvalStop::parse, requires = "until_solved", conflicts_with = "resume")]
+    pub eval_stop: EvalStop,
     /// Threads for training and evaluation (default: every core). Any number gives the same
     /// run, bit for bit.
     #[arg(long, default_value_t = super::parallel::threads(), value_parser = super::args::at_least_one)]
@@ -184,6 +192,7 @@ fn fresh(a: &TrainArgs) -> Result<Start, String> {
         until_solved: a.until_solved,
         gymnasium_check: (a.solved_in == SolvedIn::Both).then(|| dir.clone()),
         stop_margin: a.stop_margin,
+        eval_stop: a.eval_stop,
     };
     Ok((dir, opts, None, files))
 }
@@ -208,6 +217,7 @@ fn resumed(a: &TrainArgs, dir: &Path) -> Result<Start, String> {
         until_solved: o.until_solved,
         gymnasium_check: o.solved_in_both.then(|| dir.to_path_buf()),
         stop_margin: o.stop_margin,
+        eval_stop: o.eval_stop,
     };
     let files = RunFiles::resume(dir, &progress.files)?;
     eprintln!(

@@ -282,7 +282,7 @@ impl JsTrainer {
         let policy = self.inner.policy();
         let (returns, stopped) = crate::algo::evaluate_in_blocks(
             seeds,
-            stop_early.unwrap_or(false),
+            stop_early.unwrap_or(false).then_some(crate::algo::EvalStop::Bound),
             |r| *r,
             |block| super::shards::evaluate_shared(&policy, &self.env, block, &self.helpers),
         )
