@@ -112,8 +112,9 @@ fn a_run_that_never_solves_trains_its_whole_budget() {
     let _ = std::fs::remove_dir_all(out);
 }
 
-/// About a minute: tuned A2C until a periodic evaluation solves, on seed 262 (a fresh seed of
-/// `docs/solve/README.md`, *A cost on a hip at its limit*; 1,536,000 env steps at this cadence).
+/// A few minutes: tuned A2C until a periodic evaluation solves, on seed 262 (a fresh seed of
+/// `docs/solve/README.md`, *A cost on a hip at its limit*; 1,536,000 env steps at this cadence),
+/// then the same run with a stop margin and with `--eval-stop likely`.
 /// Seed 101, the shipped walker's, solved with the preset before its hip cost and does not with it.
 #[test]
 #[ignore]
@@ -154,5 +155,23 @@ fn tuned_a2c_stops_at_its_first_solving_evaluation() {
         assert_eq!(m["env_steps"].as_u64().unwrap(), steps, "a stop with the margin to spare is the same stop");
     }
     let _ = std::fs::remove_dir_all(margin);
+    // Under --eval-stop likely the evaluations before the stop play fewer episodes (or as many),
+    // and, none of them having been about to solve, the run stops at the same step with the same
+    // solving evaluation.
+    let likely = tmp("solve-likely");
+    let o =
+        wl(&[&args[..], &["--eval-stop", "likely", "--test-first-seed", "2000000", "--out", likely.to_str().unwrap()]]
+            .concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let l = summary(&likely);
+    assert_eq!((l["stopped_solved"].clone(), l["env_steps"].as_u64().unwrap()), (true.into(), steps), "{l}");
+    let played = |s: &serde_json::Value| -> Vec<u64> {
+        s["evaluations"].as_array().unwrap().iter().map(|e| e["stopped_after"].as_u64().unwrap_or(100)).collect()
+    };
+    let (bound, quick) = (played(&s), played(&l));
+    assert_eq!(bound.len(), quick.len());
+    assert!(bound.iter().zip(&quick).all(|(b, q)| q <= b), "{bound:?} {quick:?}");
+    assert_eq!(l["best"]["eval"]["mean"], s["best"]["eval"]["mean"], "the same solving policy");
+    let _ = std::fs::remove_dir_all(likely);
     let _ = std::fs::remove_dir_all(out);
 }

@@ -20,7 +20,9 @@ pub struct EvalPoint {
     pub iteration: u64,
     pub global_step: u64,
     pub train_seconds: f64,
-    /// Periodic evaluation seconds so far, this one included.
+    /// Periodic evaluation seconds so far: this evaluation, every one before it, and the checks
+    /// in Gymnasium's env that followed those before (its own check comes after it, and is in
+    /// the next point's figure and in `RunSummary::eval_seconds`).
     #[serde(default)]
     pub eval_seconds: f64,
     /// Over the episodes played: all of them unless `stopped_after`.
