@@ -12,6 +12,17 @@ fn summary(dir: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
+/// `wl ARGS --out OUT`, which must fail: its stderr.
+fn refused(args: &[&str], out: &std::path::Path) -> String {
+    let o = wl(&[args, &["--out", out.to_str().unwrap()]].concat());
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!o.status.success(), "{args:?} was not refused: {err}");
+    err
+}
+
+/// A short A2C run with periodic evaluations and `--until-solved`, to add one flag to.
+const RACING: [&str; 8] = ["train", "--algo", "a2c", "--steps", "100", "--eval-every", "5", "--until-solved"];
+
 #[test]
 fn until_solved_needs_periodic_evaluations_of_at_least_100_episodes() {
     let out = tmp("refused");
@@ -56,15 +67,12 @@ fn solved_in_both_needs_until_solved_and_the_gymnasium_venv() {
 #[test]
 fn a_stop_margin_needs_until_solved_and_is_refused_out_of_range_naming_the_value() {
     let out = tmp("margin");
-    let o = wl(&["train", "--algo", "a2c", "--steps", "100", "--stop-margin", "2", "--out", out.to_str().unwrap()]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("--until-solved"), "{err}");
+    let err = refused(&["train", "--algo", "a2c", "--steps", "100", "--stop-margin", "2"], &out);
+    assert!(err.contains("--until-solved"), "{err}");
     for bad in ["-1", "51", "NaN", "two"] {
-        let args = ["train", "--algo", "a2c", "--steps", "100", "--eval-every", "5", "--until-solved"];
         let flag = format!("--stop-margin={bad}");
-        let o = wl(&[&args[..], &[flag.as_str(), "--out", out.to_str().unwrap()]].concat());
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(!o.status.success() && err.contains("--stop-margin") && err.contains(bad), "{bad}: {err}");
+        let err = refused(&[&RACING[..], &[flag.as_str()]].concat(), &out);
+        assert!(err.contains("--stop-margin") && err.contains(bad), "{bad}: {err}");
     }
     assert!(!out.exists(), "a refused run writes nothing");
 }
@@ -72,16 +80,10 @@ fn a_stop_margin_needs_until_solved_and_is_refused_out_of_range_naming_the_value
 #[test]
 fn an_eval_stop_needs_until_solved_and_a_rule_it_knows() {
     let out = tmp("eval-stop");
-    let o = wl(&["train", "--algo", "a2c", "--steps", "100", "--eval-stop", "likely", "--out", out.to_str().unwrap()]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("--until-solved"), "{err}");
-    let args = ["train", "--algo", "a2c", "--steps", "100", "--eval-every", "5", "--until-solved"];
-    let o = wl(&[&args[..], &["--eval-stop", "maybe", "--out", out.to_str().unwrap()]].concat());
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        !o.status.success() && err.contains("--eval-stop") && err.contains("maybe") && err.contains("likely"),
-        "{err}"
-    );
+    let err = refused(&["train", "--algo", "a2c", "--steps", "100", "--eval-stop", "likely"], &out);
+    assert!(err.contains("--until-solved"), "{err}");
+    let err = refused(&[&RACING[..], &["--eval-stop", "maybe"]].concat(), &out);
+    assert!(err.contains("--eval-stop") && err.contains("maybe") && err.contains("likely"), "{err}");
     assert!(!out.exists(), "a refused run writes nothing");
     // The rule is part of the run: its checkpoint keeps it for --resume.
     let args = ["train", "--algo", "a2c", "--envs", "2", "--steps", "200", "--eval-every", "60", "--until-solved"];

@@ -307,6 +307,7 @@ mod tests {
                 cut_short += usize::from(played(EvalStop::Likely, &r) < 100);
             }
         }
+        println!("solving evaluations cut short: {cut_short} of 2000");
         assert!(cut_short < 20, "{cut_short} of 2000 solving evaluations cut short");
         let (mut quick, mut bound) = (0, 0);
         for _ in 0..200 {
@@ -314,6 +315,7 @@ mod tests {
             quick += usize::from(played(EvalStop::Likely, &r) <= 30);
             bound += played(EvalStop::Bound, &r);
         }
+        println!("gaits at 285: {quick} of 200 stopped within 30 episodes; the bound played {bound} episodes in all");
         assert!(quick >= 190, "{quick} of 200 stopped within 30 episodes");
         assert!(bound >= 200 * 70, "the bound played {bound} episodes in all");
     }

@@ -244,9 +244,7 @@ mod tests {
     #[test]
     fn under_the_likely_rule_a_check_of_a_gait_short_of_300_stops_after_its_first_block() {
         // 280 and 300 in turn: the bound plays 90 episodes, the likely rule 10.
-        let lines =
-            "{\"seed\": 0, \"return\": 280, \"fell\": false}\\n{\"seed\": 1, \"return\": 300, \"fell\": false}\\n"
-                .repeat(50);
+        let lines = (episodes(1, 280.0, false) + &episodes(1, 300.0, false)).repeat(50);
         let (played, mean, _) = read_check(fake(&lines, "exit 0"), 100, EvalStop::Likely, "p").unwrap();
         assert_eq!((played, mean), (10, 290.0));
         let (played, _, _) = read_check(fake(&lines, "exit 0"), 100, EvalStop::Bound, "p").unwrap();
