@@ -8,7 +8,7 @@
 import { episodesCsvHeader } from './wasm.js';
 import { COLOURS, RewardPlot, Series } from './plot.js';
 import { knobFields, short } from './form.js';
-import { checkRecord, episodesOf } from './store.js';
+import { checkRecord, episodesOf, recordOf, rowFields } from './store.js';
 import { tableHtml, label, download } from './table.js';
 import { Scheduler } from './scheduler.js';
 import { noteEvaluation } from './evaluation.js';
@@ -178,14 +178,7 @@ export class Runs {
     run.series.add(e.returns, e.steps, e.iterations);
     run.csv = [rec.csv];
     run.episodes = e.returns.length;
-    Object.assign(run, { steps: rec.row.steps ?? 0, iteration: rec.row.iteration ?? 0, seconds: rec.row.seconds ?? 0 });
-    run.sps = run.steps / Math.max(run.seconds, 1e-9);
-    run.firstMax300 = rec.row.firstMax300 ?? undefined;
-    run.firstMean300 = rec.row.firstMean300 ?? undefined;
-    // The evaluations up to the checkpoint (the resumed worker repeats the later ones, to the same scores).
-    run.evaluation = rec.row.evaluation ?? undefined;
-    run.solvedAt = rec.row.solvedAt ?? undefined;
-    run.evalSeconds = rec.row.evalSeconds ?? 0;
+    Object.assign(run, rowFields(rec.row));
     run.saved = rec;
     this.#plot.dirty = true;
     this.#statsDirty = true;
@@ -218,16 +211,7 @@ export class Runs {
   /** Saves `run` with its worker's `checkpoint`: the record a reload or a restart goes back to. */
   async #save(run, checkpoint) {
     if (!this.#store || !this.#runs.includes(run)) return;
-    const rec = {
-      id: run.id, label: run.series.label, cfg: run.cfg, colour: run.series.colour, paused: run.paused,
-      checkpoint: run.unsaved ? null : checkpoint ?? run.saved?.checkpoint ?? null, csv: run.csv.join(''),
-      row: {
-        steps: run.steps, iteration: run.iteration, seconds: run.seconds, firstMax300: run.firstMax300 ?? null,
-        firstMean300: run.firstMean300 ?? null, diverged: run.diverged ?? null,
-        evaluation: run.evaluation ?? null, solvedAt: run.solvedAt ?? null, evalSeconds: run.evalSeconds ?? 0,
-      },
-      savedAt: Date.now(),
-    };
+    const rec = recordOf(run, checkpoint);
     run.saved = rec;
     try {
       const dropped = await this.#store.put(rec);

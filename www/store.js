@@ -47,6 +47,38 @@ export function checkRecord(r) {
   return null;
 }
 
+/**
+ * The record saved for `run` (www/runs.js's run object) with its worker's `checkpoint`: what a
+ * reload or a restart goes back to. A run marked unsaved keeps no checkpoint; without a new
+ * one, the last saved one stays.
+ */
+export function recordOf(run, checkpoint) {
+  return {
+    id: run.id, label: run.series.label, cfg: run.cfg, colour: run.series.colour, paused: run.paused,
+    checkpoint: run.unsaved ? null : checkpoint ?? run.saved?.checkpoint ?? null, csv: run.csv.join(''),
+    row: {
+      steps: run.steps, iteration: run.iteration, seconds: run.seconds, firstMax300: run.firstMax300 ?? null,
+      firstMean300: run.firstMean300 ?? null, diverged: run.diverged ?? null,
+      evaluation: run.evaluation ?? null, solvedAt: run.solvedAt ?? null, evalSeconds: run.evalSeconds ?? 0,
+    },
+    savedAt: Date.now(),
+  };
+}
+
+/**
+ * A saved row's fields as the run object holds them (the inverse of `recordOf`'s row). The
+ * evaluations are those up to the checkpoint: a resumed worker repeats the later ones, to the
+ * same scores.
+ */
+export function rowFields(row) {
+  const steps = row.steps ?? 0, seconds = row.seconds ?? 0;
+  return {
+    steps, iteration: row.iteration ?? 0, seconds, sps: steps / Math.max(seconds, 1e-9),
+    firstMax300: row.firstMax300 ?? undefined, firstMean300: row.firstMean300 ?? undefined,
+    evaluation: row.evaluation ?? undefined, solvedAt: row.solvedAt ?? undefined, evalSeconds: row.evalSeconds ?? 0,
+  };
+}
+
 export class RunStore {
   #db;
 

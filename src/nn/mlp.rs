@@ -22,24 +22,21 @@
 //! Each layer's forward and backward pass live side by side in [`super::layers`]; here is one
 //! loop over the layers per pass.
 //!
-//! A training pass over more than [`CHUNK_ROWS`] rows runs in chunks of that many rows, each
-//! through the whole forward and backward on its own, side by side over the threads
-//! (`crate::par`). A chunk's rows give the same outputs and input gradients as they would in one
-//! pass (no layer mixes rows, except a training batch norm, which keeps the one pass); the
-//! parameter gradient is each chunk's sum over its rows, the chunks' sums added in chunk order.
-//! The chunks are fixed by the row count alone, so 1, 2 or 8 threads, natively or in wasm, give
-//! the same bits.
+//! A training pass over more than [`CHUNK_ROWS`] rows runs in chunks, side by side over the
+//! threads, with the same bits for any thread count (`mlp/chunked.rs` says how).
 
 use serde::{Deserialize, Serialize};
 
 use super::layers::{BnCache, Running, Scratch};
 use super::math::flush;
-use crate::par;
+use chunked::Chunk;
+
+mod chunked;
 
 /// `BatchNorm1d`'s ε in the study (PyTorch's default).
 pub const BN_EPS: f32 = 1e-5;
 
-/// Rows per chunk of a pass (see the module's notes): a multiple of the matrix kernel's row
+/// Rows per chunk of a pass (`mlp/chunked.rs`): a multiple of the matrix kernel's row
 /// blocks. On the 2-core host, 64 trained A2C `tuned` (128 rows a step, so two chunks) at
 /// 63.8k env steps/s and PPO `tuned` (minibatches of 256) at 19.1k, against 57.9k and 18.3k
 /// with 32 (`wl bench --only train --algo A --preset tuned --threads 2 --repeat 5`, once each:
@@ -130,13 +127,6 @@ pub struct Mlp {
     /// The last chunked pass's output and input gradient, gathered in row order.
     output: Vec<f32>,
     input_grad: Vec<f32>,
-}
-
-/// One chunk of a pass: its rows' cache and its sum of their parameter gradients.
-#[derive(Clone, Debug, Default)]
-struct Chunk {
-    cache: Cache,
-    grads: Vec<f32>,
 }
 
 /// What a forward pass keeps (for `backward`, after a training-mode `forward`).
@@ -239,7 +229,7 @@ impl Mlp {
 
     /// Forward pass over `batch` rows of `inputs` values each; keeps what `backward` needs and
     /// returns the `batch × outputs` result. Over more than [`CHUNK_ROWS`] rows it runs in
-    /// chunks (the module's notes), with the same outputs.
+    /// chunks (`mlp/chunked.rs`), with the same outputs.
     pub fn forward(&mut self, x: &[f32], batch: usize) -> &[f32] {
         assert_eq!(x.len(), batch * self.inputs, "forward: input is not batch × inputs");
         let batch_stats = self.training && self.layers.iter().any(|l| matches!(l, LayerSpec::BatchNorm { .. }));
@@ -261,35 +251,6 @@ impl Mlp {
         }
         self.cache = cache;
         &self.cache.acts[self.layers.len()]
-    }
-
-    /// [`Mlp::forward`] in chunks of [`CHUNK_ROWS`] rows, side by side over the threads. No
-    /// layer here updates running statistics (a training batch norm keeps the one pass).
-    fn forward_chunked(&mut self, x: &[f32], batch: usize) -> &[f32] {
-        let count = batch.div_ceil(CHUNK_ROWS);
-        let mut chunks = std::mem::take(&mut self.chunks);
-        if chunks.len() < count {
-            chunks.resize_with(count, || Chunk { cache: Cache::for_layers(self.layers.len()), grads: Vec::new() });
-        }
-        let inputs = self.inputs;
-        let this = &*self;
-        par::map_mut(&mut chunks[..count], |c, chunk| {
-            let rows = c * CHUNK_ROWS..(batch.min((c + 1) * CHUNK_ROWS));
-            let cache = &mut chunk.cache;
-            cache.batch = rows.len();
-            cache.acts[0].clear();
-            cache.acts[0].extend_from_slice(&x[rows.start * inputs..rows.end * inputs]);
-            // One thread per chunk: the chunks are the split.
-            par::with_threads(1, || this.forward_pass(None, rows.len(), None, cache));
-        });
-        let last = self.layers.len();
-        self.output.clear();
-        for chunk in &chunks[..count] {
-            self.output.extend_from_slice(&chunk.cache.acts[last]);
-        }
-        self.chunks = chunks;
-        self.chunked = count;
-        &self.output
     }
 
     /// As [`Mlp::forward`] but in eval mode: batch norm uses its running statistics and leaves
@@ -363,37 +324,6 @@ impl Mlp {
         self.cache = cache;
         self.grads = grads;
         &self.cache.grad_a
-    }
-
-    /// Each chunk's backward into its own gradient sum, side by side over the threads; then the
-    /// sums are added into `grads` in chunk order and the input gradients gathered in row order.
-    fn backward_chunked(&mut self, grad_out: &[f32], input_grad: bool) -> &[f32] {
-        let count = self.chunked;
-        let mut chunks = std::mem::take(&mut self.chunks);
-        let batch: usize = chunks[..count].iter().map(|c| c.cache.batch).sum();
-        assert_eq!(grad_out.len(), batch * self.outputs, "backward: gradient is not batch × outputs");
-        let (outputs, params) = (self.outputs, self.params.len());
-        let this = &*self;
-        par::map_mut(&mut chunks[..count], |c, chunk| {
-            let rows = c * CHUNK_ROWS..c * CHUNK_ROWS + chunk.cache.batch;
-            chunk.grads.clear();
-            chunk.grads.resize(params, 0.0);
-            let dy = &grad_out[rows.start * outputs..rows.end * outputs];
-            par::with_threads(1, || this.backward_pass(&mut chunk.cache, &mut chunk.grads, dy, input_grad));
-        });
-        for chunk in &chunks[..count] {
-            for (g, &c) in self.grads.iter_mut().zip(&chunk.grads) {
-                *g += c;
-            }
-        }
-        self.input_grad.clear();
-        if input_grad {
-            for chunk in &chunks[..count] {
-                self.input_grad.extend_from_slice(&chunk.cache.grad_a);
-            }
-        }
-        self.chunks = chunks;
-        &self.input_grad
     }
 
     /// The one backward loop, from the last layer to the first, over the rows `cache` kept:
