@@ -22,22 +22,10 @@ pub fn parallel_map<T: Send>(
     threads: usize,
     run: impl Fn(&mut BipedalWalker, u64) -> T + Sync,
 ) -> Vec<T> {
-    let threads = threads.clamp(1, seeds.len().max(1));
-    let next = AtomicUsize::new(0);
-    let slots: Vec<Mutex<Option<T>>> = seeds.iter().map(|_| Mutex::new(None)).collect();
-    std::thread::scope(|s| {
-        for _ in 0..threads {
-            s.spawn(|| {
-                let mut env = BipedalWalker::new(config.clone());
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&seed) = seeds.get(i) else { break };
-                    *slots[i].lock().expect("slot") = Some(run(&mut env, seed));
-                }
-            });
-        }
-    });
-    slots.into_iter().map(|s| s.into_inner().expect("slot").expect("every seed ran")).collect()
+    let done = queue(seeds.len(), threads, || BipedalWalker::new(config.clone()), |env, i| Ok(run(env, seeds[i])));
+    let mut done = done.expect("the work cannot fail");
+    done.sort_by_key(|&(i, _)| i);
+    done.into_iter().map(|(_, r)| r).collect()
 }
 
 /// Runs episodes for `seeds` on `threads` threads, in seed order.
@@ -72,20 +60,36 @@ pub fn run_queue<T: Send>(
     threads: usize,
     work: impl Fn(usize) -> Result<T, String> + Sync,
 ) -> Result<Vec<T>, String> {
+    Ok(queue(n, threads, || (), |_, i| work(i))?.into_iter().map(|(_, r)| r).collect())
+}
+
+/// The one work queue under both: `work(state, i)` for every i in 0..n on up to `threads`
+/// threads, each with its own `state()` and taking the next index when it is free. After a
+/// failure no new index starts, and the failure is returned; else each result with its index,
+/// in the order they finished.
+fn queue<S, T: Send>(
+    n: usize,
+    threads: usize,
+    state: impl Fn() -> S + Sync,
+    work: impl Fn(&mut S, usize) -> Result<T, String> + Sync,
+) -> Result<Vec<(usize, T)>, String> {
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<T>> = Mutex::new(Vec::new());
+    let results: Mutex<Vec<(usize, T)>> = Mutex::new(Vec::new());
     let failure: Mutex<Option<String>> = Mutex::new(None);
     let threads = threads.clamp(1, n.max(1));
     std::thread::scope(|s| {
         for _ in 0..threads {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::SeqCst);
-                if i >= n || failure.lock().expect("lock").is_some() {
-                    break;
-                }
-                match work(i) {
-                    Ok(r) => results.lock().expect("lock").push(r),
-                    Err(e) => *failure.lock().expect("lock") = Some(e),
+            s.spawn(|| {
+                let mut st = state();
+                loop {
+                    let i = next.fetch_add(1, Ordering::SeqCst);
+                    if i >= n || failure.lock().expect("lock").is_some() {
+                        break;
+                    }
+                    match work(&mut st, i) {
+                        Ok(r) => results.lock().expect("lock").push((i, r)),
+                        Err(e) => *failure.lock().expect("lock") = Some(e),
+                    }
                 }
             });
         }
