@@ -11,7 +11,7 @@ import { knobFields, short } from './form.js';
 import { checkRecord, episodesOf, recordOf, rowFields } from './store.js';
 import { tableHtml, label, download } from './table.js';
 import { Scheduler } from './scheduler.js';
-import { noteEvaluation } from './evaluation.js';
+import { EVAL_STOP, noteEvaluation } from './evaluation.js';
 
 const MAX_RUNS = COLOURS.length;
 /** A running worker silent this long is taken for crashed (a slice takes seconds even with six
@@ -135,7 +135,7 @@ export class Runs {
     run.crashed = null;
     run.resuming = msg.checkpoint !== undefined;
     run.held = true; // until the scheduler gives it a turn (at once, if a slot is free)
-    run.worker.postMessage({ type: 'start', held: true, workers: this.workers, ...msg, evaluate: run.cfg.evaluate ?? 0 });
+    run.worker.postMessage({ type: 'start', held: true, workers: this.workers, ...msg, evaluate: run.cfg.evaluate ?? 0, evalStop: EVAL_STOP });
     run.worker.postMessage({ type: 'lens', on: run === this.#selected });
     this.#scheduler.tick(null, this.#runs);
   }

@@ -43,6 +43,7 @@ export function checkRecord(r) {
     if (typeof v !== 'object') return `row field ${name} is ${JSON.stringify(v)}, not an object`;
     const bad = fields.concat(v.stoppedEarly ? ['episodes'] : []).find((f) => !Number.isFinite(v[f]));
     if (bad) return `row field ${name}.${bad} is ${JSON.stringify(v[bad])}, not a number`;
+    if (v.reason !== undefined && v.reason !== null && typeof v.reason !== 'string') return `row field ${name}.reason is ${JSON.stringify(v.reason)}, not text`;
   }
   return null;
 }

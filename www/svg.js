@@ -6,8 +6,9 @@
 // stroke, fill, fillText and measureText (a real canvas's widths when there is one, else an
 // estimate). Transforms and clipping are not: the chart draws in its own units without them.
 
+import { escape as escapeXml } from './html.js';
+
 const num = (v) => String(Math.round(v * 100) / 100);
-const escapeXml = (text) => String(text).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
 const ANCHOR = { start: 'start', left: 'start', center: 'middle', right: 'end', end: 'end' };
 const BASELINE = { top: 'hanging', hanging: 'hanging', middle: 'middle', alphabetic: 'auto', ideographic: 'auto', bottom: 'text-after-edge' };
 const STATE = ['fillStyle', 'strokeStyle', 'lineWidth', 'lineCap', 'lineJoin', 'globalAlpha', 'font', 'textAlign', 'textBaseline'];

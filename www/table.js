@@ -4,6 +4,7 @@
 import { solvedThreshold, solvedEpisodes } from './wasm.js';
 import { knobFields } from './form.js';
 import { evaluationHtml } from './evaluation.js';
+import { escape } from './html.js';
 
 export function label(cfg) {
   const lambda = cfg.overrides[knobFields(cfg.algo).lambda];
@@ -19,7 +20,6 @@ export function download(name, text) {
   URL.revokeObjectURL(a.href);
 }
 
-export const escape = (text) => String(text).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
 
 /** What a run's row says beside its label. */
 function status(r, i) {

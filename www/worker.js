@@ -6,7 +6,8 @@
 //     faster; only where the page is cross-origin isolated, else one worker, and 'started'
 //     says so: { workers, workersNote }; and evaluate: N to score the policy every N env steps
 //     as the CLI's --eval-every does, on the 100 selection seeds: the slice's 'progress' then
-//     carries evaluation: { steps, iteration, mean, solved, episodes, stoppedEarly, seconds })
+//     carries evaluation: { steps, iteration, mean, solved, episodes, stoppedEarly, reason, seconds },
+//     evalStop naming the rule by which an evaluation gives up, `wl train --eval-stop`'s)
 //   { type: 'pause' } / { type: 'resume' }            'paused' carries a checkpoint
 //   { type: 'set', overrides }                                  → replies 'set' or 'error'
 //   { type: 'policy' }                                          → replies 'policy' (a download)
@@ -37,6 +38,7 @@ let preset = null; // kept in checkpoints, for the policy files of a resumed run
 let lastCheckpoint = 0;
 let evalEvery = 0; // env steps between evaluations (0: none)
 let nextEval = Infinity; // the env step at or after which the next evaluation comes
+let evalStop = 'bound'; // when an evaluation gives up (the page sends its rule)
 const SLICE = 1024; // env steps per slice: small enough to answer messages within ~0.1 s
 const CHECKPOINT_MS = 3000; // how often a running run's checkpoint is posted for saving
 const LENS_MS = 1000; // how often at most the lens's rollout is posted
@@ -99,10 +101,10 @@ function post(msg, transfer) {
 /** Scores the policy as it is now on the selection seeds (shared with the helpers). */
 function evaluate() {
   const t0 = performance.now();
-  // Racing to *solved*, as the CLI's --until-solved: an evaluation stops once it cannot solve.
-  const r = trainer.evaluate(selectionSeeds(), solvedEpisodes(), true);
+  // Racing to *solved*, as the CLI's --until-solved: an evaluation gives up by the page's rule.
+  const r = trainer.evaluate(selectionSeeds(), solvedEpisodes(), evalStop);
   nextEval = (Math.floor(trainer.globalStep / evalEvery) + 1) * evalEvery;
-  return { steps: trainer.globalStep, iteration: trainer.iteration, mean: r.mean, solved: r.solved, episodes: r.returns.length, stoppedEarly: r.stoppedEarly, seconds: (performance.now() - t0) / 1000 };
+  return { steps: trainer.globalStep, iteration: trainer.iteration, mean: r.mean, solved: r.solved, episodes: r.returns.length, stoppedEarly: r.stoppedEarly, reason: r.reason, seconds: (performance.now() - t0) / 1000 };
 }
 
 let generation = 0;
@@ -188,6 +190,7 @@ async function handle(m) {
       policyIteration = trainer.iteration;
       lastCheckpoint = performance.now();
       evalEvery = Math.max(0, Math.floor(m.evaluate ?? 0));
+      evalStop = m.evalStop ?? 'bound';
       nextEval = evalEvery > 0 ? (Math.floor(trainer.globalStep / evalEvery) + 1) * evalEvery : Infinity;
       trainer.keepLens(lens);
       lensIteration = -1;

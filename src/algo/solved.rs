@@ -58,19 +58,41 @@ pub enum EvalStop {
 }
 
 impl EvalStop {
-    pub const NAMES: [&'static str; 2] = ["bound", "likely"];
+    pub const ALL: [EvalStop; 2] = [Self::Bound, Self::Likely];
 
+    /// The rule [`EvalStop::name`] names; an error naming `text` and the rules otherwise.
     pub fn parse(text: &str) -> Result<Self, String> {
-        match text {
-            "bound" => Ok(Self::Bound),
-            "likely" => Ok(Self::Likely),
-            _ => Err(format!("eval stop must be one of {}, got {text:?}", Self::NAMES.join(", "))),
+        Self::ALL.into_iter().find(|r| r.name() == text).ok_or_else(|| {
+            let names: Vec<&str> = Self::ALL.iter().map(|r| r.name()).collect();
+            format!("eval stop must be one of {}, got {text:?}", names.join(", "))
+        })
+    }
+
+    /// Whether an evaluation of `total` episodes whose first episodes are `so_far` gives up, and
+    /// by which rule: `Bound` once it [`cannot_solve`] (under either rule), `Likely` once, short
+    /// of that, it is [`unlikely_to_solve`] under `Likely`.
+    pub fn gives_up(self, so_far: &Tally, total: usize) -> Option<EvalStop> {
+        if cannot_solve(so_far.sum, so_far.n, total) {
+            Some(Self::Bound)
+        } else {
+            (self == Self::Likely && unlikely_to_solve(so_far, total)).then_some(Self::Likely)
         }
     }
 
-    /// Whether an evaluation of `total` episodes whose first episodes are `so_far` gives up.
-    pub fn gives_up(self, so_far: &Tally, total: usize) -> bool {
-        cannot_solve(so_far.sum, so_far.n, total) || (self == Self::Likely && unlikely_to_solve(so_far, total))
+    /// The rule's name, as [`EvalStop::parse`] reads it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Bound => "bound",
+            Self::Likely => "likely",
+        }
+    }
+
+    /// What a stop by this rule says: why the evaluation gave up.
+    pub fn reason(self) -> &'static str {
+        match self {
+            Self::Bound => "it cannot solve",
+            Self::Likely => "a solving mean is unlikely",
+        }
     }
 }
 
@@ -116,7 +138,7 @@ pub fn unlikely_to_solve(so_far: &Tally, total: usize) -> bool {
 /// after the first block of [`EVAL_BLOCK`] episodes (in seed order) after which it
 /// [gives up](EvalStop::gives_up): `run` plays the episodes of a block of seeds and returns them
 /// in seed order, and `ret` reads an episode's return. Returns the episodes played, in seed order,
-/// and whether it stopped early. Under [`EvalStop::Bound`] a solving evaluation is never cut
+/// and, if it stopped early, the rule that stopped it ([`EvalStop::gives_up`]). Under [`EvalStop::Bound`] a solving evaluation is never cut
 /// short, so it gives the same episodes as one that runs them all; under either rule where it
 /// stops depends only on the returns, not on how `run` shares out its blocks.
 pub fn evaluate_in_blocks<T>(
@@ -124,10 +146,10 @@ pub fn evaluate_in_blocks<T>(
     stop: Option<EvalStop>,
     ret: impl Fn(&T) -> f64,
     mut run: impl FnMut(std::ops::Range<u64>) -> Result<Vec<T>, String>,
-) -> Result<(Vec<T>, bool), String> {
+) -> Result<(Vec<T>, Option<EvalStop>), String> {
     let total = (seeds.end - seeds.start) as usize;
     let Some(rule) = stop.filter(|_| total >= SOLVED_EPISODES) else {
-        return Ok((run(seeds)?, false));
+        return Ok((run(seeds)?, None));
     };
     let (mut out, mut tally) = (Vec::with_capacity(total), Tally::default());
     let mut at = seeds.start;
@@ -138,11 +160,13 @@ pub fn evaluate_in_blocks<T>(
             out.push(e);
         }
         at = end;
-        if at < seeds.end && rule.gives_up(&tally, total) {
-            return Ok((out, true));
+        if at < seeds.end {
+            if let Some(by) = rule.gives_up(&tally, total) {
+                return Ok((out, Some(by)));
+            }
         }
     }
-    Ok((out, false))
+    Ok((out, None))
 }
 
 /// The first iterations at which training reached 300, by both rules, tracked as a run's
@@ -223,7 +247,7 @@ mod tests {
                 },
             )
             .unwrap();
-            assert_eq!(stopped, stops_after.is_some(), "{score}");
+            assert_eq!(stopped, stops_after.map(|_| EvalStop::Bound), "{score}");
             assert_eq!(played.len(), stops_after.unwrap_or(100), "{score}");
             assert_eq!(blocks[0], 1000..1010);
             // It stopped at the first block after which the bound rules out 300.
@@ -243,7 +267,7 @@ mod tests {
                 },
             )
             .unwrap();
-            assert_eq!((played.len(), stopped), (seeds.count(), false));
+            assert_eq!((played.len(), stopped), (seeds.count(), None));
         }
         // A failing block fails the evaluation.
         assert!(evaluate_in_blocks(0..100, Some(EvalStop::Bound), |r: &f64| *r, |_| Err("bad action".into())).is_err());
@@ -251,14 +275,19 @@ mod tests {
 
     /// Plays `returns` through `evaluate_in_blocks` under `rule`: the episodes played.
     fn played(rule: EvalStop, returns: &[f64]) -> usize {
-        let (out, _) = evaluate_in_blocks(
+        stop(rule, returns).0
+    }
+
+    /// As [`played`], with the rule that stopped it, if one did.
+    fn stop(rule: EvalStop, returns: &[f64]) -> (usize, Option<EvalStop>) {
+        let (out, by) = evaluate_in_blocks(
             0..returns.len() as u64,
             Some(rule),
             |r: &f64| *r,
             |s| Ok(s.map(|i| returns[i as usize]).collect()),
         )
         .unwrap();
-        out.len()
+        (out.len(), by)
     }
 
     #[test]
@@ -267,6 +296,13 @@ mod tests {
         // stops after the first block.
         let short: Vec<f64> = (0..100).map(|i| if i % 2 == 0 { 280.0 } else { 300.0 }).collect();
         assert_eq!((played(EvalStop::Bound, &short), played(EvalStop::Likely, &short)), (90, 10));
+        // Each stop names the rule that made it: the bound's under either rule once 300 is out
+        // of reach (falls from the start: out of reach after 20), the likely rule's before that.
+        assert_eq!(stop(EvalStop::Bound, &short), (90, Some(EvalStop::Bound)));
+        assert_eq!(stop(EvalStop::Likely, &short), (10, Some(EvalStop::Likely)));
+        assert_eq!(stop(EvalStop::Bound, &[-100.0; 100]), (20, Some(EvalStop::Bound)));
+        assert_eq!(stop(EvalStop::Likely, &[-100.0; 100]), (10, Some(EvalStop::Likely)));
+        assert_eq!(stop(EvalStop::Likely, &[400.0; 100]), (100, None));
         // 299.9 on every episode misses by a tenth: too close to call before the end.
         assert_eq!(played(EvalStop::Likely, &[299.9; 100]), 100);
         // Two falls in the first ten of a gait at 312 (mean 229.6 after them): it still plays on,

@@ -107,7 +107,7 @@ pub(super) fn periodic_evaluation(
         mean: s.mean,
         std: s.std,
         share_300: s.share_300,
-        stopped_after: stopped.then_some(episodes.len() as u64),
+        stopped_after: stopped.map(|_| episodes.len() as u64),
         at_limit: Some(limits),
     };
     if opts.progress {
@@ -121,14 +121,8 @@ pub(super) fn periodic_evaluation(
                 100.0 * s.share_300,
                 100.0 * limits[0][1],
                 100.0 * limits[2][1],
-                point.stopped_after.map_or(String::new(), |n| {
-                    let total = opts.eval_episodes as usize;
-                    let why = if algo::cannot_solve(s.mean * n as f64, n as usize, total) {
-                        "it cannot solve"
-                    } else {
-                        "a solving mean is unlikely"
-                    };
-                    format!(" (stopped after {n} episodes: {why})")
+                stopped.map_or(String::new(), |by| {
+                    format!(" (stopped after {} episodes: {})", episodes.len(), by.reason())
                 })
             )
         });

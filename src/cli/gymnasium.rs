@@ -190,7 +190,7 @@ fn read_check(mut cmd: Command, episodes: u64, rule: EvalStop, policy: &str) -> 
         tally.add(ret);
         fell += u64::from(v.get("fell").and_then(serde_json::Value::as_bool).unwrap_or(false));
         let played = tally.n as u64;
-        if played % EVAL_BLOCK == 0 && played < episodes && rule.gives_up(&tally, episodes as usize) {
+        if played % EVAL_BLOCK == 0 && played < episodes && rule.gives_up(&tally, episodes as usize).is_some() {
             stopped = true;
             kill_group(&mut child);
             break;

@@ -265,24 +265,27 @@ impl JsTrainer {
     /// Scores the current policy as the CLI's periodic evaluations do: one deterministic episode
     /// per seed of `episodes` seeds from `firstSeed` (`selectionSeeds()` for the CLI's), in the
     /// run's env without domain randomisation, the episodes shared with the helpers of
-    /// `shareEnvs`. With `stopEarly`, it stops, as `wl train --until-solved` does, after the
-    /// first block of episodes after which it cannot solve (`algo::evaluate_in_blocks`).
-    /// Returns `{ returns: Float64Array (the episodes played, in seed order), mean, solved,
-    /// stoppedEarly }`, `solved` by the core's rule (a mean ≥ 300 over ≥ 100 episodes). The
-    /// same numbers on any number of workers. Throws on a policy that acts with a non-finite
-    /// action.
+    /// `shareEnvs`. With `stopRule` (`"bound"` or `"likely"`, as `wl train --until-solved
+    /// --eval-stop`), it gives up after the first block of episodes after which that rule says
+    /// so (`algo::evaluate_in_blocks`); without, it plays them all. Returns `{ returns:
+    /// Float64Array (the episodes played, in seed order), mean, solved, stoppedEarly, stoppedBy
+    /// (the rule that stopped it, or null), reason (why, or null) }`, `solved` by the core's
+    /// rule (a mean ≥ 300 over ≥ 100 episodes). The same numbers on any number of workers.
+    /// Throws on a rule it does not know, naming it, and on a policy that acts with a
+    /// non-finite action.
     pub fn evaluate(
         &self,
         first_seed: f64,
         episodes: u32,
-        stop_early: Option<bool>,
+        stop_rule: Option<String>,
     ) -> Result<js_sys::Object, JsError> {
         let first = seed(first_seed)?;
+        let rule = stop_rule.as_deref().map(crate::algo::EvalStop::parse).transpose().map_err(js_err)?;
         let seeds = first..first + episodes as u64;
         let policy = self.inner.policy();
         let (returns, stopped) = crate::algo::evaluate_in_blocks(
             seeds,
-            stop_early.unwrap_or(false).then_some(crate::algo::EvalStop::Bound),
+            rule,
             |r| *r,
             |block| super::shards::evaluate_shared(&policy, &self.env, block, &self.helpers),
         )
@@ -292,7 +295,13 @@ impl JsTrainer {
         super::set(&out, "returns", Float64Array::from(&returns[..]).into());
         super::set(&out, "mean", mean.into());
         super::set(&out, "solved", crate::algo::solved(returns.len(), mean).into());
-        super::set(&out, "stoppedEarly", stopped.into());
+        super::set(&out, "stoppedEarly", stopped.is_some().into());
+        let (by, reason) = match stopped {
+            Some(r) => (JsValue::from_str(r.name()), JsValue::from_str(r.reason())),
+            None => (JsValue::NULL, JsValue::NULL),
+        };
+        super::set(&out, "stoppedBy", by);
+        super::set(&out, "reason", reason);
         Ok(out)
     }
 

@@ -220,8 +220,11 @@ try {
     await page.waitForFunction(() => window.walkerLab.table[0]?.savedEvaluation !== null, null, { timeout: 120000 });
     const scored = await page.evaluate(() => window.walkerLab.table[0].savedEvaluation);
     assert.ok(Number.isFinite(scored.mean) && scored.steps >= 204800, `an evaluation was saved: ${JSON.stringify(scored)}`);
-    // A policy this young cannot solve: its evaluation stopped at the end of a block of 10.
-    assert.ok(scored.stoppedEarly === true && scored.episodes % 10 === 0 && scored.episodes < 100, `the first evaluation stops early: ${JSON.stringify(scored)}`);
+    // A policy this young cannot solve: under the page's rule (www/evaluation.js's EVAL_STOP,
+    // `likely`) its evaluation gives up after the first block of 10, where the bound alone
+    // would still play on (ten episodes at ~70 leave 300 within reach), and says why.
+    assert.ok(scored.stoppedEarly === true && scored.episodes === 10, `the first evaluation gives up after 10 episodes: ${JSON.stringify(scored)}`);
+    assert.equal(scored.reason, 'a solving mean is unlikely');
     await page.reload();
     await page.waitForFunction(() => window.walkerLab?.runs === 1 && window.walkerLab.table[0].evaluation !== null, null, { timeout: 30000 });
     const kept = await page.evaluate(() => window.walkerLab.table[0].evaluation);

@@ -94,11 +94,23 @@ for (const c of cases) {
   if (c.algo === 'a2c') {
     // Stopping early (the page's *Check for solved*): three workers stop after the same block as
     // one, with the first returns of the evaluation that plays all 100.
-    const [all, cut] = [one.evaluate(first, 100), shared.evaluate(first, 100, true)];
+    const all = one.evaluate(first, 100);
     assert.equal(all.stoppedEarly, false);
-    assert.ok(cut.stoppedEarly && cut.returns.length % 10 === 0 && cut.returns.length < 100, `stopped after ${cut.returns.length}`);
-    assert.deepEqual(Array.from(cut.returns), Array.from(all.returns).slice(0, cut.returns.length), 'the first returns of the whole evaluation');
-    assert.deepEqual(Array.from(one.evaluate(first, 100, true).returns), Array.from(cut.returns), 'one worker stops where three do');
+    assert.equal(all.stoppedBy, null);
+    // Under each rule (`wl train --eval-stop`'s): the same first returns, and the rule that
+    // stopped it named; the likely rule gives up no later than the bound.
+    const played = {};
+    for (const rule of ['bound', 'likely']) {
+      const cut = shared.evaluate(first, 100, rule);
+      assert.ok(cut.stoppedEarly && cut.returns.length % 10 === 0 && cut.returns.length < 100, `${rule}: stopped after ${cut.returns.length}`);
+      assert.ok(['bound', 'likely'].includes(cut.stoppedBy) && (rule === 'likely' || cut.stoppedBy === 'bound'), `${rule}: stopped by ${cut.stoppedBy}`);
+      assert.equal(typeof cut.reason, 'string');
+      assert.deepEqual(Array.from(cut.returns), Array.from(all.returns).slice(0, cut.returns.length), `${rule}: the first returns of the whole evaluation`);
+      assert.deepEqual(Array.from(one.evaluate(first, 100, rule).returns), Array.from(cut.returns), `${rule}: one worker stops where three do`);
+      played[rule] = cut.returns.length;
+    }
+    assert.ok(played.likely <= played.bound, `likely ${played.likely} episodes, bound ${played.bound}`);
+    assert.throws(() => one.evaluate(first, 100, 'maybe'), /eval stop must be one of bound, likely, got "maybe"/);
   }
   const tmp = mkdtempSync(path.join(os.tmpdir(), 'walker-lab-shards-'));
   try {

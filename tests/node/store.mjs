@@ -37,4 +37,5 @@ assert.match(refused({ ...rec, cfg: { ...rec.cfg, seed: '3' } }), /config field 
 assert.match(refused({ ...rec, cfg: { ...rec.cfg, evaluate: -1 } }), /config field evaluate is -1/);
 assert.match(refused({ ...rec, checkpoint: 7 }), /checkpoint is not text/);
 assert.match(refused({ ...rec, row: { ...rec.row, evaluation: { steps: 1, mean: 'NaN' } } }), /row field evaluation.mean is "NaN", not a number/);
+assert.match(refused({ ...rec, row: { ...rec.row, evaluation: { steps: 1, mean: 2, reason: 7 } } }), /row field evaluation.reason is 7, not text/);
 console.log('store: a saved record reads back as written; bad records are refused by name');
