@@ -73,7 +73,7 @@ const START_SLACK: f64 = 0.5;
 /// |angle| (upright: below π/2). About 378: walking gaits score 300–330. Evaluations stop once
 /// even this on every episode left could not reach a solving mean (`algo::solved`).
 pub const MAX_RETURN: f64 =
-    130.0 * (FINISH_X + MAX_STEP_ADVANCE - (INIT_X - START_SLACK)) / SCALE + 5.0 * std::f64::consts::FRAC_PI_2;
+    progress_shaping(FINISH_X + MAX_STEP_ADVANCE - (INIT_X - START_SLACK)) + 5.0 * std::f64::consts::FRAC_PI_2;
 pub const TIME_LIMIT_NORMAL: u32 = 1600;
 pub const TIME_LIMIT_HARDCORE: u32 = 2000;
 pub const FALL_REWARD: f64 = -100.0;
@@ -150,10 +150,15 @@ pub fn hull_speed(obs: &Observation) -> f32 {
     obs[2] / OBS_SPEED_X
 }
 
+/// The shaping's forward term for `x` metres: Gymnasium's `130 · x / SCALE`, in that order.
+pub const fn progress_shaping(x: f64) -> f64 {
+    130.0 * x / SCALE
+}
+
 /// The shaping reward one step earns for moving forward at `speed` m/s for its 1/FPS s: the
 /// `130/30 · Δx` of the shaping.
 pub fn progress_reward(speed: f32) -> f64 {
-    130.0 * speed as f64 / SCALE / FPS as f64
+    progress_shaping(speed as f64) / FPS as f64
 }
 
 /// The error [`BipedalWalker::step`] refuses `action` with, if any: its first non-finite component.
@@ -336,7 +341,7 @@ impl BipedalWalker {
     }
 
     fn shaping(&self, x: f32) -> f64 {
-        130.0 * x as f64 / SCALE - 5.0 * (self.hull_angle as f64).abs()
+        progress_shaping(x as f64) - 5.0 * (self.hull_angle as f64).abs()
     }
 
     fn observation(&self) -> Observation {
