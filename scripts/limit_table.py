@@ -22,9 +22,8 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gymnasium_eval  # noqa: E402
+from gait_speed_table import ROOT, WL, checked_args  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-WL = os.path.join(ROOT, "target", "release", "walker-lab")
 # Box2D's joint limits (Gymnasium's bipedal_walker.py) and the margin that counts as at a limit
 # (`env::episodes::AT_LIMIT`); observation slots of the hip angles and the knee angles (+1).
 HIP_LIMITS, KNEE_LIMITS, AT_LIMIT = (-0.8, 1.1), (-1.6, -0.1), 0.005
@@ -80,15 +79,9 @@ def main():
                     help="a hip at its upper limit on at least this share of steps leans on it (default 0.6)")
     ap.add_argument("--workers", type=int, default=1, help="runs scored at once (default 1)")
     ap.add_argument("runs", nargs="*", help="run directories (default: every one under docs/solve)")
-    a = ap.parse_args()
-    if not os.path.exists(WL):
-        sys.exit(f"{WL} is missing: run `cargo build --release` first")
-    if a.episodes < 1:
-        sys.exit(f"--episodes {a.episodes}: give at least 1")
+    a = checked_args(ap)
     if not 0.0 < a.threshold <= 1.0:
         sys.exit(f"--threshold {a.threshold}: give a share in (0, 1]")
-    if a.workers < 1:
-        sys.exit(f"--workers {a.workers}: give at least 1")
     both = lambda d: os.path.exists(os.path.join(d, "best-policy.json"))  # noqa: E731
     runs = a.runs or sorted(d for d in (os.path.dirname(p) for p in glob.glob(
         os.path.join(ROOT, "docs/solve/**/gymnasium.json"), recursive=True)) if both(d))
