@@ -3,6 +3,7 @@
 
 Reads the run directories that `bash scripts/solve_bench.sh ... --set JSON --name NAME` wrote
 (each with summary.json, run.json, and gymnasium.json when Gymnasium scored its best policy;
+runs whose run.json names another evaluation rule than the bound, --eval-stop likely, are a variant of their own;
 metrics.jsonl or last-metrics.json for the final entropy) and prints one markdown row per variant:
 how many seeds solved on the selection seeds in our port and in both envs, the solving runs'
 env steps, the multiply-adds per env step of the variant's networks and to its median solve,
@@ -64,6 +65,9 @@ def read(run):
         "gym": g["result"]["mean"] if g else None,
         "gym_solved": bool(g and g.get("solved")),
         "entropy": last_metrics(run).get("entropy"),
+        # How its evaluations gave up (`wl train --eval-stop`), from run.json's options; runs
+        # written before run.json kept them say nothing (they are named by --name instead).
+        "eval_stop": (r.get("options") or {}).get("eval_stop", "bound") if "options" in r else None,
     }
 
 
@@ -79,8 +83,11 @@ def main():
         run = os.path.join(root, d)
         if not os.path.isfile(os.path.join(run, "summary.json")):
             continue
-        name = d.rsplit("-", 1)[0]
-        variants.setdefault(name, []).append(read(run))
+        name, one = d.rsplit("-", 1)[0], read(run)
+        # Runs under another evaluation rule are another variant, whatever their directory says.
+        if one["eval_stop"] not in (None, "bound"):
+            name += f" (--eval-stop {one['eval_stop']})"
+        variants.setdefault(name, []).append(one)
         if keep:
             out = os.path.join(keep, d)
             os.makedirs(out, exist_ok=True)

@@ -172,8 +172,6 @@ fn fresh(a: &TrainArgs) -> Result<Start, String> {
     // Drawn once every check has passed, so a refused command prints no seed.
     let seed = a.seed.resolve()?;
     fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let run_json = json!({ "algo": config.algo(), "preset": a.run.preset(), "seed": seed, "env": env, "config": config.to_json() });
-    write(&dir.join("run.json"), &serde_json::to_string_pretty(&run_json).expect("json"))?;
     // A finished run's outputs are replaced: its old checkpoint must not outlive them.
     let _ = fs::remove_file(&checkpoint);
     let files = RunFiles::create(&dir, true, true)?;
@@ -194,6 +192,11 @@ fn fresh(a: &TrainArgs) -> Result<Start, String> {
         stop_margin: a.stop_margin,
         eval_stop: a.eval_stop,
     };
+    // What the run is: its config, env and seed, and how it evaluates and stops (the options its
+    // checkpoint keeps, so the two cannot disagree).
+    let run_json = json!({ "algo": opts.config.algo(), "preset": opts.preset, "seed": seed, "env": opts.env,
+                           "config": opts.config.to_json(), "options": opts.stored() });
+    write(&dir.join("run.json"), &serde_json::to_string_pretty(&run_json).expect("json"))?;
     Ok((dir, opts, None, files))
 }
 
