@@ -94,7 +94,11 @@ fn an_eval_stop_needs_until_solved_and_a_rule_it_knows() {
     // And run.json says how the run evaluates and stops, beside its config.
     let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
     let o = &run["options"];
-    assert_eq!((o["eval_stop"].as_str(), o["until_solved"].as_bool(), o["eval_every"].as_u64()), (Some("likely"), Some(true), Some(60)), "{run}");
+    assert_eq!(
+        (o["eval_stop"].as_str(), o["until_solved"].as_bool(), o["eval_every"].as_u64()),
+        (Some("likely"), Some(true), Some(60)),
+        "{run}"
+    );
 }
 
 #[test]

@@ -1,9 +1,9 @@
 // A run's periodic evaluation, as the CLI's `--eval-every` with `--until-solved`: with the form's
 // *Check for solved* box (`?eval=1` in a link) a new run's worker scores its policy every
 // EVAL_STEPS env steps on the 100 selection seeds (the CLI's, from Rust), shared with its helper
-// workers (www/worker.js), giving up on an evaluation once a solve is out of reach or unlikely; the run's row shows the
-// last score and when the run first solved by Rust's rule — its training and evaluation seconds
-// to then, and env steps. Evaluations cost time (a few seconds each on one core), so they are
+// workers (www/worker.js), giving up on an evaluation once a solve is out of reach or unlikely
+// (EVAL_STOP); the run's row shows the last score and when the run first solved by Rust's rule —
+// its training and evaluation seconds to then, and env steps. Evaluations cost time (a few seconds each on one core), so they are
 // off by default.
 import { solvedThreshold } from './wasm.js';
 import { escape } from './html.js';

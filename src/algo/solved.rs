@@ -138,9 +138,10 @@ pub fn unlikely_to_solve(so_far: &Tally, total: usize) -> bool {
 /// after the first block of [`EVAL_BLOCK`] episodes (in seed order) after which it
 /// [gives up](EvalStop::gives_up): `run` plays the episodes of a block of seeds and returns them
 /// in seed order, and `ret` reads an episode's return. Returns the episodes played, in seed order,
-/// and, if it stopped early, the rule that stopped it ([`EvalStop::gives_up`]). Under [`EvalStop::Bound`] a solving evaluation is never cut
-/// short, so it gives the same episodes as one that runs them all; under either rule where it
-/// stops depends only on the returns, not on how `run` shares out its blocks.
+/// and, if it stopped early, the rule that stopped it ([`EvalStop::gives_up`]). Under
+/// [`EvalStop::Bound`] a solving evaluation is never cut short, so it gives the same episodes as
+/// one that runs them all; under either rule where it stops depends only on the returns, not on
+/// how `run` shares out its blocks.
 pub fn evaluate_in_blocks<T>(
     seeds: std::ops::Range<u64>,
     stop: Option<EvalStop>,
