@@ -120,7 +120,8 @@ fn metrics(dir: &Path) -> Vec<Value> {
 
 /// Everything two runs' directories must agree on, bit for bit (timings aside).
 fn assert_same_run(a: &Path, b: &Path) {
-    for file in ["episodes.csv", "policy.json", "best-policy.json"] {
+    // rewards.svg too: a resumed run rebuilds its curve from the episodes in its checkpoint.
+    for file in ["episodes.csv", "policy.json", "best-policy.json", "rewards.svg"] {
         let (x, y) = (fs::read(a.join(file)).unwrap(), fs::read(b.join(file)).unwrap());
         assert!(x == y, "{file} differs between {} and {}", a.display(), b.display());
     }

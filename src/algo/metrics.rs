@@ -100,7 +100,7 @@ impl TrainReport {
 }
 
 /// Summary statistics over a finished iteration's episode records.
-pub(crate) fn episode_stats(records: &[EpisodeRecord]) -> (Option<f64>, Option<f64>, Option<f64>) {
+pub fn episode_stats(records: &[EpisodeRecord]) -> (Option<f64>, Option<f64>, Option<f64>) {
     if records.is_empty() {
         return (None, None, None);
     }

@@ -12,6 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use serde::{Deserialize, Serialize};
 use walker_lab::algo::checkpoint::Checkpoint;
+use walker_lab::algo::metrics::episode_stats;
 use walker_lab::algo::{EpisodeRecord, EvalStop, IterationMetrics};
 
 use super::run::{Budget, RunOptions, RunSummary};
@@ -139,6 +140,10 @@ pub struct Progress {
     pub clock_seconds: f64,
     /// The best periodic evaluation's policy file, as its JSON text.
     pub best: Option<String>,
+    /// The curve is the episodes' per-iteration best and mean, so a checkpoint does not store
+    /// it (it was a third of one) and [`load`] rebuilds it from them; one written before reads
+    /// its own, which is the same.
+    #[serde(default, skip_serializing)]
     pub curve: Vec<CurvePoint>,
     pub episodes: Vec<EpisodeRecord>,
     pub files: Vec<FileMark>,
@@ -182,7 +187,26 @@ pub fn load(path: &Path) -> Result<(Checkpoint, Progress), String> {
     if progress.kind != KIND {
         return Err(format!("{}: its progress is of kind {:?}, not {KIND:?}", path.display(), progress.kind));
     }
+    let mut progress = progress;
+    if progress.curve.is_empty() {
+        progress.curve = curve_of(&progress.episodes, core.iteration);
+    }
     Ok((core, progress))
+}
+
+/// The reward curve of `iterations` iterations whose episodes are `episodes` (in order): each
+/// iteration's best and mean episode, by the same sums as its metrics (`episode_stats`), and
+/// none for an iteration in which no episode ended.
+pub fn curve_of(episodes: &[EpisodeRecord], iterations: u64) -> Vec<CurvePoint> {
+    let mut rest = episodes;
+    (0..iterations)
+        .map(|i| {
+            let n = rest.iter().take_while(|e| e.iteration == i).count();
+            let (mean, max, _) = episode_stats(&rest[..n]);
+            rest = &rest[n..];
+            (i, max, mean)
+        })
+        .collect()
 }
 
 impl Progress {
@@ -353,5 +377,52 @@ pub fn catch_interrupts() {
         let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
         libc::signal(libc::SIGINT, handler);
         libc::signal(libc::SIGTERM, handler);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn episode(iteration: u64, episodic_return: f64) -> EpisodeRecord {
+        EpisodeRecord { episode: 0, global_step: 0, iteration, episodic_return, episodic_length: 10, terminated: true }
+    }
+
+    #[test]
+    fn the_curve_is_rebuilt_from_the_episodes_iteration_by_iteration() {
+        // Iterations 0 and 3 had no episode end; 1 had two, 2 one.
+        let eps = [episode(1, -100.0), episode(1, 50.0), episode(2, 7.5)];
+        assert_eq!(
+            curve_of(&eps, 5),
+            vec![
+                (0, None, None),
+                (1, Some(50.0), Some(-25.0)),
+                (2, Some(7.5), Some(7.5)),
+                (3, None, None),
+                (4, None, None)
+            ]
+        );
+        assert!(curve_of(&[], 0).is_empty());
+    }
+
+    #[test]
+    fn a_checkpoint_stores_no_curve_and_one_written_with_a_curve_still_reads() {
+        let mut p = Progress::new(StoredOptions {
+            preset: "tuned".into(),
+            budget: Budget::Steps(100),
+            eval_every: 0,
+            eval_episodes: 100,
+            test_first_seed: 0,
+            until_solved: false,
+            solved_in_both: false,
+            stop_margin: 0.0,
+            eval_stop: EvalStop::Bound,
+        });
+        p.curve = vec![(0, Some(1.0), Some(1.0))];
+        let mut json = serde_json::to_value(&p).unwrap();
+        assert!(json.get("curve").is_none(), "{json}");
+        json["curve"] = serde_json::json!([[0, 1.0, 1.0]]);
+        let back: Progress = serde_json::from_value(json).unwrap();
+        assert_eq!(back.curve, p.curve);
     }
 }
