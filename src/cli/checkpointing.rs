@@ -1,7 +1,8 @@
 //! A run's checkpoints as the CLI keeps them (issue 14): the core's checkpoint file
 //! (`algo::checkpoint`) with the run's own progress in its `run` part — the summary so far, the
-//! best policy, the curve and episodes, and how long each output file was — written atomically
-//! (a temporary file, then a rename), so a kill at any moment leaves the last whole checkpoint.
+//! best policy, the episodes (the curve is rebuilt from them), and how long each output file
+//! was — written atomically (a temporary file, then a rename), so a kill at any moment leaves
+//! the last whole checkpoint.
 //! Also the run's output files that a resume cuts back to the checkpoint, and Ctrl-C: the
 //! first SIGINT or SIGTERM asks every run to checkpoint and stop, a second one kills.
 
