@@ -238,7 +238,10 @@ def main():
     init = {"runtime_env": {"working_dir": staging}, "log_to_driver": False}
     try:
         if a.address == "local":
-            ray.init(**init)
+            # "local" asks Ray for a new cluster in this process explicitly: without an address
+            # it would join the last cluster started on this node (/tmp/ray/ray_current_cluster),
+            # even a dead one.
+            ray.init(address="local", **init)
         else:
             ray.init(address=a.address, **init)
     except Exception as e:  # no cluster there, or its token refused

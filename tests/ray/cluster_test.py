@@ -221,6 +221,22 @@ def main():
             same_run(os.path.join(local, d), os.path.join(remote, d), d)
         print(f"ok: the tiny plan's 4 runs on the cluster ({len(nodes_used)} nodes used) are the local runs' bits")
 
+        # --address local: a Ray of the driver's own, whatever RAY_ADDRESS or the last cluster
+        # started on this node say (here RAY_ADDRESS names a port nothing listens on).
+        alone = os.path.join(tmp, "alone")
+        run([binary, *TINY, "--out", alone, "--plan", os.path.join(alone, "plan.jsonl")])
+        dead = dict(cluster.env, RAY_ADDRESS=f"127.0.0.1:{free_port()}")
+        cmd = [sys.executable, SWEEP, "--address", "local", "--bin", binary, "--json", os.path.join(alone, "plan.jsonl")]
+        try:  # a driver that joins a dead cluster retries for ever: give it five minutes
+            p = subprocess.run(cmd, capture_output=True, text=True, env=dead, timeout=300)
+        except subprocess.TimeoutExpired as e:
+            sys.exit(f"FAIL: --address local still waiting after {e.timeout} s")
+        if p.returncode != 0 or not events(p.stdout) or events(p.stdout)[-1].get("ran") != 4:
+            sys.exit(f"FAIL: --address local: {p.stdout[-2000:]}\n{p.stderr[-3000:]}")
+        for d in dirs:
+            same_run(os.path.join(local, d), os.path.join(alone, d), d)
+        print("ok: --address local runs the plan on a Ray of its own (RAY_ADDRESS pointing nowhere), to the local runs' bits")
+
         # The sweep renders from the collected runs: all four reused.
         r = run([binary, *TINY, "--out", remote])
         if r.stderr.count("(already done)") != 4:
