@@ -93,6 +93,6 @@ fn main() {
     if let Err(e) = result {
         eprintln!("error: {e}");
         // Stopped by Ctrl-C or SIGTERM (after checkpointing): the shell's code for SIGINT.
-        std::process::exit(if cli::checkpointing::interrupted() { 130 } else { 2 });
+        std::process::exit(if cli::interrupts::interrupted() { 130 } else { 2 });
     }
 }

@@ -3,13 +3,12 @@
 //! best policy, the episodes (the curve is rebuilt from them), and how long each output file
 //! was — written atomically (a temporary file, then a rename), so a kill at any moment leaves
 //! the last whole checkpoint.
-//! Also the run's output files that a resume cuts back to the checkpoint, and Ctrl-C: the
-//! first SIGINT or SIGTERM asks every run to checkpoint and stop, a second one kills.
+//! Also the run's output files that a resume cuts back to the checkpoint. Ctrl-C, which makes a
+//! run checkpoint and stop, is `interrupts.rs`.
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{BufWriter, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use serde::{Deserialize, Serialize};
 use walker_lab::algo::checkpoint::Checkpoint;
@@ -347,37 +346,6 @@ impl RunFiles {
     /// Flushes (at the end of a run).
     pub fn flush(&mut self) -> Result<(), String> {
         self.marks().map(|_| ()).map_err(|e| format!("{}: {e}", self.dir.display()))
-    }
-}
-
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-/// Whether Ctrl-C (SIGINT) or SIGTERM has asked the runs to stop.
-pub fn interrupted() -> bool {
-    INTERRUPTED.load(Ordering::Relaxed)
-}
-
-#[cfg(unix)]
-extern "C" fn on_signal(sig: libc::c_int) {
-    // Only async-signal-safe calls here: an atomic swap, signal() and raise().
-    if INTERRUPTED.swap(true, Ordering::SeqCst) {
-        // SAFETY: restoring the default action and re-raising are async-signal-safe.
-        unsafe {
-            libc::signal(sig, libc::SIG_DFL);
-            libc::raise(sig);
-        }
-    }
-}
-
-/// The first SIGINT or SIGTERM sets [`interrupted`]; runs then checkpoint and stop after their
-/// current slice. A second one ends the process at once.
-pub fn catch_interrupts() {
-    #[cfg(unix)]
-    // SAFETY: the handler only touches an atomic and async-signal-safe libc calls.
-    unsafe {
-        let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
-        libc::signal(libc::SIGINT, handler);
-        libc::signal(libc::SIGTERM, handler);
     }
 }
 

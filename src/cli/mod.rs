@@ -12,6 +12,7 @@ pub mod env_cmds;
 pub mod eval;
 pub mod evaluation;
 pub mod gymnasium;
+pub mod interrupts;
 pub mod parallel;
 pub mod plan;
 pub mod plot;

@@ -198,7 +198,7 @@ fn run_on_threads(
                 Budget::Steps(n) => trainer.global_step() >= n,
             };
         summary.stopped_solved = solved_now;
-        let stop = checkpointing::interrupted();
+        let stop = super::interrupts::interrupted();
         if let Some(cp) = &opts.checkpoint {
             let due = cp.due(trainer.iteration() - last_checkpoint.0, last_checkpoint.1.elapsed().as_secs_f64());
             if done || stop || due {

@@ -80,7 +80,7 @@ pub fn run_job(a: RunJobArgs) -> Result<(), String> {
         ));
     };
     // Ctrl-C or SIGTERM checkpoints the run and stops; the same command continues it.
-    super::checkpointing::catch_interrupts();
+    super::interrupts::catch_interrupts();
     let dir = run_dir(&root, run);
     let (result, resumed) = run_planned(run, &dir, a.threads)?;
     print_run(run, &result, resumed, a.json);

@@ -68,7 +68,7 @@ pub struct SweepArgs {
 pub fn sweep(a: SweepArgs) -> Result<(), String> {
     // Ctrl-C checkpoints the running runs and stops; the same command continues them.
     super::checkpointing::check_seconds(a.checkpoint_seconds)?;
-    super::checkpointing::catch_interrupts();
+    super::interrupts::catch_interrupts();
     let algo = a.run.algo();
     let (param, study) = algo.study_sweep();
     let values = a.values.clone().unwrap_or(study.to_vec());

@@ -113,7 +113,7 @@ pub fn train(a: TrainArgs) -> Result<(), String> {
         Some(dir) => resumed(&a, dir)?,
         None => fresh(&a)?,
     };
-    checkpointing::catch_interrupts();
+    super::interrupts::catch_interrupts();
     files.echo = a.json;
     let out = |name: &str| dir.join(name);
     let mut result = run(&opts, resume, &mut files)?;

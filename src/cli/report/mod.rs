@@ -208,7 +208,7 @@ fn plan(a: &ReportArgs) -> Result<Vec<(Experiment, Vec<Job>)>, String> {
 
 pub fn report(a: ReportArgs) -> Result<(), String> {
     // Ctrl-C checkpoints the running runs and stops; the same command continues them.
-    crate::cli::checkpointing::catch_interrupts();
+    crate::cli::interrupts::catch_interrupts();
     let eval_episodes = if a.quick { 2 } else { 100 };
     let figures = a.out.parent().unwrap_or(Path::new(".")).join("report");
     let wanted = |e: &Experiment| a.only.as_ref().is_none_or(|o| o.iter().any(|p| p == e.part));
