@@ -148,12 +148,16 @@ fn tuned_a2c_stops_at_its_first_solving_evaluation() {
     // With a margin of 3 points the same run (the same bits up to there) stops at the first
     // evaluation of at least 303, no sooner, and says when.
     let first = s["evaluations"].as_array().unwrap().last().unwrap()["mean"].as_f64().unwrap();
-    let margin = tmp("solve-margin");
-    let o =
-        wl(&[&args[..], &["--stop-margin", "3", "--test-first-seed", "2000000", "--out", margin.to_str().unwrap()]]
-            .concat());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let m = summary(&margin);
+    // The same run again with `extra` flags, into its own directory: that directory and its summary.
+    let again = |extra: &[&str], name: &str| {
+        let dir = tmp(name);
+        let out = [extra, &["--test-first-seed", "2000000", "--out", dir.to_str().unwrap()]].concat();
+        let o = wl(&[&args[..], &out[..]].concat());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let s = summary(&dir);
+        (dir, s)
+    };
+    let (margin, m) = again(&["--stop-margin", "3"], "solve-margin");
     let evals = m["evaluations"].as_array().unwrap();
     let means: Vec<f64> = evals.iter().map(|e| e["mean"].as_f64().unwrap()).collect();
     assert!(means[..means.len() - 1].iter().all(|&x| x < 303.0), "{means:?}");
@@ -168,12 +172,7 @@ fn tuned_a2c_stops_at_its_first_solving_evaluation() {
     // Under --eval-stop likely the evaluations before the stop play fewer episodes (or as many),
     // and, none of them having been about to solve, the run stops at the same step with the same
     // solving evaluation.
-    let likely = tmp("solve-likely");
-    let o =
-        wl(&[&args[..], &["--eval-stop", "likely", "--test-first-seed", "2000000", "--out", likely.to_str().unwrap()]]
-            .concat());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let l = summary(&likely);
+    let (likely, l) = again(&["--eval-stop", "likely"], "solve-likely");
     assert_eq!((l["stopped_solved"].clone(), l["env_steps"].as_u64().unwrap()), (true.into(), steps), "{l}");
     let played = |s: &serde_json::Value| -> Vec<u64> {
         s["evaluations"].as_array().unwrap().iter().map(|e| e["stopped_after"].as_u64().unwrap_or(100)).collect()
