@@ -568,7 +568,7 @@ fn the_limit_penalties_take_c_per_hip_or_knee_at_a_limit_from_what_the_learner_s
         );
     }
     // Absent from a config's JSON when there is none (PPO's presets, A2C's paper), so their older
-    // files read and hash the same; tuned A2C has both; refused, by name, out of their range.
+    // files read and hash the same; tuned A2C has the hip cost alone; refused, by name, out of their range.
     for (algo, preset) in [(Algo::Ppo, Preset::Tuned), (Algo::Ppo, Preset::Paper), (Algo::A2c, Preset::Paper)] {
         let plain = serde_json::to_string(&AlgoConfig::preset(algo, preset)).unwrap();
         assert!(!plain.contains("hip_limit_penalty") && !plain.contains("knee_limit_penalty"), "{plain}");
@@ -578,7 +578,9 @@ fn the_limit_penalties_take_c_per_hip_or_knee_at_a_limit_from_what_the_learner_s
     assert_eq!(tuned["config"]["hip_limit_penalty"], json!(0.05), "{tuned}");
     let e = AlgoConfig::from_preset(Algo::A2c, Preset::Tuned, &json!({ "hip_limit_penalty": -0.1 })).unwrap_err();
     assert!(e.contains("hip_limit_penalty") && e.contains("-0.1"), "{e}");
-    assert_eq!(tuned["config"]["knee_limit_penalty"], json!(0.05), "{tuned}");
+    // The knee cost was in tuned A2C from 2026-12-23 to 2026-12-24 (docs/solve/README.md, *The
+    // knee cost again*); it is in no preset now, so the preset's JSON is the hip-cost preset's.
+    assert!(tuned["config"].get("knee_limit_penalty").is_none(), "{tuned}");
     let e = AlgoConfig::from_preset(Algo::A2c, Preset::Tuned, &json!({ "knee_limit_penalty": 11.0 })).unwrap_err();
     assert!(e.contains("knee_limit_penalty") && e.contains("11"), "{e}");
 }

@@ -13,9 +13,11 @@
 //! reward normalisation, gradient norm 0.5, lr annealed, orthogonal init (Adam stands in for
 //! RMSprop; there is no gSDE). Ours: the learner pays 0.05 a step for each hip at one of its limits
 //! (`hip_limit_penalty`), which keeps the gaits off the stops that Box2D's limits do not have
-//! (`docs/solve/README.md`, *A cost on a hip at its limit*), and as much for each knee at one of
-//! its limits (`knee_limit_penalty`, *A cost on a knee too*). `{"knee_limit_penalty": null}` is the
-//! preset of 2026-12-23 before the knee cost; with `"hip_limit_penalty": null` too, the one before.
+//! (`docs/solve/README.md`, *A cost on a hip at its limit*). From the evening of 2026-12-23 to
+//! 2026-12-24 the preset also paid as much for each knee at one of its limits; on ten more fresh
+//! seeds it did no better than the hip cost alone, so it went back out (*The knee cost again*).
+//! `{"knee_limit_penalty": 0.05}` gives that preset back; `{"hip_limit_penalty": null}` the one
+//! before either cost.
 
 use super::actor_critic::{config, ActorCritic, ActorCriticConfig, Learner, Losses, Settings};
 use super::metrics::IterationMetrics;
@@ -94,7 +96,7 @@ impl A2cConfig {
             init_log_std: -1.0,
             min_log_std: None,
             hip_limit_penalty: Some(0.05),
-            knee_limit_penalty: Some(0.05),
+            knee_limit_penalty: None,
             speed_cap: None,
             tanh_mean: false,
             actor: net(0.01),

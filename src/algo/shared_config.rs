@@ -42,7 +42,7 @@ pub const KNOBS: &[Knob] = &[
         .raise("gaits that rest a hip on its stop are learnt less often: such gaits seldom carry over to Box2D, whose limits give (docs/PHYSICS.md, Gaits that lean on a limit)"),
     Knob::real("knee_limit_penalty", 0.0, 10.0, true, true, "subtracted from the learner's reward for each knee at one of its limits after a step (none: no penalty; the reported returns are the env's)")
         .optional()
-        .raise("gaits that fold or lock a knee against its stop are learnt less often: Box2D's knee limits give where ours do not (docs/PHYSICS.md, The one-step replay)"),
+        .raise("gaits that fold or lock a knee against its stop are learnt less often; the knees then fold less, and such gaits carry over to Box2D no more often (docs/PHYSICS.md, Knees that fold)"),
     Knob::real("speed_cap", 0.0, 100.0, true, true, "hull speed (m/s) above which the learner forfeits the shaping's reward for going faster (none: no cap; the reported returns are the env's)")
         .optional()
         .raise("faster gaits keep more of their reward; at 5 m/s (a walk that finishes in about 840 steps) the gaits learnt were slower but carried over to Box2D no more often (docs/solve/README.md, A cap on the hull's speed)"),
