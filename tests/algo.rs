@@ -516,6 +516,50 @@ fn the_speed_cap_takes_the_shaping_paid_for_the_speed_above_it_from_what_the_lea
     assert!(e.contains("speed_cap") && e.contains("-1"), "{e}");
 }
 
+/// `obs_noise` adds a normal draw of that std to each entry of the observation the learner acts on
+/// and learns from, after normalisation, and to nothing else: 0 changes no bit; a noisy run's
+/// first observations are the plain run's plus draws of about that std; its normaliser and its
+/// policy (what evaluations play) are the plain run's.
+#[test]
+fn obs_noise_perturbs_only_the_observations_the_learner_sees() {
+    use walker_lab::algo::checkpoint::LearnerState;
+    use walker_lab::env::episodes::try_run_episode;
+    let start = |noise: Option<f32>| {
+        let config = AlgoConfig::from_preset(Algo::A2c, Preset::Tuned, &json!({ "obs_noise": noise })).unwrap();
+        let t = Trainer::new(&config, &EnvConfig::default(), 3).unwrap();
+        let LearnerState::ActorCritic(core) = t.checkpoint(&EnvConfig::default(), 3).unwrap().state else {
+            panic!("A2C has an actor-critic state")
+        };
+        (t, core)
+    };
+    let (plain, plain_core) = start(None);
+    assert_eq!(start(Some(0.0)).1, plain_core, "obs_noise 0 changed the run");
+    let (noisy, noisy_core) = start(Some(0.5));
+    assert_eq!(noisy_core.obs_norm, plain_core.obs_norm, "the normaliser saw the noise");
+    let d: Vec<f64> = noisy_core.obs.iter().zip(&plain_core.obs).map(|(&n, &p)| (n - p) as f64 / 0.5).collect();
+    let mean = d.iter().sum::<f64>() / d.len() as f64;
+    let sd = (d.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (d.len() - 1) as f64).sqrt();
+    assert!(
+        d.len() >= 16 * 24 && mean.abs() < 0.1 && (0.9..1.1).contains(&sd),
+        "{} entries: mean {mean}, sd {sd}",
+        d.len()
+    );
+    // The policies act alike: evaluations see no noise.
+    let mut env = walker_lab::env::BipedalWalker::new(EnvConfig::default());
+    let (p, n) = (plain.policy(), noisy.policy());
+    let a = try_run_episode(&mut env, 7, |o| p.act(o)).unwrap();
+    let b = try_run_episode(&mut env, 7, |o| n.act(o)).unwrap();
+    assert_eq!((a.ret, a.length), (b.ret, b.length));
+    for algo in [Algo::A2c, Algo::Ppo] {
+        for preset in [Preset::Tuned, Preset::Paper] {
+            let plain = serde_json::to_string(&AlgoConfig::preset(algo, preset)).unwrap();
+            assert!(!plain.contains("obs_noise"), "{plain}");
+        }
+    }
+    let e = AlgoConfig::from_preset(Algo::A2c, Preset::Tuned, &json!({ "obs_noise": -0.1 })).unwrap_err();
+    assert!(e.contains("obs_noise") && e.contains("-0.1"), "{e}");
+}
+
 /// The first rollout of a run with the learner-side cost `knob` (`hip_limit_penalty`,
 /// `knee_limit_penalty` or `speed_cap`) set to c and no other, with the policy's actions wide enough to swing the
 /// joints onto their stops: its rewards and the run's episodes.

@@ -98,6 +98,7 @@ impl A2cConfig {
             hip_limit_penalty: Some(0.05),
             knee_limit_penalty: None,
             speed_cap: None,
+            obs_noise: None,
             tanh_mean: false,
             actor: net(0.01),
             critic: net(1.0),

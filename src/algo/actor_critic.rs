@@ -254,6 +254,13 @@ impl ActorCritic {
         } else {
             out.copy_from_slice(raw);
         }
+        // The learner's observation only: the normaliser's statistics above are the clean
+        // observation's, and a policy file's evaluations see no noise.
+        if let Some(sd) = self.settings.obs_noise.filter(|&sd| sd > 0.0) {
+            for x in out.iter_mut() {
+                *x += sd * self.rng.normal() as f32;
+            }
+        }
     }
 
     /// Whether the rollout is complete: `rollout_steps` per env, or with `whole_episodes` at

@@ -122,6 +122,7 @@ impl PpoConfig {
             hip_limit_penalty: None,
             knee_limit_penalty: None,
             speed_cap: None,
+            obs_noise: None,
             tanh_mean: true,
             actor: net(0.01),
             critic: net(1.0),

@@ -46,6 +46,9 @@ pub const KNOBS: &[Knob] = &[
     Knob::real("speed_cap", 0.0, 100.0, true, true, "hull speed (m/s) above which the learner forfeits the shaping's reward for going faster (none: no cap; the reported returns are the env's)")
         .optional()
         .raise("faster gaits keep more of their reward; at 5 m/s (a walk that finishes in about 840 steps) the gaits learnt were slower but carried over to Box2D no more often (docs/solve/README.md, A cap on the hull's speed)"),
+    Knob::real("obs_noise", 0.0, 10.0, true, true, "std of a normal draw added to each entry of the observation the learner acts on and learns from in training, after normalisation (none: no noise; evaluations never see it)")
+        .optional()
+        .raise("the policy learns to act on states a little off the true one, as our port's are off Box2D's (docs/solve/README.md, Noise on the learner's observations)"),
     Knob::int("num_envs", 1.0, 64.0, "environments stepped in lock-step"),
     Knob::int("rollout_steps", 1.0, 100_000.0, "steps per env per rollout (whole episodes: the minimum total)"),
     Knob::int("total_steps", 1.0, 1e12, "planned run length in env steps (for learning-rate annealing)"),
@@ -77,6 +80,7 @@ pub struct Settings {
     pub hip_limit_penalty: Option<f32>,
     pub knee_limit_penalty: Option<f32>,
     pub speed_cap: Option<f32>,
+    pub obs_noise: Option<f32>,
     pub tanh_mean: bool,
     pub actor: NetConfig,
     pub critic: NetConfig,
@@ -154,6 +158,11 @@ macro_rules! config {
             /// for the excess (`env::episodes::over_speed_reward`); none and absent as above.
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub speed_cap: Option<f32>,
+            /// The std of a normal draw added to each entry of the (normalised) observation the
+            /// learner acts on and learns from in training; evaluations see none. None and absent
+            /// as above.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub obs_noise: Option<f32>,
             /// tanh on the actor's mean (the study's A2C does this; its PPO does not).
             pub tanh_mean: bool,
             pub actor: $crate::algo::nets::NetConfig,
@@ -199,6 +208,7 @@ macro_rules! config {
                     hip_limit_penalty: s.hip_limit_penalty,
                     knee_limit_penalty: s.knee_limit_penalty,
                     speed_cap: s.speed_cap,
+                    obs_noise: s.obs_noise,
                     tanh_mean: s.tanh_mean,
                     actor: s.actor,
                     critic: s.critic,
@@ -241,6 +251,7 @@ macro_rules! config {
                     hip_limit_penalty: self.hip_limit_penalty,
                     knee_limit_penalty: self.knee_limit_penalty,
                     speed_cap: self.speed_cap,
+                    obs_noise: self.obs_noise,
                     tanh_mean: self.tanh_mean,
                     actor: self.actor.clone(),
                     critic: self.critic.clone(),
@@ -290,6 +301,7 @@ impl Settings {
             hip_limit_penalty: None,
             knee_limit_penalty: None,
             speed_cap: None,
+            obs_noise: None,
             tanh_mean,
             actor: net.clone(),
             critic: net,
