@@ -506,14 +506,22 @@ fn the_speed_cap_takes_the_shaping_paid_for_the_speed_above_it_from_what_the_lea
         }
         assert!(over > 0 && over < plain.len(), "{algo:?}: {over} of {} steps over 0.2 m/s", plain.len());
     }
+    in_no_preset_and_refused_out_of_range("speed_cap", -1.0);
+}
+
+/// An optional knob that no preset sets: absent from every actor-critic preset's JSON (so older
+/// files read and hash the same), and refused by name when `bad`.
+fn in_no_preset_and_refused_out_of_range(knob: &str, bad: f64) {
     for algo in [Algo::A2c, Algo::Ppo] {
         for preset in [Preset::Tuned, Preset::Paper] {
             let plain = serde_json::to_string(&AlgoConfig::preset(algo, preset)).unwrap();
-            assert!(!plain.contains("speed_cap"), "{plain}");
+            assert!(!plain.contains(knob), "{plain}");
         }
     }
-    let e = AlgoConfig::from_preset(Algo::A2c, Preset::Tuned, &json!({ "speed_cap": -1.0 })).unwrap_err();
-    assert!(e.contains("speed_cap") && e.contains("-1"), "{e}");
+    let mut set = json!({});
+    set[knob] = json!(bad);
+    let e = AlgoConfig::from_preset(Algo::A2c, Preset::Tuned, &set).unwrap_err();
+    assert!(e.contains(knob) && e.contains(&bad.to_string()), "{e}");
 }
 
 /// `obs_noise` adds a normal draw of that std to each entry of the observation the learner acts on
@@ -550,14 +558,7 @@ fn obs_noise_perturbs_only_the_observations_the_learner_sees() {
     let a = try_run_episode(&mut env, 7, |o| p.act(o)).unwrap();
     let b = try_run_episode(&mut env, 7, |o| n.act(o)).unwrap();
     assert_eq!((a.ret, a.length), (b.ret, b.length));
-    for algo in [Algo::A2c, Algo::Ppo] {
-        for preset in [Preset::Tuned, Preset::Paper] {
-            let plain = serde_json::to_string(&AlgoConfig::preset(algo, preset)).unwrap();
-            assert!(!plain.contains("obs_noise"), "{plain}");
-        }
-    }
-    let e = AlgoConfig::from_preset(Algo::A2c, Preset::Tuned, &json!({ "obs_noise": -0.1 })).unwrap_err();
-    assert!(e.contains("obs_noise") && e.contains("-0.1"), "{e}");
+    in_no_preset_and_refused_out_of_range("obs_noise", -0.1);
 }
 
 /// The first rollout of a run with the learner-side cost `knob` (`hip_limit_penalty`,
