@@ -10,7 +10,7 @@ foot lifted high is; its upper limit (-0.1) is a straight knee. A knee "near" a 
 0.05 rad of it. RUN_DIR defaults to every directory under docs/solve holding both best-policy.json
 and gymnasium.json; a policy stored by two runs counts once. The episodes are development seeds
 1000..1019. Needs no Python packages: Gymnasium's scores are the committed ones. Builds the example
-if it is missing. Writes OUT/table.md and OUT/table.json.
+first (cargo). Writes OUT/table.md and OUT/table.json.
 """
 import concurrent.futures
 import json
@@ -58,8 +58,8 @@ def main():
     a = checked_args(ap)
     if a.episodes != 20 or a.first_seed != 1000:
         sys.exit("fold_table: the example plays development seeds 1000..1019; --episodes and --first-seed are fixed")
-    if not os.path.exists(EXAMPLE):
-        subprocess.run(["cargo", "build", "--release", "--quiet", "--example", "limit_arrivals"], cwd=ROOT, check=True)
+    # Built every time (a no-op when it is up to date), so the table never comes from a stale example.
+    subprocess.run(["cargo", "build", "--release", "--quiet", "--example", "limit_arrivals"], cwd=ROOT, check=True)
     todo = stored_policies(a.runs)
     rows = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.workers) as pool:
@@ -67,9 +67,10 @@ def main():
             rows.append({"run": os.path.relpath(run, ROOT), "port": port, "costs": c,
                          "test_gymnasium_mean": test["mean"], "test_gymnasium_fell": test.get("share_fell"),
                          "test_gymnasium_solved": test["mean"] >= 300.0})
-    walks = [r for r in rows if r["port"]["port_mean"] >= a.min_port_mean and "speed_cap" not in r["costs"]]
+    walks = [r for r in rows if r["port"]["port_mean"] >= a.min_port_mean
+             and "speed_cap" not in r["costs"] and "obs_noise" not in r["costs"]]
     lines = ["**The knees' fold by the costs a policy was trained with** (policies that walk in our port, "
-             "no speed cap)", "",
+             "no speed cap, no observation noise)", "",
              "| trained with | policies | median share of steps a knee is near its fold (both knees summed) "
              "| solved Gymnasium's test block |", "|---|---|---|---|"]
     families = {}
@@ -80,6 +81,8 @@ def main():
         lines.append(f"| {name} | {len(group)} | {med} | {families[name]['solved_gymnasium']} of {len(group)} |")
     both = sorted((r for r in walks if FAMILIES[2][1](r["costs"])), key=fold)
     n = len(both)
+    if n < 3:
+        sys.exit(f"fold_table: {n} policies trained with both limit costs walk in our port; the thirds need at least 3")
     thirds = [both[: n // 3], both[n // 3: 2 * n // 3], both[2 * n // 3:]]
     lines += ["", f"**Trained with both limit costs ({n}), by thirds of the knees' fold**", "",
               "| knees near their fold | solved Gymnasium's test block (mean share fallen there) |", "|---|---|"]

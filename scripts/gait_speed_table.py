@@ -37,9 +37,10 @@ def port_gait(policy, episodes, first_seed, physics=None):
 
 
 def costs(config):
-    """Which of the learner-side costs the policy was trained with (absent: none)."""
+    """Which of the learner-side costs (and the learner's observation noise) the policy was trained
+    with (absent: none)."""
     c = config.get("config", config)
-    return {k: c[k] for k in ("hip_limit_penalty", "knee_limit_penalty", "speed_cap") if c.get(k) is not None}
+    return {k: c[k] for k in ("hip_limit_penalty", "knee_limit_penalty", "speed_cap", "obs_noise") if c.get(k) is not None}
 
 
 def stored_policies(runs):
