@@ -1,6 +1,7 @@
 //! How a policy's joints come to their limits in our port (an analysis aid for
-//! `scripts/fold_table.py` and `docs/PHYSICS.md`, *Knees that fold*). For each policy file given,
-//! 20 development episodes (seeds 1000..1020) and one JSON line: the episodes' mean return, the
+//! `scripts/fold_table.py` and `docs/PHYSICS.md`, *Knees that fold*):
+//! `limit_arrivals FIRST_SEED EPISODES POLICY...`. For each policy file, the episodes on seeds
+//! FIRST_SEED.. and one JSON line: the episodes' mean return, the
 //! share that fell, the steps played, and per joint (hip 0, knee 0, hip 1, knee 1) the share of
 //! steps within `NEAR` of its lower and its upper limit, the arrivals at a limit per 1000 steps (at
 //! it after a step by `env::episodes::at_limit`, not before), and the mean joint speed in the step
@@ -13,17 +14,23 @@ use walker_lab::env::BipedalWalker;
 
 /// Within this much of a limit (rad), a joint is near it.
 const NEAR: f32 = 0.05;
-const SEEDS: std::ops::Range<u64> = 1000..1020;
 
 fn main() {
-    for path in std::env::args().skip(1) {
-        let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let number = |i: usize, what: &str| -> u64 {
+        let text = args.get(i).unwrap_or_else(|| panic!("usage: limit_arrivals FIRST_SEED EPISODES POLICY..."));
+        text.parse().unwrap_or_else(|e| panic!("{what} {text}: {e}"))
+    };
+    let (first, count) = (number(0, "FIRST_SEED"), number(1, "EPISODES"));
+    assert!(count > 0, "EPISODES 0: give at least 1");
+    for path in &args[2..] {
+        let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
         let file = PolicyFile::from_json(&text).unwrap_or_else(|e| panic!("{path}: {e}"));
         let policy = file.policy().unwrap_or_else(|e| panic!("{path}: {e}"));
         let mut env = BipedalWalker::new(file.env.nominal());
         let (mut ret, mut fell, mut steps) = (0f64, 0u32, 0u64);
         let (mut near, mut arrivals, mut speed) = ([[0u64; 2]; 4], [0u64; 4], [0f64; 4]);
-        for seed in SEEDS {
+        for seed in first..first + count {
             let mut obs = env.reset(seed);
             let mut before: [([bool; 2], f32); 4] = std::array::from_fn(|j| {
                 let (angle, w) = env.world().joint(j);
@@ -51,7 +58,7 @@ fn main() {
                 }
             }
         }
-        let episodes = (SEEDS.end - SEEDS.start) as f64;
+        let episodes = count as f64;
         let mean_speed: [f64; 4] = std::array::from_fn(|j| speed[j] / arrivals[j].max(1) as f64);
         println!(
             "{}",

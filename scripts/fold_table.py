@@ -3,13 +3,14 @@
 limits in our port (`examples/limit_arrivals.rs` on development seeds), beside the policy's score on
 Gymnasium's test block (the run's committed `gymnasium.json`).
 
-    python3 scripts/fold_table.py --out docs/transfer/folds [--min-port-mean 290] [--workers N] [RUN_DIR ...]
+    python3 scripts/fold_table.py --out docs/transfer/folds [--episodes 20] [--first-seed 1000] [--min-port-mean 290]
+        [--workers N] [RUN_DIR ...]
 
 The knee's lower limit (-1.6 rad) is a knee folded all the way, as a leg swinging through with its
 foot lifted high is; its upper limit (-0.1) is a straight knee. A knee "near" a limit is within
 0.05 rad of it. RUN_DIR defaults to every directory under docs/solve holding both best-policy.json
 and gymnasium.json; a policy stored by two runs counts once. The episodes are development seeds
-1000..1019. Needs no Python packages: Gymnasium's scores are the committed ones. Builds the example
+(1000.. by default). Needs no Python packages: Gymnasium's scores are the committed ones. Builds the example
 first (cargo). Writes OUT/table.md and OUT/table.json.
 """
 import concurrent.futures
@@ -28,8 +29,9 @@ FAMILIES = [("no limit cost", lambda c: "hip_limit_penalty" not in c and "knee_l
             ("both limit costs", lambda c: "hip_limit_penalty" in c and "knee_limit_penalty" in c)]
 
 
-def joints(policy):
-    out = subprocess.run([EXAMPLE, policy], capture_output=True, text=True, check=True).stdout
+def joints(policy, episodes, first_seed):
+    out = subprocess.run([EXAMPLE, str(first_seed), str(episodes), policy], capture_output=True, text=True,
+                         check=True).stdout
     return json.loads(out.strip().splitlines()[-1])
 
 
@@ -56,14 +58,12 @@ def cell(s):
 def main():
     ap = table_args(__doc__, 20)
     a = checked_args(ap)
-    if a.episodes != 20 or a.first_seed != 1000:
-        sys.exit("fold_table: the example plays development seeds 1000..1019; --episodes and --first-seed are fixed")
     # Built every time (a no-op when it is up to date), so the table never comes from a stale example.
     subprocess.run(["cargo", "build", "--release", "--quiet", "--example", "limit_arrivals"], cwd=ROOT, check=True)
     todo = stored_policies(a.runs)
     rows = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.workers) as pool:
-        for (run, _, test, c), port in zip(todo, pool.map(joints, [p for _, p, _, _ in todo])):
+        for (run, _, test, c), port in zip(todo, pool.map(lambda p: joints(p, a.episodes, a.first_seed), [p for _, p, _, _ in todo])):
             rows.append({"run": os.path.relpath(run, ROOT), "port": port, "costs": c,
                          "test_gymnasium_mean": test["mean"], "test_gymnasium_fell": test.get("share_fell"),
                          "test_gymnasium_solved": test["mean"] >= 300.0})
