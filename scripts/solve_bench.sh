@@ -97,6 +97,8 @@ if [[ -n "$margin" ]]; then changed="${changed:+$changed, }stopping $margin poin
 if [[ -n "$evalstop" ]]; then changed="${changed:+$changed, }evaluations giving up by the $evalstop rule"; fi
 python3 - "$algo" "$preset" "$threads" "$sb3" "$held" "$changed" "$solvedin" "$margin" "${dirs[@]}" <<'EOF'
 import json, os, statistics, sys
+sys.path.insert(0, "scripts")
+from solve_runs import read_run  # one rule for what a run reached, shared with the pooled figures
 algo, preset, threads, sb3, held, changed, solvedin, margin = sys.argv[1:9]
 block = "test block" if held == "2000000" else f"seeds {int(held):,}+"
 rows = []
@@ -106,23 +108,10 @@ print(f"| seed | stopped solved (selection seeds) | env steps | wall-clock to th
 print("|---|---|---|---|---|---|---|---|---|")
 both = ours_solved = 0
 for d in sys.argv[9:]:
-    s = json.load(open(os.path.join(d, "summary.json")))
-    best = (s.get("best") or {}).get("eval") or {}
-    g = None
-    gp = os.path.join(d, "gymnasium.json")
-    if os.path.exists(gp) and os.path.getsize(gp) > 0:
-        g = json.load(open(gp))
-    checks = s.get("gymnasium_checks") or []
-    # The wall-clock to the policy that met the stopping rule: with --solved-in both, the check
-    # in Gymnasium's env that solved; else the first solving evaluation.
-    # With --stop-margin, the evaluation or check that solved with the margin to spare.
-    wall = (checks[-1]["wall_seconds"] if checks[-1]["solved"] else None) if checks else s.get("first_eval_300_wall_seconds")
-    if margin:
-        wall = s.get("margin_met_wall_seconds")
+    r = read_run(d, margin)
+    s, wall, best, ours_ok, g, gym_ok = r["summary"], r["wall"], r["ours"], r["ours_ok"], r["gym"], r["gym_ok"]
     rows.append((s, wall))
-    ours_ok = best.get("episodes", 0) >= 100 and best.get("mean", float("-inf")) >= 300  # the one rule, as `wl eval`
     ours = f"{best['mean']:.1f} ({'solved' if ours_ok else 'not solved'})" if best else "–"
-    gym_ok = bool(g and g.get("solved"))
     gtxt = f"{g['result']['mean']:.1f} ({'solved' if gym_ok else 'not solved'})" if g else "–"
     both += ours_ok and gym_ok
     ours_solved += ours_ok

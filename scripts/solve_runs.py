@@ -1,0 +1,87 @@
+"""What a time-to-solve run reached, read from the folder `scripts/solve_bench.sh` gave it, by one
+rule: `solve_bench.sh`'s table reads its runs with `read_run`, and this script pools runs.
+
+    python3 scripts/solve_runs.py DIR...
+
+Every run folder directly under each DIR (one with a `summary.json`) counts once; a seed found in
+two folders is refused, so a pool is of distinct seeds. It prints how many runs stopped on a
+policy that then held both test blocks (our port's and Gymnasium's, each a mean >= 300 over 100
+episodes), how many of those stopped within 120 s of wall-clock, both with 95% Wilson intervals,
+and the median and range of those runs' wall-clock and env steps. No Python packages are needed.
+"""
+
+import glob
+import json
+import math
+import os
+import statistics
+import sys
+
+# The issue's budget for a solve, from pressing start to the solving policy.
+BUDGET_SECONDS = 120.0
+
+
+def read_run(d, margin=False):
+    """The run in folder `d`: its summary, the wall-clock to the policy that met the stopping rule
+    (None if it never stopped), and its test blocks (our port's `best.eval`, Gymnasium's
+    `gymnasium.json`) with whether each solved."""
+    s = json.load(open(os.path.join(d, "summary.json")))
+    best = (s.get("best") or {}).get("eval") or {}
+    gp = os.path.join(d, "gymnasium.json")
+    g = json.load(open(gp)) if os.path.exists(gp) and os.path.getsize(gp) > 0 else None
+    checks = s.get("gymnasium_checks") or []
+    # With --solved-in both, the check in Gymnasium's env that solved; else the first solving
+    # evaluation; with --stop-margin, the evaluation or check that solved with the margin to spare.
+    wall = (checks[-1]["wall_seconds"] if checks[-1]["solved"] else None) if checks else s.get("first_eval_300_wall_seconds")
+    if margin:
+        wall = s.get("margin_met_wall_seconds")
+    ours_ok = best.get("episodes", 0) >= 100 and best.get("mean", float("-inf")) >= 300  # the one rule, as `wl eval`
+    return {"summary": s, "wall": wall, "ours": best, "ours_ok": ours_ok, "gym": g, "gym_ok": bool(g and g.get("solved"))}
+
+
+def wilson(k, n, z=1.96):
+    """The 95% Wilson score interval of k successes in n, in percent."""
+    p, d = k / n, 1 + z * z / n
+    c, h = (p + z * z / (2 * n)) / d, z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return max(0.0, 100 * (c - h)), min(100.0, 100 * (c + h))
+
+
+def pool(dirs):
+    runs, where = [], {}
+    for top in dirs:
+        if not os.path.isdir(top):
+            sys.exit(f"solve_runs: {top} is not a folder")
+        found = sorted(os.path.dirname(p) for p in glob.glob(os.path.join(top, "*", "summary.json")))
+        if not found:
+            sys.exit(f"solve_runs: {top} has no run folders (none with a summary.json)")
+        for d in found:
+            r = read_run(d)
+            seed = r["summary"]["seed"]
+            if seed in where:
+                sys.exit(f"solve_runs: seed {seed} is in both {where[seed]} and {d}; pool distinct seeds")
+            where[seed] = d
+            runs.append(r)
+    return runs
+
+
+def main():
+    if len(sys.argv) < 2 or sys.argv[1].startswith("-"):
+        sys.exit("usage: python3 scripts/solve_runs.py DIR...")
+    runs = pool(sys.argv[1:])
+    n = len(runs)
+    held = [r for r in runs if r["wall"] is not None and r["ours_ok"] and r["gym_ok"]]
+    quick = [r for r in held if r["wall"] <= BUDGET_SECONDS]
+    for label, group in [("stopped and held both test blocks", held), (f"of those, within {BUDGET_SECONDS:.0f} s", quick)]:
+        lo, hi = wilson(len(group), n)
+        print(f"{label}: {len(group)} of {n} seeds ({100 * len(group) / n:.0f}%, Wilson 95% {lo:.0f}-{hi:.0f}%)")
+    if held:
+        walls = [r["wall"] for r in held]
+        steps = [r["summary"]["env_steps"] for r in held]
+        print(f"wall-clock to the solving policy: median {statistics.median(walls):.1f} s ({min(walls):.1f}-{max(walls):.1f}); "
+              f"env steps: median {statistics.median(steps):,.0f} ({min(steps):,}-{max(steps):,})")
+    rates = [r["summary"]["env_steps_per_second"] for r in runs]
+    print(f"training speed over all {n} runs: {min(rates):,.0f}-{max(rates):,.0f} env steps/s")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,69 @@
+"""scripts/solve_runs.py: its rule for a held solve, its pooled counts and intervals, and its
+refusals, on run folders made here (stdlib only: `python3 tests/scripts/solve_runs_test.py`)."""
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import solve_runs  # noqa: E402
+
+
+def make_run(top, seed, wall, ours_mean, gym_mean, episodes=100, steps=1_000_000, rate=50_000.0):
+    """A run folder as `solve_bench.sh --solved-in both` leaves it: `wall` None never stopped."""
+    d = os.path.join(top, f"a2c-tuned-both-{seed}")
+    os.makedirs(d)
+    checks = [{"wall_seconds": 10.0, "solved": False}]
+    if wall is not None:
+        checks.append({"wall_seconds": wall, "solved": True})
+    summary = {"seed": seed, "env_steps": steps, "env_steps_per_second": rate, "gymnasium_checks": checks,
+               "best": {"eval": {"episodes": episodes, "mean": ours_mean}}}
+    json.dump(summary, open(os.path.join(d, "summary.json"), "w"))
+    json.dump({"result": {"mean": gym_mean}, "solved": gym_mean >= 300}, open(os.path.join(d, "gymnasium.json"), "w"))
+
+
+def pooled(*dirs):
+    return subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "solve_runs.py"), *dirs],
+                          capture_output=True, text=True)
+
+
+def main():
+    with tempfile.TemporaryDirectory() as t:
+        a, b = os.path.join(t, "a"), os.path.join(t, "b")
+        make_run(a, 1, 80.0, 305.0, 302.0, steps=2_000_000)   # held, within the budget
+        make_run(a, 2, 120.0, 301.0, 300.0, steps=3_000_000)  # held, at the budget exactly
+        make_run(a, 3, 150.0, 310.0, 310.0, steps=4_000_000)  # held, over it
+        make_run(b, 4, 60.0, 305.0, 299.9)                    # stopped, Gymnasium's block missed
+        make_run(b, 5, None, 320.0, 320.0)                    # both blocks solved, but never stopped
+        make_run(b, 6, 70.0, 330.0, 330.0, episodes=99)       # too few episodes to call solved
+        runs = solve_runs.pool([a, b])
+        assert [r["summary"]["seed"] for r in runs] == [1, 2, 3, 4, 5, 6]
+        assert [r["wall"] for r in runs] == [80.0, 120.0, 150.0, 60.0, None, 70.0]
+        assert [r["ours_ok"] and r["gym_ok"] for r in runs] == [True, True, True, False, True, False]
+        o = pooled(a, b)
+        assert o.returncode == 0, o.stderr
+        lines = o.stdout.splitlines()
+        lo, hi = solve_runs.wilson(3, 6)
+        assert lines[0] == f"stopped and held both test blocks: 3 of 6 seeds (50%, Wilson 95% {lo:.0f}-{hi:.0f}%)", lines
+        assert lines[1].startswith("of those, within 120 s: 2 of 6 seeds (33%"), lines
+        assert lines[2] == ("wall-clock to the solving policy: median 120.0 s (80.0-150.0); "
+                            "env steps: median 3,000,000 (2,000,000-4,000,000)"), lines
+        # The interval brackets the share and stays inside [0, 100] at the ends.
+        assert lo < 50 < hi and solve_runs.wilson(0, 10)[0] == 0.0 and solve_runs.wilson(10, 10)[1] == 100.0
+        # A seed in two folders, a missing folder and one without runs are refused by name.
+        make_run(os.path.join(t, "c"), 2, 90.0, 305.0, 305.0)
+        o = pooled(a, os.path.join(t, "c"))
+        assert o.returncode != 0 and "seed 2 is in both" in o.stderr, o.stderr
+        o = pooled(os.path.join(t, "missing"))
+        assert o.returncode != 0 and "missing is not a folder" in o.stderr, o.stderr
+        os.makedirs(os.path.join(t, "empty"))
+        o = pooled(os.path.join(t, "empty"))
+        assert o.returncode != 0 and "has no run folders" in o.stderr, o.stderr
+    print("solve_runs: ok")
+
+
+if __name__ == "__main__":
+    main()
