@@ -57,7 +57,7 @@ def cell(s):
 
 def main():
     ap = table_args(__doc__, 20)
-    a = checked_args(ap)
+    a = checked_args(ap, needs_wl=False)  # it builds and runs its own example
     # Built every time (a no-op when it is up to date), so the table never comes from a stale example.
     subprocess.run(["cargo", "build", "--release", "--quiet", "--example", "limit_arrivals"], cwd=ROOT, check=True)
     todo = stored_policies(a.runs)

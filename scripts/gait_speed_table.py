@@ -81,10 +81,11 @@ def table_args(doc, episodes):
     return ap
 
 
-def checked_args(ap):
-    """The arguments parsed, or an exit naming the one that cannot be used."""
+def checked_args(ap, needs_wl=True):
+    """The arguments parsed, or an exit naming the one that cannot be used (and, with
+    `needs_wl`, one if the release binary the table plays policies with is missing)."""
     a = ap.parse_args()
-    if not os.path.exists(WL):
+    if needs_wl and not os.path.exists(WL):
         sys.exit(f"{WL} is missing: run `cargo build --release` first")
     if a.episodes < 1:
         sys.exit(f"--episodes {a.episodes}: give at least 1")

@@ -35,8 +35,8 @@ def port_shares(policy, seeds):
            "--threads", "1", "--json"]
     out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
     s = json.loads(out.splitlines()[-1])
-    return {"hip_upper": [s["at_limit"]["hip 0"][1], s["at_limit"]["hip 1"][1]],
-            "knee_upper": [s["at_limit"]["knee 0"][1], s["at_limit"]["knee 1"][1]],
+    upper = {name: lo_hi[1] for name, lo_hi in zip(s["joints"], s["at_limit"])}
+    return {"hip_upper": [upper["hip 0"], upper["hip 1"]], "knee_upper": [upper["knee 0"], upper["knee 1"]],
             "mean": s["result"]["mean"]}
 
 

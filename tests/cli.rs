@@ -52,9 +52,8 @@ fn periodic_evaluation_keeps_the_best_policy_and_scores_it_on_held_out_seeds() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let eval: serde_json::Value =
         serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap();
-    let names = ["hip 0", "knee 0", "hip 1", "knee 1"];
-    let by_name: Vec<_> = names.iter().map(|n| eval["at_limit"][n].clone()).collect();
-    assert_eq!(serde_json::Value::from(by_name), summary["best"]["at"]["at_limit"], "{eval}");
+    assert_eq!(eval["joints"], serde_json::json!(["hip 0", "knee 0", "hip 1", "knee 1"]), "{eval}");
+    assert_eq!(eval["at_limit"], summary["best"]["at"]["at_limit"], "{eval}");
     let text = String::from_utf8_lossy(&wl(&["eval", "--policy", best.to_str().unwrap(), "--episodes", "2"]).stdout)
         .to_string();
     assert!(text.contains("steps at a joint limit (lower / upper): hip 0 "), "{text}");

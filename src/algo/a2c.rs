@@ -68,41 +68,7 @@ impl A2cConfig {
 
     /// Our preset for learning to walk (see the module docs).
     pub fn tuned() -> Self {
-        let net = |head_gain| NetConfig {
-            hidden: vec![64, 64],
-            activation: Activation::Tanh,
-            norm: Norm::None,
-            init: Init::Orthogonal,
-            head_gain,
-        };
-        let shared = Settings {
-            gamma: 0.99,
-            lambda: 0.9,
-            actor_lr: 7e-4,
-            critic_lr: 7e-4,
-            anneal_lr: true,
-            total_steps: 5_000_000,
-            num_envs: 16,
-            rollout_steps: 8,
-            whole_episodes: false,
-            ent_coef: 0.0,
-            critic_l2: 0.0,
-            max_grad_norm: 0.5,
-            critic_max_grad_norm: Some(0.5),
-            normalize_obs: true,
-            obs_clip: 10.0,
-            normalize_reward: true,
-            bootstrap_truncation: true,
-            init_log_std: -1.0,
-            min_log_std: None,
-            hip_limit_penalty: Some(0.05),
-            knee_limit_penalty: None,
-            speed_cap: None,
-            obs_noise: None,
-            tanh_mean: false,
-            actor: net(0.01),
-            critic: net(1.0),
-        };
+        let shared = Settings { hip_limit_penalty: Some(0.05), ..Settings::tuned(64, 0.9, 7e-4, 8) };
         Self::from_parts(shared, A2cOwn { normalize_advantage: false })
     }
 }

@@ -92,41 +92,7 @@ impl PpoConfig {
 
     /// Our preset for learning to walk (see the module docs).
     pub fn tuned() -> Self {
-        let net = |head_gain| NetConfig {
-            hidden: vec![128, 128],
-            activation: Activation::Tanh,
-            norm: Norm::None,
-            init: Init::Orthogonal,
-            head_gain,
-        };
-        let shared = Settings {
-            gamma: 0.99,
-            lambda: 0.95,
-            actor_lr: 3e-4,
-            critic_lr: 3e-4,
-            anneal_lr: true,
-            total_steps: 5_000_000,
-            num_envs: 16,
-            rollout_steps: 256,
-            whole_episodes: false,
-            ent_coef: 0.0,
-            critic_l2: 0.0,
-            max_grad_norm: 0.5,
-            critic_max_grad_norm: Some(0.5),
-            normalize_obs: true,
-            obs_clip: 10.0,
-            normalize_reward: true,
-            bootstrap_truncation: true,
-            init_log_std: -1.0,
-            min_log_std: None,
-            hip_limit_penalty: None,
-            knee_limit_penalty: None,
-            speed_cap: None,
-            obs_noise: None,
-            tanh_mean: true,
-            actor: net(0.01),
-            critic: net(1.0),
-        };
+        let shared = Settings { tanh_mean: true, ..Settings::tuned(128, 0.95, 3e-4, 256) };
         Self::from_parts(shared, PpoOwn { epochs: 10, minibatch_size: 256, clip: 0.18, norm_adv_per_minibatch: true })
     }
 }

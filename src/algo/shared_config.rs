@@ -4,8 +4,9 @@
 
 use serde::Serialize;
 
-use super::nets::NetConfig;
+use super::nets::{Activation, NetConfig, Norm};
 use crate::knobs::{check_knobs, Knob};
+use crate::nn::Init;
 
 /// What every config declared by `config!` gives the core: its shared settings, and its whole
 /// validation.
@@ -305,6 +306,50 @@ impl Settings {
             tanh_mean,
             actor: net.clone(),
             critic: net,
+        }
+    }
+
+    /// What both `tuned` presets share, after RL Zoo's recipe for this env: γ 0.99; one learning
+    /// rate for the actor and the critic, annealed to 0 over 5M env steps; 16 envs; observations
+    /// normalised (clipped to ±10) and rewards scaled; gradient norms clipped to 0.5 for both
+    /// networks; log-std −1; no entropy bonus, L2, floor, costs or noise; `width`-`width` tanh
+    /// networks, orthogonally initialised, with the actor's head scaled by 0.01. Each preset
+    /// sets λ, the rate and the rollout length, and adds what is its own.
+    pub fn tuned(width: usize, lambda: f32, lr: f32, rollout_steps: usize) -> Self {
+        let net = |head_gain| NetConfig {
+            hidden: vec![width, width],
+            activation: Activation::Tanh,
+            norm: Norm::None,
+            init: Init::Orthogonal,
+            head_gain,
+        };
+        Self {
+            gamma: 0.99,
+            lambda,
+            actor_lr: lr,
+            critic_lr: lr,
+            anneal_lr: true,
+            total_steps: 5_000_000,
+            num_envs: 16,
+            rollout_steps,
+            whole_episodes: false,
+            ent_coef: 0.0,
+            critic_l2: 0.0,
+            max_grad_norm: 0.5,
+            critic_max_grad_norm: Some(0.5),
+            normalize_obs: true,
+            obs_clip: 10.0,
+            normalize_reward: true,
+            bootstrap_truncation: true,
+            init_log_std: -1.0,
+            min_log_std: None,
+            hip_limit_penalty: None,
+            knee_limit_penalty: None,
+            speed_cap: None,
+            obs_noise: None,
+            tanh_mean: false,
+            actor: net(0.01),
+            critic: net(1.0),
         }
     }
 

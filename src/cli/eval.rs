@@ -61,12 +61,11 @@ pub fn eval(a: EvalArgs) -> Result<(), String> {
         for r in &reports {
             println!("{}", serde_json::to_string(r).expect("json"));
         }
-        let at_limit: serde_json::Map<String, serde_json::Value> =
-            JOINTS.iter().zip(limits).map(|(name, lo_hi)| (name.to_string(), json!(lo_hi))).collect();
+        // `at_limit` in the form `summary.json`'s evaluations store it, with its joints named.
         println!(
             "{}",
             json!({ "summary": "eval", "policy": a.policy, "algo": file.algo, "hardcore": env.hardcore, "result": s,
-                    "at_limit": at_limit, "solved": solved })
+                    "at_limit": limits, "joints": JOINTS, "solved": solved })
         );
     } else {
         for r in &reports {
@@ -95,7 +94,7 @@ pub fn eval(a: EvalArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// The joints in `EpisodeReport::limit_steps`' order.
+/// The joints in `EpisodeReport::limit_steps`' order (and `EvalPoint::at_limit`'s).
 const JOINTS: [&str; 4] = ["hip 0", "knee 0", "hip 1", "knee 1"];
 
 /// Prints a preset's full config as JSON (the fields `--set` accepts).
