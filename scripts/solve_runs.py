@@ -7,7 +7,9 @@ Every run folder directly under each DIR (one with a `summary.json`) counts once
 two folders is refused, so a pool is of distinct seeds. It prints how many runs stopped on a
 policy that then held both test blocks (our port's and Gymnasium's, each a mean >= 300 over 100
 episodes), how many of those stopped within 120 s of wall-clock, both with 95% Wilson intervals,
-and the median and range of those runs' wall-clock and env steps. No Python packages are needed.
+the median and range of those runs' wall-clock and env steps, and where every run ended (held in
+time, held late, stopped on a policy that then missed a test block, or never stopped, by what its
+best policy scored). No Python packages are needed.
 """
 
 import glob
@@ -46,6 +48,27 @@ def wilson(k, n, z=1.96):
     return max(0.0, 100 * (c - h)), min(100.0, 100 * (c + h))
 
 
+def outcome(r):
+    """Where a run ended, one of `OUTCOMES`."""
+    if r["wall"] is not None:
+        if r["ours_ok"] and r["gym_ok"]:
+            return OUTCOMES[0] if r["wall"] <= BUDGET_SECONDS else OUTCOMES[1]
+        return OUTCOMES[2]
+    if r["ours_ok"]:
+        return OUTCOMES[3] if r["gym_ok"] else OUTCOMES[4]
+    return OUTCOMES[5]
+
+
+OUTCOMES = [
+    f"stopped, held both test blocks, within {BUDGET_SECONDS:.0f} s",
+    f"stopped, held both test blocks, after {BUDGET_SECONDS:.0f} s",
+    "stopped, then missed a test block",
+    "never stopped, yet its best policy solved both test blocks",
+    "never stopped, solved our port's test block, not Gymnasium's",
+    "never stopped, did not solve our port's test block",
+]
+
+
 def pool(dirs):
     runs, where = [], {}
     for top in dirs:
@@ -79,6 +102,10 @@ def main():
         steps = [r["summary"]["env_steps"] for r in held]
         print(f"wall-clock to the solving policy: median {statistics.median(walls):.1f} s ({min(walls):.1f}-{max(walls):.1f}); "
               f"env steps: median {statistics.median(steps):,.0f} ({min(steps):,}-{max(steps):,})")
+    print("where the runs ended:")
+    for o in OUTCOMES:
+        seeds = [r["summary"]["seed"] for r in runs if outcome(r) == o]
+        print(f"  {o}: {len(seeds)}" + (f" ({', '.join(map(str, seeds))})" if seeds else ""))
     rates = [r["summary"]["env_steps_per_second"] for r in runs]
     print(f"training speed over all {n} runs: {min(rates):,.0f}-{max(rates):,.0f} env steps/s")
 

@@ -51,6 +51,13 @@ def main():
         assert lines[1].startswith("of those, within 120 s: 2 of 6 seeds (33%"), lines
         assert lines[2] == ("wall-clock to the solving policy: median 120.0 s (80.0-150.0); "
                             "env steps: median 3,000,000 (2,000,000-4,000,000)"), lines
+        ends = lines[lines.index("where the runs ended:") + 1:][:6]
+        assert ends == ["  stopped, held both test blocks, within 120 s: 2 (1, 2)",
+                        "  stopped, held both test blocks, after 120 s: 1 (3)",
+                        "  stopped, then missed a test block: 2 (4, 6)",
+                        "  never stopped, yet its best policy solved both test blocks: 1 (5)",
+                        "  never stopped, solved our port's test block, not Gymnasium's: 0",
+                        "  never stopped, did not solve our port's test block: 0"], ends
         # The interval brackets the share and stays inside [0, 100] at the ends.
         assert lo < 50 < hi and solve_runs.wilson(0, 10)[0] == 0.0 and solve_runs.wilson(10, 10)[1] == 100.0
         # A seed in two folders, a missing folder and one without runs are refused by name.
