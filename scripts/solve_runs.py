@@ -16,6 +16,7 @@ import glob
 import json
 import math
 import os
+import signal
 import statistics
 import sys
 
@@ -37,7 +38,8 @@ def read_run(d, margin=False):
     wall = (checks[-1]["wall_seconds"] if checks[-1]["solved"] else None) if checks else s.get("first_eval_300_wall_seconds")
     if margin:
         wall = s.get("margin_met_wall_seconds")
-    ours_ok = best.get("episodes", 0) >= 100 and best.get("mean", float("-inf")) >= 300  # the one rule, as `wl eval`
+    # `wl train` writes the one rule's verdict (`algo::solved`: a mean >= 300 over >= 100 episodes).
+    ours_ok = bool((s.get("best") or {}).get("solved"))
     return {"summary": s, "wall": wall, "ours": best, "ours_ok": ours_ok, "gym": g, "gym_ok": bool(g and g.get("solved"))}
 
 
@@ -88,6 +90,7 @@ def pool(dirs):
 
 
 def main():
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `solve_runs.py ... | head` ends quietly
     if len(sys.argv) < 2 or sys.argv[1].startswith("-"):
         sys.exit("usage: python3 scripts/solve_runs.py DIR...")
     runs = pool(sys.argv[1:])

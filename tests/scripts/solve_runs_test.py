@@ -20,7 +20,8 @@ def make_run(top, seed, wall, ours_mean, gym_mean, episodes=100, steps=1_000_000
     if wall is not None:
         checks.append({"wall_seconds": wall, "solved": True})
     summary = {"seed": seed, "env_steps": steps, "env_steps_per_second": rate, "gymnasium_checks": checks,
-               "best": {"eval": {"episodes": episodes, "mean": ours_mean}}}
+               # As `wl train` writes it: the verdict of `algo::solved` on the test block.
+               "best": {"eval": {"episodes": episodes, "mean": ours_mean}, "solved": episodes >= 100 and ours_mean >= 300}}
     json.dump(summary, open(os.path.join(d, "summary.json"), "w"))
     json.dump({"result": {"mean": gym_mean}, "solved": gym_mean >= 300}, open(os.path.join(d, "gymnasium.json"), "w"))
 
