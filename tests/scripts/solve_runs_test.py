@@ -59,6 +59,10 @@ def main():
                         "  never stopped, yet its best policy solved both test blocks: 1 (5)",
                         "  never stopped, solved our port's test block, not Gymnasium's: 0",
                         "  never stopped, did not solve our port's test block: 0"], ends
+        # Against published values (Newcombe 1998, Table I, the Wilson score interval without
+        # continuity correction): 0 of 10 is 0-27.75%, and 5 of 10 is 23.66-76.34%.
+        assert abs(solve_runs.wilson(0, 10)[1] - 27.75) < 0.01, solve_runs.wilson(0, 10)
+        assert all(abs(x - y) < 0.01 for x, y in zip(solve_runs.wilson(5, 10), (23.66, 76.34))), solve_runs.wilson(5, 10)
         # The interval brackets the share and stays inside [0, 100] at the ends.
         assert lo < 50 < hi and solve_runs.wilson(0, 10)[0] == 0.0 and solve_runs.wilson(10, 10)[1] == 100.0
         # A seed in two folders, a missing folder and one without runs are refused by name.
