@@ -66,7 +66,7 @@ def main():
         for (run, _, test, c), port in zip(todo, pool.map(lambda p: joints(p, a.episodes, a.first_seed), [p for _, p, _, _ in todo])):
             rows.append({"run": os.path.relpath(run, ROOT), "port": port, "costs": c,
                          "test_gymnasium_mean": test["mean"], "test_gymnasium_fell": test.get("share_fell"),
-                         "test_gymnasium_solved": test["mean"] >= 300.0})
+                         "test_gymnasium_solved": test["solved"]})
     walks = [r for r in rows if r["port"]["port_mean"] >= a.min_port_mean
              and "speed_cap" not in r["costs"] and "obs_noise" not in r["costs"]]
     lines = ["**The knees' fold by the costs a policy was trained with** (policies that walk in our port, "

@@ -19,6 +19,9 @@ import os
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from solve_runs import gymnasium_solved  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 WL = os.path.join(ROOT, "target", "release", "walker-lab")
 # Mean episode length (steps) in our port: the bins' lower edges.
@@ -46,24 +49,28 @@ def costs(config):
 def stored_policies(runs):
     """(run, policy file, Gymnasium test-block result, costs) for each run directory given, or by
     default every one under docs/solve holding a best-policy.json and its gymnasium.json; a policy
-    stored by two runs counts once (its first)."""
+    stored by two runs counts once (its first, the others named on stderr). The result carries the
+    scorer's own verdict as `solved` (`solve_runs.gymnasium_solved`)."""
+    given = bool(runs)
     runs = runs or sorted(os.path.dirname(p) for p in glob.glob(
         os.path.join(ROOT, "docs/solve/**/gymnasium.json"), recursive=True))
     todo, seen = [], set()
     for run in runs:
         policy, scored = os.path.join(run, "best-policy.json"), os.path.join(run, "gymnasium.json")
-        if not os.path.exists(policy):
+        if not (os.path.exists(policy) and os.path.exists(scored)):
+            if given:
+                sys.exit(f"{run}: needs best-policy.json and gymnasium.json")
             continue
-        if not os.path.exists(scored):
-            sys.exit(f"{run}: needs gymnasium.json beside best-policy.json")
         with open(policy, encoding="utf-8") as f:
             file = json.load(f)
         weights = json.dumps(file["policy"], sort_keys=True)
         if weights in seen:
+            print(f"{os.path.relpath(run, ROOT)}: the same policy as a run above, left out", file=sys.stderr)
             continue
         seen.add(weights)
         with open(scored, encoding="utf-8") as f:
-            test = json.load(f)["result"]
+            doc = json.load(f)
+        test = dict(doc["result"], solved=gymnasium_solved(doc, scored))
         todo.append((run, policy, test, costs(file.get("config", {}))))
     return todo
 
@@ -104,7 +111,7 @@ def main():
         for (run, _, test, c), port in zip(todo, gaits):
             rows.append({"run": os.path.relpath(run, ROOT), "port": port, "costs": c,
                          "test_gymnasium_mean": test["mean"], "test_gymnasium_fell": test.get("share_fell"),
-                         "test_gymnasium_solved": test["mean"] >= 300.0})
+                         "test_gymnasium_solved": test["solved"]})
     walks = [r for r in rows if r["port"]["mean"] >= a.min_port_mean]
 
     def bins(group):

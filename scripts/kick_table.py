@@ -76,7 +76,7 @@ def score(a, kicks):
         cells = scored[i * len(settings):(i + 1) * len(settings)]
         rows.append({"run": os.path.relpath(run, ROOT), "costs": c, "port": cells[0], "kicked": cells[1:],
                      "test_gymnasium_mean": test["mean"], "test_gymnasium_fell": test.get("share_fell"),
-                     "test_gymnasium_solved": test["mean"] >= 300.0})
+                     "test_gymnasium_solved": test["solved"]})
     return rows
 
 

@@ -14,7 +14,6 @@ Writes OUT/table.md and OUT/table.json.
 """
 import argparse
 import concurrent.futures
-import glob
 import json
 import os
 import subprocess
@@ -22,7 +21,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gymnasium_eval  # noqa: E402
-from gait_speed_table import ROOT, WL, checked_args  # noqa: E402
+from gait_speed_table import ROOT, WL, checked_args, stored_policies  # noqa: E402
 
 # Box2D's joint limits (Gymnasium's bipedal_walker.py) and the margin that counts as at a limit
 # (`env::episodes::AT_LIMIT`); observation slots of the hip angles and the knee angles (+1).
@@ -82,32 +81,17 @@ def main():
     a = checked_args(ap)
     if not 0.0 < a.threshold <= 1.0:
         sys.exit(f"--threshold {a.threshold}: give a share in (0, 1]")
-    both = lambda d: os.path.exists(os.path.join(d, "best-policy.json"))  # noqa: E731
-    runs = a.runs or sorted(d for d in (os.path.dirname(p) for p in glob.glob(
-        os.path.join(ROOT, "docs/solve/**/gymnasium.json"), recursive=True)) if both(d))
     seeds = list(range(a.first_seed, a.first_seed + a.episodes))
     os.makedirs(a.out, exist_ok=True)
-    todo, seen = [], set()
-    for run in runs:
-        policy, scored = os.path.join(run, "best-policy.json"), os.path.join(run, "gymnasium.json")
-        if not (os.path.exists(policy) and os.path.exists(scored)):
-            sys.exit(f"{run}: needs best-policy.json and gymnasium.json")
-        # The same policy stored by two runs (a cadence that stopped at the same step) counts once.
-        with open(policy, encoding="utf-8") as f:
-            weights = json.dumps(json.load(f)["policy"], sort_keys=True)
-        if weights in seen:
-            print(f"{os.path.relpath(run, ROOT)}: the same policy as a run above, left out", file=sys.stderr)
-            continue
-        seen.add(weights)
-        with open(scored, encoding="utf-8") as f:
-            todo.append((run, policy, json.load(f)["result"]))
+    # The same policy stored by two runs (a cadence that stopped at the same step) counts once.
+    todo = [(run, policy, test) for run, policy, test, _ in stored_policies(a.runs)]
     rows = []
     with concurrent.futures.ProcessPoolExecutor(max_workers=a.workers) as pool:
         # map keeps the runs' order, so the table does not depend on --workers.
         for (run, _, test), (port, box2d) in zip(todo, pool.map(score_run, [p for _, p, _ in todo],
                                                                  [seeds] * len(todo))):
             rows.append({"run": os.path.relpath(run, ROOT), "port": port, "box2d": box2d,
-                         "test_gymnasium_mean": test["mean"], "test_gymnasium_solved": test["mean"] >= 300.0})
+                         "test_gymnasium_mean": test["mean"], "test_gymnasium_solved": test["solved"]})
             print(f"{rows[-1]['run']}: port hips {[round(x, 3) for x in port['hip_upper']]}, Box2D hips "
                   f"{[round(float(x), 3) for x in box2d['hip_upper']]}, Gymnasium test {test['mean']:.1f}", file=sys.stderr)
     leans = lambda r: max(r["port"]["hip_upper"]) >= a.threshold  # noqa: E731

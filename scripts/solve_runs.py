@@ -40,7 +40,17 @@ def read_run(d, margin=False):
         wall = s.get("margin_met_wall_seconds")
     # `wl train` writes the one rule's verdict (`algo::solved`: a mean >= 300 over >= 100 episodes).
     ours_ok = bool((s.get("best") or {}).get("solved"))
-    return {"summary": s, "wall": wall, "ours": best, "ours_ok": ours_ok, "gym": g, "gym_ok": bool(g and g.get("solved"))}
+    return {"summary": s, "wall": wall, "ours": best, "ours_ok": ours_ok, "gym": g, "gym_ok": bool(g and gymnasium_solved(g, gp))}
+
+
+def gymnasium_solved(doc, path):
+    """The verdict of the Gymnasium score `doc` read from `path` (`scripts/gymnasium_eval.py --json`'s
+    last line, as `solve_bench.sh` commits it in gymnasium.json): the scorer's own `solved`, which
+    counts the episodes too, never a restated threshold. A score without one is refused by name."""
+    if not isinstance(doc.get("solved"), bool):
+        sys.exit(f"{path}: no \"solved\" verdict in it (scored before scripts/gymnasium_eval.py wrote one); "
+                 f"score the policy again with scripts/gymnasium_eval.py --json")
+    return doc["solved"]
 
 
 def wilson(k, n, z=1.96):

@@ -14,25 +14,28 @@ import json
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from solve_runs import read_run  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def stops(runs):
+    """Every stopped run's means at its stop and on its test blocks, with each test block's
+    verdict as the run's files give it (`solve_runs.read_run`: `wl train`'s and the scorer's)."""
     runs = runs or sorted(os.path.dirname(p) for p in glob.glob(os.path.join(ROOT, "docs/solve/**/summary.json"),
                                                                  recursive=True))
     out = []
     for run in runs:
-        summary, scored = os.path.join(run, "summary.json"), os.path.join(run, "gymnasium.json")
-        if not (os.path.exists(summary) and os.path.exists(scored)):
+        if not os.path.exists(os.path.join(run, "gymnasium.json")):
             continue
-        with open(summary, encoding="utf-8") as f:
-            s = json.load(f)
-        if not (s.get("stopped_solved") and s.get("gymnasium_checks")):
+        r = read_run(run)
+        s = r["summary"]
+        if not (s.get("stopped_solved") and s.get("gymnasium_checks")) or r["gym"] is None:
             continue
-        with open(scored, encoding="utf-8") as f:
-            gym_test = json.load(f)["result"]["mean"]
         out.append({"selection_port": s["best"]["at"]["mean"], "check_gymnasium": s["gymnasium_checks"][-1]["mean"],
-                    "test_port": s["best"]["eval"]["mean"], "test_gymnasium": gym_test})
+                    "test_port": r["ours"]["mean"], "test_gymnasium": r["gym"]["result"]["mean"],
+                    "port_missed": not r["ours_ok"], "gymnasium_missed": not r["gym_ok"]})
     return out
 
 
@@ -54,9 +57,9 @@ def main():
         print(f"\n| {what} | stops | then missed our port's test block | Gymnasium's | either |\n|---|---|---|---|---|")
         for lo, hi in zip(edges, edges[1:] + [None]):
             b = [r for r in rows if r[key] >= lo and (hi is None or r[key] < hi)]
-            port = sum(r["test_port"] < 300 for r in b)
-            gym = sum(r["test_gymnasium"] < 300 for r in b)
-            either = sum(r["test_port"] < 300 or r["test_gymnasium"] < 300 for r in b)
+            port = sum(r["port_missed"] for r in b)
+            gym = sum(r["gymnasium_missed"] for r in b)
+            either = sum(r["port_missed"] or r["gymnasium_missed"] for r in b)
             span = f"{lo:g}–{hi:g}" if hi is not None else f"{lo:g} and more"
             print(f"| {span} | {len(b)} | {port} | {gym} | {either} |")
 

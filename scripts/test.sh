@@ -2,7 +2,7 @@
 # Sets everything up and runs every test: formatting, clippy, native tests (including the wgpu
 # render test on lavapipe), wasm tests in Node, the Node smoke test of the nodejs package, the
 # Gymnasium scorer against the CLI in Box2D's own env (a pinned venv from PyPI, made on first
-# use), the script that pools the time-to-solve runs (tests/scripts/), the static site
+# use), the scripts that pool the time-to-solve runs and tabulate stored ones (tests/scripts/), the static site
 # scripts/build-site.sh writes (tests/node/site.mjs), and the playground end to end in headless
 # Chromium, on its WebGL2 and its WebGPU path, then every other
 # tests/browser/*.mjs, against that site (dist/) served by a static server that sends the COOP/COEP
@@ -53,6 +53,8 @@ step "the README's Speed table is the one docs/figures.json renders (scripts/fig
 python3 scripts/figures.py check docs/figures.json README.md
 step "scripts/solve_runs.py (the README's pooled time-to-solve figures) on run folders made by its test"
 python3 tests/scripts/solve_runs_test.py
+step "the table scripts over stored runs read each test block's verdict from its file (tests/scripts/tables_test.py)"
+python3 tests/scripts/tables_test.py
 step "cargo clippy --all-targets -- -D warnings"
 cargo clippy --all-targets -- -D warnings
 step "cargo test"
