@@ -115,6 +115,18 @@ def main():
         steps = [r["summary"]["env_steps"] for r in held]
         print(f"wall-clock to the solving policy: median {statistics.median(walls):.1f} s ({min(walls):.1f}-{max(walls):.1f}); "
               f"env steps: median {statistics.median(steps):,.0f} ({min(steps):,}-{max(steps):,})")
+        # Where their wall-clock went: training (`train_seconds`, to the stop), the checks in
+        # Gymnasium's env (each check's own seconds), and the rest, our port's periodic evaluations.
+        train = [r["summary"]["train_seconds"] for r in held]
+        gym = [sum(c["seconds"] for c in r["summary"]["gymnasium_checks"]) for r in held]
+        port = [w - a - g for w, a, g in zip(walls, train, gym)]
+        share = lambda xs: 100 * sum(xs) / sum(walls)  # noqa: E731
+        print(f"of that wall-clock: training median {statistics.median(train):.1f} s ({share(train):.0f}% of the sum), "
+              f"evaluations in our port {statistics.median(port):.1f} s ({share(port):.0f}%), "
+              f"checks in Gymnasium's env {statistics.median(gym):.1f} s ({share(gym):.0f}%)")
+        # What evaluations cost the headline: held runs whose training alone fits the budget.
+        print(f"held runs whose training alone took at most {BUDGET_SECONDS:.0f} s: "
+              f"{sum(a <= BUDGET_SECONDS for a in train)} (with their evaluations: {len(quick)})")
     print("where the runs ended:")
     for o in OUTCOMES:
         seeds = [r["summary"]["seed"] for r in runs if outcome(r) == o]

@@ -16,10 +16,12 @@ def make_run(top, seed, wall, ours_mean, gym_mean, episodes=100, steps=1_000_000
     """A run folder as `solve_bench.sh --solved-in both` leaves it: `wall` None never stopped."""
     d = os.path.join(top, f"a2c-tuned-both-{seed}")
     os.makedirs(d)
-    checks = [{"wall_seconds": 10.0, "solved": False}]
+    checks = [{"wall_seconds": 10.0, "seconds": 4.0, "solved": False}]
     if wall is not None:
-        checks.append({"wall_seconds": wall, "solved": True})
+        checks.append({"wall_seconds": wall, "seconds": 6.0, "solved": True})
+    # Training to the stop takes half the wall-clock (to the end of the budget, 100 s, if none).
     summary = {"seed": seed, "env_steps": steps, "env_steps_per_second": rate, "gymnasium_checks": checks,
+               "train_seconds": wall / 2 if wall is not None else 100.0,
                # As `wl train` writes it: the verdict of `algo::solved` on the test block.
                "best": {"eval": {"episodes": episodes, "mean": ours_mean}, "solved": episodes >= 100 and ours_mean >= 300}}
     json.dump(summary, open(os.path.join(d, "summary.json"), "w"))
@@ -52,6 +54,11 @@ def main():
         assert lines[1].startswith("of those, within 120 s: 2 of 6 seeds (33%"), lines
         assert lines[2] == ("wall-clock to the solving policy: median 120.0 s (80.0-150.0); "
                             "env steps: median 3,000,000 (2,000,000-4,000,000)"), lines
+        # Held runs 1-3: training 40, 60, 75 s; checks 10 s each; our port's evaluations the rest
+        # (30, 50, 65 s), of a summed wall-clock of 350 s.
+        assert lines[3] == ("of that wall-clock: training median 60.0 s (50% of the sum), evaluations in our port "
+                            "50.0 s (41%), checks in Gymnasium's env 10.0 s (9%)"), lines
+        assert lines[4] == "held runs whose training alone took at most 120 s: 3 (with their evaluations: 2)", lines
         ends = lines[lines.index("where the runs ended:") + 1:][:6]
         assert ends == ["  stopped, held both test blocks, within 120 s: 2 (1, 2)",
                         "  stopped, held both test blocks, after 120 s: 1 (3)",
