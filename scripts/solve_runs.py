@@ -7,9 +7,10 @@ Every run folder directly under each DIR (one with a `summary.json`) counts once
 two folders is refused, so a pool is of distinct seeds. It prints how many runs stopped on a
 policy that then held both test blocks (our port's and Gymnasium's, each a mean >= 300 over 100
 episodes), how many of those stopped within 120 s of wall-clock, both with 95% Wilson intervals,
-the median and range of those runs' wall-clock and env steps, and where every run ended (held in
-time, held late, stopped on a policy that then missed a test block, or never stopped, by what its
-best policy scored). No Python packages are needed.
+the median and range of those runs' wall-clock and env steps, where that wall-clock went (training,
+our port's evaluations, Gymnasium's checks) and how many trained to their stop within 120 s, and
+where every run ended (held in time, held late, stopped on a policy that then missed a test
+block, or never stopped, by what its best policy scored). No Python packages are needed.
 """
 
 import glob
