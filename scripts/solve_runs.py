@@ -133,7 +133,8 @@ def main():
         seeds = [r["summary"]["seed"] for r in runs if outcome(r) == o]
         print(f"  {o}: {len(seeds)}" + (f" ({', '.join(map(str, seeds))})" if seeds else ""))
     rates = [r["summary"]["env_steps_per_second"] for r in runs]
-    print(f"training speed over all {n} runs: {min(rates):,.0f}-{max(rates):,.0f} env steps/s")
+    print(f"training speed over all {n} runs: {min(rates):,.0f}-{max(rates):,.0f} env steps/s "
+          f"(median {statistics.median(rates):,.0f})")
 
 
 if __name__ == "__main__":

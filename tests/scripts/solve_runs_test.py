@@ -36,7 +36,7 @@ def pooled(*dirs):
 def main():
     with tempfile.TemporaryDirectory() as t:
         a, b = os.path.join(t, "a"), os.path.join(t, "b")
-        make_run(a, 1, 80.0, 305.0, 302.0, steps=2_000_000)   # held, within the budget
+        make_run(a, 1, 80.0, 305.0, 302.0, steps=2_000_000, rate=20_000.0)  # held, within the budget; slow
         make_run(a, 2, 120.0, 301.0, 300.0, steps=3_000_000)  # held, at the budget exactly
         make_run(a, 3, 150.0, 310.0, 310.0, steps=4_000_000)  # held, over it
         make_run(b, 4, 60.0, 305.0, 299.9)                    # stopped, Gymnasium's block missed
@@ -59,6 +59,8 @@ def main():
         assert lines[3] == ("of that wall-clock: training median 60.0 s (50% of the sum), evaluations in our port "
                             "50.0 s (41%), checks in Gymnasium's env 10.0 s (9%)"), lines
         assert lines[4] == "held runs whose training alone took at most 120 s: 3 (with their evaluations: 2)", lines
+        # Five runs at 50,000 env steps/s and one at 20,000: the median is 50,000 (the mean 45,000).
+        assert lines[-1] == "training speed over all 6 runs: 20,000-50,000 env steps/s (median 50,000)", lines
         ends = lines[lines.index("where the runs ended:") + 1:][:6]
         assert ends == ["  stopped, held both test blocks, within 120 s: 2 (1, 2)",
                         "  stopped, held both test blocks, after 120 s: 1 (3)",
