@@ -1,9 +1,10 @@
 // Training throughput in the browser: for each algorithm × preset, one run for a fixed wall time
 // on each worker count of WORKERS (default 1,2: `?workers=N`, the page cross-origin isolated),
 // then the page's own env steps/s (steps / seconds inside Trainer.train).
-// With --solve SEED [limit-s]: tuned A2C on seed SEED with `?eval=1` (an evaluation on the 100
-// selection seeds every 204,800 env steps, the CLI's `--eval-every 1600`) until the page says
-// solved: wall-clock from Start, training and evaluation seconds, env steps, per WORKERS count.
+// With --solve SEED [limit-s] [algo]: the tuned preset of algo (a2c by default, or ppo) on seed
+// SEED with `?eval=1` (an evaluation on the 100 selection seeds every 204,800 env steps, the CLI's
+// `--eval-every 1600` for A2C and `--eval-every 50` for PPO) until the page says solved:
+// wall-clock from Start, training and evaluation seconds, env steps, per WORKERS count.
 // With --plot instead: the reward chart with 6 runs × 100,000 episodes each — the time to add
 // them and the median and worst time of a full redraw, per x mode.
 // With --milestones [algo] [limit-s]: one run of the tuned preset (PPO by default) in one worker
@@ -57,9 +58,10 @@ if (process.argv.includes('--milestones')) {
   process.exit(0);
 }
 if (process.argv.includes('--solve')) {
-  const [seed = '201', limit = '900'] = argv.slice(1);
+  const [seed = '201', limit = '900', algo = 'a2c'] = argv.slice(1);
+  if (!['a2c', 'ppo'].includes(algo)) throw new Error(`--solve: algorithm ${JSON.stringify(algo)}: expected a2c or ppo`);
   for (const w of (process.env.WORKERS ?? '2').split(',')) {
-    await page.goto(`${url}?algo=a2c&preset=tuned&seed=${seed}&eval=1&workers=${w}${renderer}`);
+    await page.goto(`${url}?algo=${algo}&preset=tuned&seed=${seed}&eval=1&workers=${w}${renderer}`);
     await page.waitForFunction(() => document.getElementById('view-status').textContent.length > 0, null, { timeout: 60000 });
     await page.click('#start');
     const t0 = Date.now();
@@ -71,10 +73,10 @@ if (process.argv.includes('--solve')) {
     }
     const wall = (Date.now() - t0) / 1000;
     const s = r?.solvedAt;
-    const out = { bench: 'browser_solve', algo: 'a2c', preset: 'tuned', seed: Number(seed), workers: r?.workers, wallSeconds: s ? wall : null, ...(s ?? {}), last: r?.evaluation };
+    const out = { bench: 'browser_solve', algo, preset: 'tuned', seed: Number(seed), workers: r?.workers, wallSeconds: s ? wall : null, ...(s ?? {}), last: r?.evaluation };
     if (json) console.log(JSON.stringify(out));
-    else if (s) console.log(`browser solve a2c tuned seed ${seed}, ${r.workers} worker(s): solved (selection mean ${s.mean.toFixed(1)}) at ${s.steps.toLocaleString()} env steps, ${wall.toFixed(0)} s of wall-clock after Start (${s.trainSeconds.toFixed(1)} s training, ${s.evalSeconds.toFixed(1)} s evaluation)`);
-    else console.log(`browser solve a2c tuned seed ${seed}, ${r?.workers} worker(s): not solved within ${limit} s (last evaluation ${r?.evaluation?.mean?.toFixed(1) ?? 'none'} at ${r?.steps} env steps)`);
+    else if (s) console.log(`browser solve ${algo} tuned seed ${seed}, ${r.workers} worker(s): solved (selection mean ${s.mean.toFixed(1)}) at ${s.steps.toLocaleString()} env steps, ${wall.toFixed(0)} s of wall-clock after Start (${s.trainSeconds.toFixed(1)} s training, ${s.evalSeconds.toFixed(1)} s evaluation)`);
+    else console.log(`browser solve ${algo} tuned seed ${seed}, ${r?.workers} worker(s): not solved within ${limit} s (last evaluation ${r?.evaluation?.mean?.toFixed(1) ?? 'none'} at ${r?.steps} env steps)`);
     await page.evaluate(() => document.getElementById('forget').click()); // stopped and deleted: the next page restores no saved run
     await page.waitForFunction(() => window.walkerLab.runs === 0);
   }

@@ -462,7 +462,13 @@ fn log_std_after(algo: Algo, overrides: serde_json::Value, steps: u64) -> Vec<f6
 fn a_log_std_floor_holds_the_policy_as_wide_as_it_says_and_no_floor_lets_it_narrow() {
     for (algo, fast) in [
         (Algo::A2c, json!({ "actor_lr": 0.02 })),
-        (Algo::Ppo, json!({ "actor_lr": 0.02, "rollout_steps": 16, "minibatch_size": 64, "epochs": 2 })),
+        // PPO's preset as it was before 2026-12-24 (128-128, no hip cost), on which a fast
+        // actor's log-std falls in 4096 steps; on today's 64-64 it climbs on some joints first.
+        (
+            Algo::Ppo,
+            json!({ "actor_lr": 0.02, "rollout_steps": 16, "minibatch_size": 64, "epochs": 2,
+                    "actor": { "hidden": [128, 128] }, "critic": { "hidden": [128, 128] }, "hip_limit_penalty": null }),
+        ),
     ] {
         let free = log_std_after(algo, fast.clone(), 4096);
         let lowest = free.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -612,12 +618,17 @@ fn the_limit_penalties_take_c_per_hip_or_knee_at_a_limit_from_what_the_learner_s
             "{algo:?} {knob}: the rollout should have steps with and without a joint at a limit: {hips:?}"
         );
     }
-    // Absent from a config's JSON when there is none (PPO's presets, A2C's paper), so their older
-    // files read and hash the same; tuned A2C has the hip cost alone; refused, by name, out of their range.
-    for (algo, preset) in [(Algo::Ppo, Preset::Tuned), (Algo::Ppo, Preset::Paper), (Algo::A2c, Preset::Paper)] {
-        let plain = serde_json::to_string(&AlgoConfig::preset(algo, preset)).unwrap();
+    // Absent from a config's JSON when there is none (the paper presets), so their older files
+    // read and hash the same; both tuned presets have the hip cost alone (since 2026-12-24 PPO's
+    // too, from their shared base); refused, by name, out of their range.
+    for algo in [Algo::Ppo, Algo::A2c] {
+        let plain = serde_json::to_string(&AlgoConfig::preset(algo, Preset::Paper)).unwrap();
         assert!(!plain.contains("hip_limit_penalty") && !plain.contains("knee_limit_penalty"), "{plain}");
     }
+    let ppo: serde_json::Value =
+        serde_json::from_str(&serde_json::to_string(&AlgoConfig::preset(Algo::Ppo, Preset::Tuned)).unwrap()).unwrap();
+    assert_eq!(ppo["config"]["hip_limit_penalty"], json!(0.05), "{ppo}");
+    assert!(ppo["config"].get("knee_limit_penalty").is_none(), "{ppo}");
     let tuned: serde_json::Value =
         serde_json::from_str(&serde_json::to_string(&AlgoConfig::preset(Algo::A2c, Preset::Tuned)).unwrap()).unwrap();
     assert_eq!(tuned["config"]["hip_limit_penalty"], json!(0.05), "{tuned}");

@@ -135,12 +135,12 @@ fn a_state_that_does_not_fit_the_config_is_refused() {
     let mut l = Learner::new(c.clone(), &env, 1).unwrap();
     l.train_until(64, u64::MAX).unwrap();
     let state = l.state();
-    let AlgoConfig::Ppo(wide) =
-        AlgoConfig::from_preset(Algo::Ppo, Preset::Tuned, &json!({ "actor": { "hidden": [64, 64] } })).unwrap()
+    let AlgoConfig::Ppo(narrow) =
+        AlgoConfig::from_preset(Algo::Ppo, Preset::Tuned, &json!({ "actor": { "hidden": [32, 32] } })).unwrap()
     else {
         unreachable!()
     };
-    let err = Learner::restore(wide, &env, &state).err().expect("refused");
+    let err = Learner::restore(narrow, &env, &state).err().expect("refused");
     assert!(err.contains("actor has"), "{err}");
     let AlgoConfig::Ppo(fewer) = AlgoConfig::from_preset(Algo::Ppo, Preset::Tuned, &json!({ "num_envs": 8 })).unwrap()
     else {
@@ -217,7 +217,7 @@ fn a_corrupt_truncated_foreign_or_mismatched_checkpoint_is_refused_saying_which(
     // A consistent file whose config does not fit its state (resealed, as a writer that got
     // it wrong would have): refused by the restore, not by the checksum.
     let mut c = Checkpoint::from_json(&text).unwrap();
-    c.config["actor"]["hidden"] = json!([64, 64]);
+    c.config["actor"]["hidden"] = json!([32, 32]);
     let resealed = walker_lab::algo::checkpoint::Checkpoint::reseal(c);
     refused(&resealed.to_json(), "the checkpoint's actor has");
 }

@@ -304,7 +304,8 @@ fn a_non_finite_flag_and_a_minibatch_larger_than_the_rollout_are_refused_by_name
 fn a_run_forced_to_diverge_stops_naming_the_iteration_and_keeps_its_best_policy() {
     let out = tmp("diverge");
     let o = out.to_str().unwrap();
-    // An absurd learning rate: PPO's log-std runs away within a few iterations.
+    // An absurd learning rate: PPO's log-std runs away within a few iterations (with 10 epochs:
+    // the preset's 4 took more than the 40 iterations below).
     let args = [
         "train",
         "--algo",
@@ -315,6 +316,8 @@ fn a_run_forced_to_diverge_stops_naming_the_iteration_and_keeps_its_best_policy(
         "1",
         "--critic-lr",
         "1",
+        "--set",
+        r#"{"epochs":10}"#,
         "--iterations",
         "40",
         "--eval-every",

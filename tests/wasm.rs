@@ -147,7 +147,8 @@ fn js_config_surface_validates_and_describes_the_knobs() {
 #[wasm_bindgen_test]
 fn a_run_that_diverges_says_so_and_stops() {
     use walker_lab::wasm::JsTrainer;
-    let overrides = r#"{"actor_lr": 1, "critic_lr": 1, "num_envs": 4, "rollout_steps": 1024}"#;
+    // 10 epochs: with the preset's 4, lr 1 took more than 40 iterations.
+    let overrides = r#"{"actor_lr": 1, "critic_lr": 1, "num_envs": 4, "rollout_steps": 1024, "epochs": 10}"#;
     let mut t = JsTrainer::new("ppo", "tuned", overrides, false, 1.0).ok().expect("a valid config");
     let mut error = None;
     for _ in 0..40 {

@@ -8,7 +8,7 @@
 import { solvedThreshold } from './wasm.js';
 import { escape } from './html.js';
 
-/** Env steps between evaluations: the CLI's cadence for tuned A2C (1600 iterations of 128 steps). */
+/** Env steps between evaluations: the CLI's cadence for tuned A2C (1600 iterations of 128 steps) and tuned PPO (50 of 4096). */
 export const EVAL_STEPS = 204800;
 
 /**

@@ -11,9 +11,10 @@
 //!
 //! `tuned` follows RL Zoo's A2C for this env: 16 envs × 8 steps, λ 0.9, γ 0.99, observation and
 //! reward normalisation, gradient norm 0.5, lr annealed, orthogonal init (Adam stands in for
-//! RMSprop; there is no gSDE). Ours: the learner pays 0.05 a step for each hip at one of its limits
-//! (`hip_limit_penalty`), which keeps the gaits off the stops that Box2D's limits do not have
-//! (`docs/solve/README.md`, *A cost on a hip at its limit*). From the evening of 2026-12-23 to
+//! RMSprop; there is no gSDE). Ours, shared with PPO's `tuned` (`Settings::tuned`): the learner
+//! pays 0.05 a step for each hip at one of its limits (`hip_limit_penalty`), which keeps the gaits
+//! off the stops that Box2D's limits do not have (`docs/solve/README.md`, *A cost on a hip at its
+//! limit*). From the evening of 2026-12-23 to
 //! 2026-12-24 the preset also paid as much for each knee at one of its limits; on ten more fresh
 //! seeds it did no better than the hip cost alone, so it went back out (*The knee cost again*).
 //! `{"knee_limit_penalty": 0.05}` gives that preset back; `{"hip_limit_penalty": null}` the one
@@ -68,8 +69,7 @@ impl A2cConfig {
 
     /// Our preset for learning to walk (see the module docs).
     pub fn tuned() -> Self {
-        let shared = Settings { hip_limit_penalty: Some(0.05), ..Settings::tuned(64, 0.9, 7e-4, 8) };
-        Self::from_parts(shared, A2cOwn { normalize_advantage: false })
+        Self::from_parts(Settings::tuned(64, 0.9, 7e-4, 8), A2cOwn { normalize_advantage: false })
     }
 }
 

@@ -312,9 +312,13 @@ impl Settings {
     /// What both `tuned` presets share, after RL Zoo's recipe for this env: γ 0.99; one learning
     /// rate for the actor and the critic, annealed to 0 over 5M env steps; 16 envs; observations
     /// normalised (clipped to ±10) and rewards scaled; gradient norms clipped to 0.5 for both
-    /// networks; log-std −1; no entropy bonus, L2, floor, costs or noise; `width`-`width` tanh
-    /// networks, orthogonally initialised, with the actor's head scaled by 0.01. Each preset
-    /// sets λ, the rate and the rollout length, and adds what is its own.
+    /// networks; log-std −1; no entropy bonus, L2, floor or noise; `width`-`width` tanh
+    /// networks, orthogonally initialised, with the actor's head scaled by 0.01. And ours: the
+    /// learner pays 0.05 a step for each hip at one of its limits (`hip_limit_penalty`), which
+    /// keeps the gaits off the stops that Box2D's limits do not have, so that they carry over to
+    /// Gymnasium's env (`docs/solve/README.md`, *A cost on a hip at its limit*, and for PPO *PPO
+    /// with 64-64 networks*). Each preset sets λ, the rate and the rollout length, and adds what
+    /// is its own.
     pub fn tuned(width: usize, lambda: f32, lr: f32, rollout_steps: usize) -> Self {
         let net = |head_gain| NetConfig {
             hidden: vec![width, width],
@@ -343,7 +347,7 @@ impl Settings {
             bootstrap_truncation: true,
             init_log_std: -1.0,
             min_log_std: None,
-            hip_limit_penalty: None,
+            hip_limit_penalty: Some(0.05),
             knee_limit_penalty: None,
             speed_cap: None,
             obs_noise: None,

@@ -103,7 +103,7 @@ pub struct RunArgs {
     pub gamma: Option<f64>,
     #[arg(long, help = knob_help("Parallel environments", |a| actor_critic(a, "num_envs")))]
     pub envs: Option<u64>,
-    /// Any other config fields as a JSON object, e.g. '{"epochs":4,"actor":{"hidden":[64,64]}}'
+    /// Any other config fields as a JSON object, e.g. '{"epochs":10,"actor":{"hidden":[128,128]}}'
     /// (`walker-lab config --algo ppo --preset tuned` prints them all).
     #[arg(long, value_name = "JSON")]
     pub set: Option<String>,
