@@ -12,7 +12,7 @@
 // wall time, training time and env steps at each.
 // With --first-frame: milliseconds from navigation to the shipped walker's first frame.
 // With --fps: the viewer's frame rate while the shipped walker plays, with one PPO run training,
-// and with the study's λ sweep (six runs) training in the page's turns and all at once
+// then one A2C run, and with the study's λ sweep (six runs) training in the page's turns and all at once
 // (?parallel=6), with the env steps per second of all runs together beside each.
 // Usage (with the page served): node scripts/bench_browser.mjs http://127.0.0.1:8080/ [seconds] [--json] [--plot]
 import { chromium } from 'playwright-core';
@@ -106,17 +106,28 @@ if (process.argv.includes('--fps')) {
   // clock): the page's turns (at most cores − 1 workers train at once) against ?parallel=6 (every
   // worker at once, as before the turns).
   const steps = () => page.evaluate(() => window.walkerLab.table.reduce((a, r) => a + r.steps, 0));
+  // A page whose main thread is starved (six runs at once on two cores) may not answer at all:
+  // each question gets a minute, and a page that does not answer is measured as unresponsive.
+  const ask = (q) => Promise.race([q, new Promise((_, no) => setTimeout(() => no(new Error('unresponsive')), 60000))]);
   const measure = async (what) => {
-    await page.waitForTimeout(5000); // settle
-    await page.evaluate(() => window.walkerLab.takeFrameStats());
-    const [t0, s0] = [Date.now(), await steps()];
-    await page.waitForTimeout(Number(seconds) * 1000);
-    const r = await page.evaluate(() => window.walkerLab.takeFrameStats());
-    const secs = (Date.now() - t0) / 1000;
-    const fps = r.count / secs, sps = ((await steps()) - s0) / secs;
-    const slots = await page.evaluate(() => window.walkerLab.slots);
-    if (json) console.log(JSON.stringify({ bench: 'browser_fps', what, fps, worstGapMs: r.worstGap, envStepsPerSecond: sps, ...slots }));
-    else console.log(`browser fps, ${what.padEnd(44)}: ${fps.toFixed(1)} frames/s, longest frame gap ${r.worstGap.toFixed(0)} ms; all runs ${Math.round(sps).toLocaleString()} env steps/s (${slots.training} training at once)`);
+    try {
+      await page.waitForTimeout(5000); // settle
+      await ask(page.evaluate(() => window.walkerLab.takeFrameStats()));
+      const [t0, s0] = [Date.now(), await ask(steps())];
+      await page.waitForTimeout(Number(seconds) * 1000);
+      const r = await ask(page.evaluate(() => window.walkerLab.takeFrameStats()));
+      const secs = (Date.now() - t0) / 1000;
+      const fps = r.count / secs, sps = ((await ask(steps())) - s0) / secs;
+      const slots = await ask(page.evaluate(() => window.walkerLab.slots));
+      if (json) console.log(JSON.stringify({ bench: 'browser_fps', what, fps, worstGapMs: r.worstGap, envStepsPerSecond: sps, ...slots }));
+      else console.log(`browser fps, ${what.padEnd(44)}: ${fps.toFixed(1)} frames/s, longest frame gap ${r.worstGap.toFixed(0)} ms; all runs ${Math.round(sps).toLocaleString()} env steps/s (${slots.training} training at once)`);
+      return true;
+    } catch (e) {
+      if (e.message !== 'unresponsive') throw e;
+      if (json) console.log(JSON.stringify({ bench: 'browser_fps', what, fps: 0, unresponsive: true }));
+      else console.log(`browser fps, ${what.padEnd(44)}: the page did not answer within a minute`);
+      return false;
+    }
   };
   // PARALLEL=2,3 adds the sweep with that many training at once.
   const extra = (process.env.PARALLEL ?? '').split(',').filter(Boolean).map((n) => [`?parallel=${n}`, `${n} at once (?parallel=${n})`]);
@@ -129,9 +140,16 @@ if (process.argv.includes('--fps')) {
       await page.click('#start');
       await measure('one PPO run training');
       await page.click('#stop');
+      // Tuned A2C: its 128-step iterations bring new episodes to the chart on every frame.
+      await page.selectOption('#algo', 'a2c');
+      await page.click('#start');
+      await measure('one A2C run training');
+      await page.evaluate(() => document.getElementById('forget').click()); // stopped and deleted, so the sweep below has its six
+      await page.selectOption('#algo', 'ppo');
     }
     await page.click('#sweep');
-    await measure(`the λ sweep (6 runs) training, ${how}`);
+    // An unresponsive page is left as it is (the browser closes below).
+    if (!(await measure(`the λ sweep (6 runs) training, ${how}`))) break;
     await page.click('#stop');
   }
   await ctx.close();

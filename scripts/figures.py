@@ -168,7 +168,7 @@ def render_tables(d):
         if any(v for v in sps):
             beside = "all runs together: " + " / ".join(fmt(v) if v else "–" for v in sps) + " env steps/s; " + beside
         when = f" ({fps[0]['measured']})" if fps[0].get("measured") else ""
-        out.append("| page frame rate" + when + ": " + " / ".join(x["what"] for x in fps) + " | " + " / ".join(f"{x['fps']:.1f}" for x in fps) + f" fps | {beside} |")
+        out.append("| page frame rate" + when + ": " + " / ".join(x["what"] for x in fps) + " | " + " / ".join("no answer in a minute" if x.get("unresponsive") else f"{x['fps']:.1f}" for x in fps) + f" fps | {beside} |")
     return "\n".join(out)
 
 

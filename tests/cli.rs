@@ -213,6 +213,22 @@ fn report_quick_runs_the_whole_pipeline_and_resumes() {
     assert!(o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(err.matches("(already done)").count(), planned, "{err}");
+    // A part not asked for whose stored runs are of other settings (as after a preset changes)
+    // is left out and named, and not run again behind `--only`: its file stays as it was.
+    let stale = runs.join("ppo-tuned-hardcore").join("lambda=0.95").join("seed1").join("result.json");
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&stale).unwrap()).unwrap();
+    let config = v["config"].as_str().unwrap().to_string();
+    v["config"] = serde_json::json!(config.replace("\"epochs\":4", "\"epochs\":5"));
+    assert_ne!(v["config"].as_str().unwrap(), config, "{config}");
+    let before = v.to_string();
+    std::fs::write(&stale, &before).unwrap();
+    let only = [&args[..], &["--only", "q-learning"]].concat();
+    let o = wl(&only);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("report: ppo-tuned-hardcore is left out") && err.contains("`--only hardcore`"), "{err}");
+    assert_eq!(std::fs::read_to_string(&stale).unwrap(), before, "the stale run was run again");
+    assert!(!std::fs::read_to_string(&out).unwrap().contains("ppo (hardcore)"));
     let _ = std::fs::remove_dir_all(&runs);
     let _ = std::fs::remove_dir_all(&doc);
 }

@@ -18,6 +18,11 @@ const MAX_RUNS = COLOURS.length;
  * workers on two cores); one resuming a checkpoint replays its envs' episodes first. */
 const WATCHDOG_MS = 30000;
 const RESUME_WATCHDOG_MS = 120000;
+/** New episodes redraw the chart at most this often. Redrawn on every frame, its canvas cost the
+ * page its frame rate on a software-rasterised 2-core host (one tuned A2C run: 9 fps, one tuned
+ * PPO run: 21; at this cadence 44 and 41: docs/browser/README.md, *The chart's redraws*); what
+ * the user does (selecting a run, the x mode) still redraws it at once. */
+const CHART_MS = 250;
 let lastId = 0;
 /** Run ids are creation times, so stored runs sort oldest first. */
 const newId = () => (lastId = Math.max(Date.now(), lastId + 1));
@@ -39,6 +44,8 @@ export class Runs {
   /** Whether the runs table is out of date, and when it was last rebuilt (ms). */
   #statsDirty = true;
   #statsAt = 0;
+  #newEpisodes = false;
+  #chartAt = 0;
   #scheduler;
   #onLens;
   #onPick;
@@ -301,8 +308,13 @@ export class Runs {
   /** Marks the chart for a redraw (e.g. a new x mode). */
   replot() { this.#plot.dirty = true; }
 
-  /** Per animation frame: the chart if it changed, and the runs table at most twice a second, so a click on a row is not lost. */
+  /** Per animation frame: the chart if it changed (for new episodes, at most every CHART_MS), and the runs table at most twice a second, so a click on a row is not lost. */
   draw(now, xMode) {
+    if (this.#newEpisodes && now - this.#chartAt >= CHART_MS) {
+      this.#plot.dirty = true;
+      this.#newEpisodes = false;
+    }
+    if (this.#plot.dirty) this.#chartAt = now;
     this.#plot.draw(xMode);
     const before = this.#scheduler.active;
     this.#scheduler.tick(now, this.#runs);
@@ -380,7 +392,7 @@ export class Runs {
       run.lens = m.lens;
       if (run === this.#selected) this.#onLens(run);
     }
-    this.#plot.dirty = true;
+    this.#newEpisodes = true;
     this.#statsDirty = true;
   }
 

@@ -17,7 +17,7 @@ use serde_json::json;
 use walker_lab::algo::{Algo, AlgoConfig, Preset, STUDY_ALPHAS, STUDY_LAMBDAS};
 use walker_lab::env::{EnvConfig, Randomization};
 
-use super::batch::{planned, run_groups, Batch, Job, SweepRun, CHECKPOINT_SECONDS};
+use super::batch::{self, planned, run_groups, Batch, Job, SweepRun, CHECKPOINT_SECONDS};
 use super::batch_outputs::write_outputs;
 use super::gymnasium::{self, GymScore};
 use super::run::{Budget, TEST_SEEDS};
@@ -214,34 +214,44 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
     let wanted = |e: &Experiment| a.only.as_ref().is_none_or(|o| o.iter().any(|p| p == e.part));
     let plan = plan(&a)?;
     let total: usize = plan.iter().filter(|(e, _)| wanted(e)).map(|(_, j)| j.len()).sum();
-    // A part not asked for still enters the report if its runs are already there.
-    let plan: Vec<(Experiment, Vec<Job>)> = plan
-        .into_iter()
-        .filter(|(e, jobs)| wanted(e) || jobs.iter().all(|j| j.dir.join("result.json").exists()))
-        .collect();
-    let batches: Vec<Batch> = plan
-        .iter()
-        .map(|(e, _)| {
-            let mut env = if e.hardcore { EnvConfig::hardcore() } else { EnvConfig::default() };
-            env.physics.randomize = e.randomize.clone();
-            Batch {
-                env,
-                preset: e.preset,
-                budget: e.budget,
-                eval_every: e.eval_every,
-                eval_episodes,
-                test_first_seed: e.test_first_seed,
-                param: e.param,
-                json: false,
-                // Kept small enough to commit: no per-iteration metrics; policies only for the
-                // tuned runs, whose best policy may be shipped.
-                metrics: false,
-                policies: e.preset == Preset::Tuned,
-                checkpoint_every: 0,
-                checkpoint_seconds: CHECKPOINT_SECONDS,
-            }
-        })
-        .collect();
+    let batch_of = |e: &Experiment| {
+        let mut env = if e.hardcore { EnvConfig::hardcore() } else { EnvConfig::default() };
+        env.physics.randomize = e.randomize.clone();
+        Batch {
+            env,
+            preset: e.preset,
+            budget: e.budget,
+            eval_every: e.eval_every,
+            eval_episodes,
+            test_first_seed: e.test_first_seed,
+            param: e.param,
+            json: false,
+            // Kept small enough to commit: no per-iteration metrics; policies only for the
+            // tuned runs, whose best policy may be shipped.
+            metrics: false,
+            policies: e.preset == Preset::Tuned,
+            checkpoint_every: 0,
+            checkpoint_seconds: CHECKPOINT_SECONDS,
+        }
+    };
+    // A part not asked for still enters the report if every one of its runs is already there,
+    // of the same settings. One whose stored runs are of other settings (a preset changed since)
+    // is left out and named, not run again behind the caller's `--only`.
+    let mut kept = Vec::new();
+    for (e, jobs) in plan {
+        let batch = batch_of(&e);
+        let finished = |j: &Job| batch::state(&j.planned(&batch), &j.dir) == batch::RunState::Finished;
+        if wanted(&e) || jobs.iter().all(finished) {
+            kept.push((e, jobs, batch));
+        } else if jobs.iter().any(|j| j.dir.join("result.json").exists()) {
+            eprintln!(
+                "report: {} is left out: its stored runs are not all of the current settings (`--only {}` runs them again)",
+                e.name, e.part
+            );
+        }
+    }
+    let (plan, batches): (Vec<(Experiment, Vec<Job>)>, Vec<Batch>) =
+        kept.into_iter().map(|(e, jobs, batch)| ((e, jobs), batch)).unzip();
     let groups: Vec<(&[Job], &Batch)> = plan.iter().zip(&batches).map(|((_, j), b)| (j.as_slice(), b)).collect();
     if let Some(file) = &a.plan {
         let asked: Vec<(&[Job], &Batch)> =
