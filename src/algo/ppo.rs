@@ -14,10 +14,11 @@
 //! orthogonal init, per-minibatch advantage normalisation, gradient norm 0.5, 64-64 tanh
 //! networks. Three changes from those settings make it solve (`docs/LEARNING.md`, *Solving*):
 //! γ 0.99 instead of 0.999, a tanh on the mean (bounded actions, so the torque cost has a
-//! gradient), and log-std starting at −1 instead of 0. Two more make it solve Gymnasium's own
-//! env too, and sooner: the shared hip cost (`Settings::tuned`), and 4 epochs of minibatch 256
-//! instead of 10. On 30 fresh seeds it held both test blocks on 20 and within 120 s on 18
-//! (`docs/solve/README.md`, *PPO with 64-64 networks, 4 epochs and the hip cost*). Until
+//! gradient), and log-std starting at −1 instead of 0. And as screened on fresh seeds against
+//! tuned A2C (the changes together, not one by one): the shared hip cost (`Settings::tuned`) and
+//! 4 epochs of minibatch 256 instead of 10. On 30 fresh seeds it held both test blocks, in our
+//! port and in Gymnasium's env, on 20 and within 120 s on 18 (`docs/solve/README.md`, *PPO with
+//! 64-64 networks, 4 epochs and the hip cost*). Until
 //! 2026-12-24 the preset had 128-128 networks, 10 epochs and no cost: it solved our port on 4 of
 //! 5 fresh seeds and Gymnasium's env on none; `{"epochs":10,"actor":{"hidden":[128,128]},
 //! "critic":{"hidden":[128,128]},"hip_limit_penalty":null}` gives it back.
