@@ -19,9 +19,9 @@ const MAX_RUNS = COLOURS.length;
 const WATCHDOG_MS = 30000;
 const RESUME_WATCHDOG_MS = 120000;
 /** New episodes redraw the chart at most this often. Redrawn on every frame, its canvas cost the
- * page its frame rate on a software-rasterised 2-core host (one tuned A2C run: 9 fps, one tuned
- * PPO run: 21; at this cadence 44 and 41: docs/browser/README.md, *The chart's redraws*); what
- * the user does (selecting a run, the x mode) still redraws it at once. */
+ * page its frame rate on a software-rasterised 2-core host (`bench_browser.mjs --fps`: one tuned
+ * A2C run 9.3 fps, one tuned PPO run 25.0; at this cadence 26.8 and 30.9: docs/browser/README.md,
+ * *The chart's redraws*); what the user does (selecting a run, the x mode) still redraws it at once. */
 const CHART_MS = 250;
 let lastId = 0;
 /** Run ids are creation times, so stored runs sort oldest first. */
