@@ -76,6 +76,8 @@ step "Node: the page's saved-run record (www/store.js) reads back as written"
 # www/ is ES modules without a package.json of its own (the site ships none): the flag quiets
 # Node's note that it had to look.
 node --disable-warning=MODULE_TYPELESS_PACKAGE_JSON tests/node/store.mjs
+step "Node: the page's redraw throttle (www/throttle.js) runs marked work at most once per interval"
+node --disable-warning=MODULE_TYPELESS_PACKAGE_JSON tests/node/throttle.mjs
 step "Node: a checkpoint from the native CLI resumes in the wasm build to the same bits"
 node tests/node/checkpoint.mjs target/pkg-node target/debug/walker-lab
 step "Node: a run's envs shared across worker threads over SharedArrayBuffers give the bits of one"

@@ -12,6 +12,7 @@ import { checkRecord, episodesOf, recordOf, rowFields } from './store.js';
 import { tableHtml, label, download } from './table.js';
 import { Scheduler } from './scheduler.js';
 import { EVAL_STOP, noteEvaluation } from './evaluation.js';
+import { Throttle } from './throttle.js';
 
 const MAX_RUNS = COLOURS.length;
 /** A running worker silent this long is taken for crashed (a slice takes seconds even with six
@@ -23,6 +24,8 @@ const RESUME_WATCHDOG_MS = 120000;
  * A2C run 9.3 fps, one tuned PPO run 25.0; at this cadence 26.8 and 30.9: docs/browser/README.md,
  * *The chart's redraws*); what the user does (selecting a run, the x mode) still redraws it at once. */
 const CHART_MS = 250;
+/** The runs table is rebuilt at most this often, so that a click on a row is not lost. */
+const TABLE_MS = 500;
 let lastId = 0;
 /** Run ids are creation times, so stored runs sort oldest first. */
 const newId = () => (lastId = Math.max(Date.now(), lastId + 1));
@@ -41,11 +44,9 @@ export class Runs {
   /** How many workers share each new run's envs (www/isolation.js's `workersPerRun`). */
   workers = 1;
   #note;
-  /** Whether the runs table is out of date, and when it was last rebuilt (ms). */
-  #statsDirty = true;
-  #statsAt = 0;
-  #newEpisodes = false;
-  #chartAt = 0;
+  /** The runs table's rebuilds, and the chart's redraws for new episodes. */
+  #stats = new Throttle(TABLE_MS);
+  #newEpisodes = new Throttle(CHART_MS);
   #scheduler;
   #onLens;
   #onPick;
@@ -105,6 +106,7 @@ export class Runs {
     this.#onWatch();
     this.#onLens(run);
     this.#updateStats();
+    this.#stats.done(performance.now());
   }
 
   /** Starts a run of `cfg` ({ algo, preset, overrides, seed, hardcore, evaluate }) in a new worker and selects it; null if six are running. */
@@ -188,7 +190,7 @@ export class Runs {
     Object.assign(run, rowFields(rec.row));
     run.saved = rec;
     this.#plot.dirty = true;
-    this.#statsDirty = true;
+    this.#stats.mark();
   }
 
   /** A crashed run, again from its last saved checkpoint (or from the start if it had none). */
@@ -212,7 +214,7 @@ export class Runs {
     run.worker = null;
     this.#scheduler.tick(null, this.#runs);
     this.#report.error(`${run.series.label}: crashed: ${message}`);
-    this.#statsDirty = true;
+    this.#stats.mark();
   }
 
   /** Saves `run` with its worker's `checkpoint`: the record a reload or a restart goes back to. */
@@ -236,7 +238,7 @@ export class Runs {
         this.#report.error(`storage is full: ${run.series.label} is not saved`);
       } else this.#report.error(`${run.series.label}: not saved: ${e?.message ?? e}`);
     }
-    this.#statsDirty = true;
+    this.#stats.mark();
   }
 
   /** Stops every run and deletes every saved run and checkpoint: the page as on a first visit. */
@@ -308,27 +310,22 @@ export class Runs {
   /** Marks the chart for a redraw (e.g. a new x mode). */
   replot() { this.#plot.dirty = true; }
 
-  /** Per animation frame: the chart if it changed (for new episodes, at most every CHART_MS), and the runs table at most twice a second, so a click on a row is not lost. */
+  /** Per animation frame: the chart if it changed (for new episodes, at most every CHART_MS), and the runs table at most every TABLE_MS. */
   draw(now, xMode) {
-    if (this.#newEpisodes && now - this.#chartAt >= CHART_MS) {
-      this.#plot.dirty = true;
-      this.#newEpisodes = false;
-    }
-    if (this.#plot.dirty) this.#chartAt = now;
+    // A redraw the user asked for shows the new episodes too, and restarts their wait.
+    if (this.#newEpisodes.take(now)) this.#plot.dirty = true;
+    else if (this.#plot.dirty) this.#newEpisodes.done(now);
     this.#plot.draw(xMode);
     const before = this.#scheduler.active;
     this.#scheduler.tick(now, this.#runs);
-    if (this.#scheduler.active !== before) this.#statsDirty = true;
+    if (this.#scheduler.active !== before) this.#stats.mark();
     for (const r of this.#runs) {
       const limit = r.resuming ? RESUME_WATCHDOG_MS : WATCHDOG_MS;
       if (r.worker && !r.paused && !r.held && !r.diverged && performance.now() - r.lastMessageAt > limit) {
         this.#crash(r, `its worker stopped answering for ${limit / 1000} s`);
       }
     }
-    if (this.#statsDirty && now - this.#statsAt > 500) {
-      this.#updateStats();
-      this.#statsAt = now;
-    }
+    if (this.#stats.take(now)) this.#updateStats();
   }
 
   #onMessage(run, m) {
@@ -342,7 +339,7 @@ export class Runs {
       run.steps = m.globalStep;
       run.iteration = m.iteration;
       [run.workers, run.workersNote] = [m.workers, m.workersNote];
-      this.#statsDirty = true;
+      this.#stats.mark();
       if (run === this.#selected) this.select(run);
     } else if (m.type === 'paused' || m.type === 'held') {
       if (m.checkpoint) this.#save(run, m.checkpoint);
@@ -361,7 +358,7 @@ export class Runs {
       run.diverged = m.message.split(':')[0];
       this.#report.error(`${run.series.label}: ${m.message}`);
       this.#save(run, null);
-      this.#statsDirty = true;
+      this.#stats.mark();
     } else if (m.type === 'error' && m.where === 'start' && run.resuming) {
       // A saved checkpoint the trainer refuses (corrupt, or from another build's format): the
       // curve stays, and the run can only start again from the beginning.
@@ -392,12 +389,11 @@ export class Runs {
       run.lens = m.lens;
       if (run === this.#selected) this.#onLens(run);
     }
-    this.#newEpisodes = true;
-    this.#statsDirty = true;
+    this.#newEpisodes.mark();
+    this.#stats.mark();
   }
 
   #updateStats() {
-    this.#statsDirty = false;
     this.#table.innerHTML = tableHtml(this.#runs, this.#selected, this.#scheduler);
   }
 }
