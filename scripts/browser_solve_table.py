@@ -13,6 +13,7 @@ import glob
 import json
 import os
 import re
+import signal
 import statistics
 import sys
 
@@ -67,4 +68,5 @@ def main(args):
 
 
 if __name__ == "__main__":
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # a table piped to `head` ends quietly
     main(sys.argv[1:])

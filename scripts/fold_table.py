@@ -16,6 +16,7 @@ first (cargo). Writes OUT/table.md and OUT/table.json.
 import concurrent.futures
 import json
 import os
+import signal
 import statistics
 import subprocess
 import sys
@@ -115,4 +116,5 @@ def main():
 
 
 if __name__ == "__main__":
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # a table piped to `head` ends quietly
     main()

@@ -19,6 +19,7 @@ forward's work) of both per sample, once for A2C and `epochs` times for PPO.
 import json
 import os
 import shutil
+import signal
 import statistics
 import sys
 
@@ -133,4 +134,5 @@ def main():
                   f"in Gymnasium (median loss {statistics.median(xs):.1f})")
 
 if __name__ == "__main__":
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # a table piped to `head` ends quietly
     main()

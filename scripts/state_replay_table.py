@@ -15,6 +15,7 @@ Writes OUT/table.md and OUT/table.json; the recordings (several MB each) stay in
 import argparse
 import json
 import os
+import signal
 import subprocess
 import sys
 
@@ -126,4 +127,5 @@ def main():
 
 
 if __name__ == "__main__":
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # a table piped to `head` ends quietly
     main()
