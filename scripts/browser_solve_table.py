@@ -13,9 +13,11 @@ import glob
 import json
 import os
 import re
-import signal
 import statistics
 import sys
+
+from table_io import quiet_pipe
+
 
 def native_summary(native_dir, algo, seed):
     """NATIVE_DIR/ALGO-tuned-SEED/summary.json, or else the only ALGO-tuned-*-SEED run there."""
@@ -68,5 +70,5 @@ def main(args):
 
 
 if __name__ == "__main__":
-    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # a table piped to `head` ends quietly
+    quiet_pipe()
     main(sys.argv[1:])

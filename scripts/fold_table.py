@@ -16,13 +16,13 @@ first (cargo). Writes OUT/table.md and OUT/table.json.
 import concurrent.futures
 import json
 import os
-import signal
 import statistics
 import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from gait_speed_table import ROOT, checked_args, stored_policies, table_args  # noqa: E402
+from table_io import quiet_pipe, write_table  # noqa: E402
 
 EXAMPLE = os.path.join(ROOT, "target", "release", "examples", "limit_arrivals")
 FAMILIES = [("no limit cost", lambda c: "hip_limit_penalty" not in c and "knee_limit_penalty" not in c),
@@ -110,11 +110,9 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     with open(os.path.join(a.out, "table.json"), "w", encoding="utf-8") as f:
         json.dump(table, f, indent=1)
-    with open(os.path.join(a.out, "table.md"), "w", encoding="utf-8") as f:
-        f.write("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    write_table(a.out, lines)
 
 
 if __name__ == "__main__":
-    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # a table piped to `head` ends quietly
+    quiet_pipe()
     main()

@@ -16,12 +16,12 @@ import concurrent.futures
 import glob
 import json
 import os
-import signal
 import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from solve_runs import gymnasium_solved  # noqa: E402
+from table_io import quiet_pipe, write_table  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 WL = os.path.join(ROOT, "target", "release", "walker-lab")
@@ -151,11 +151,9 @@ def main():
         lines.append(f"| {r['run'].removeprefix('docs/solve/')} | {json.dumps(r['costs']) if r['costs'] else '–'} | "
                      f"{p['mean']:.1f} / {p['mean_length']:.0f} / {p['mean_final_x']:.1f} | "
                      f"{r['test_gymnasium_mean']:.1f}{fell} |")
-    with open(os.path.join(a.out, "table.md"), "w", encoding="utf-8") as f:
-        f.write("\n".join(lines) + "\n")
-    print("\n".join(lines[: 2 * (len(EDGES) + 5)]))
+    write_table(a.out, lines, shown=2 * (len(EDGES) + 5))
 
 
 if __name__ == "__main__":
-    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # a table piped to `head` ends quietly
+    quiet_pipe()
     main()

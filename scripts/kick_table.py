@@ -21,11 +21,11 @@ import argparse
 import concurrent.futures
 import json
 import os
-import signal
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from gait_speed_table import ROOT, checked_args, port_gait, stored_policies, table_args  # noqa: E402
+from table_io import quiet_pipe, write_table  # noqa: E402
 
 # Share of kicked development episodes fallen: the bins' lower edges.
 EDGES = [0.0, 0.02, 0.06, 0.12, 0.25]
@@ -182,11 +182,9 @@ def main():
         fell = "" if r["test_gymnasium_fell"] is None else f", {100 * r['test_gymnasium_fell']:.0f}%"
         lines.append(f"| {r['run'].removeprefix('docs/solve/')} | {json.dumps(r['costs']) if r['costs'] else '–'} | "
                      f"{cells} | {r['test_gymnasium_mean']:.1f}{fell} |")
-    with open(os.path.join(a.out, "table.md"), "w", encoding="utf-8") as f:
-        f.write("\n".join(lines) + "\n")
-    print("\n".join(lines[: 2 + len(kicks) * (len(EDGES) + 5)]))
+    write_table(a.out, lines, shown=2 + len(kicks) * (len(EDGES) + 5))
 
 
 if __name__ == "__main__":
-    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # a table piped to `head` ends quietly
+    quiet_pipe()
     main()

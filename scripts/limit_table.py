@@ -16,13 +16,13 @@ import argparse
 import concurrent.futures
 import json
 import os
-import signal
 import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gymnasium_eval  # noqa: E402
 from gait_speed_table import ROOT, WL, checked_args, stored_policies  # noqa: E402
+from table_io import quiet_pipe, write_table  # noqa: E402
 
 # Box2D's joint limits (Gymnasium's bipedal_walker.py) and the margin that counts as at a limit
 # (`env::episodes::AT_LIMIT`); observation slots of the hip angles and the knee angles (+1).
@@ -115,11 +115,9 @@ def main():
               f"≥ {t}% of the steps in our port, {counts['leans']['runs']}, of which "
               f"{counts['leans']['solved_gymnasium']} solved Gymnasium's test block; the others, "
               f"{counts['free']['runs']}, of which {counts['free']['solved_gymnasium']}."]
-    with open(os.path.join(a.out, "table.md"), "w", encoding="utf-8") as f:
-        f.write("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    write_table(a.out, lines)
 
 
 if __name__ == "__main__":
-    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # a table piped to `head` ends quietly
+    quiet_pipe()
     main()

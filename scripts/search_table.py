@@ -19,9 +19,10 @@ forward's work) of both per sample, once for A2C and `epochs` times for PPO.
 import json
 import os
 import shutil
-import signal
 import statistics
 import sys
+
+from table_io import quiet_pipe
 
 
 def dense_macs(net, inputs, outputs):
@@ -134,5 +135,5 @@ def main():
                   f"in Gymnasium (median loss {statistics.median(xs):.1f})")
 
 if __name__ == "__main__":
-    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # a table piped to `head` ends quietly
+    quiet_pipe()
     main()

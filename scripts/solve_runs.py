@@ -17,9 +17,11 @@ import glob
 import json
 import math
 import os
-import signal
 import statistics
 import sys
+
+from table_io import quiet_pipe
+
 
 # The budget for a solve, from pressing start to the solving policy.
 BUDGET_SECONDS = 120.0
@@ -101,7 +103,7 @@ def pool(dirs):
 
 
 def main():
-    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `solve_runs.py ... | head` ends quietly
+    quiet_pipe()
     if len(sys.argv) < 2 or sys.argv[1].startswith("-"):
         sys.exit("usage: python3 scripts/solve_runs.py DIR...")
     runs = pool(sys.argv[1:])

@@ -15,11 +15,11 @@ Writes OUT/table.md and OUT/table.json; the recordings (several MB each) stay in
 import argparse
 import json
 import os
-import signal
 import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from table_io import quiet_pipe, write_table  # noqa: E402
 import gymnasium_eval  # noqa: E402
 import gymnasium_states  # noqa: E402
 
@@ -121,11 +121,9 @@ def main():
         per = " / ".join(f"{w:.3f}" for w in r["hull_w_per_policy"])
         lines.append(f"| {r['setting']} | {r['hull_vx']:.4f} | {r['hull_vy']:.4f} | {r['hull_w']:.4f} | "
                      f"{r['joint_speed']:.4f} | {r['joint_angle']:.5f} | {per} |")
-    with open(os.path.join(a.out, "table.md"), "w", encoding="utf-8") as f:
-        f.write("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    write_table(a.out, lines)
 
 
 if __name__ == "__main__":
-    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # a table piped to `head` ends quietly
+    quiet_pipe()
     main()

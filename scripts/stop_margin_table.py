@@ -12,11 +12,11 @@ import argparse
 import glob
 import json
 import os
-import signal
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from solve_runs import read_run  # noqa: E402
+from table_io import quiet_pipe  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -66,5 +66,5 @@ def main():
 
 
 if __name__ == "__main__":
-    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # a table piped to `head` ends quietly
+    quiet_pipe()
     main()

@@ -1,7 +1,8 @@
 """The table scripts over stored runs take Gymnasium's verdict from the scorer's own file, not from a
 restated threshold: `solve_runs.gymnasium_solved`, `gait_speed_table.stored_policies` (which
 `fold_table.py`, `kick_table.py` and `limit_table.py` read their policies through) and
-`stop_margin_table.stops`, on run folders made here. No env is stepped and no package is needed:
+`stop_margin_table.stops`, on run folders made here; and `table_io.write_table`, which they write
+their tables with. No env is stepped and no package is needed:
 `python3 tests/scripts/tables_test.py`."""
 
 import contextlib
@@ -16,6 +17,7 @@ sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import gait_speed_table  # noqa: E402
 import solve_runs  # noqa: E402
 import stop_margin_table  # noqa: E402
+import table_io  # noqa: E402
 
 
 def make_run(d, weights, gym, ours_mean=305.0, ours_solved=True):
@@ -73,6 +75,13 @@ def main():
         rows = stop_margin_table.stops([run("short"), run("held"), run("portmiss"), run("nofile")])
         assert [(r["port_missed"], r["gymnasium_missed"]) for r in rows] == [(False, True), (False, False), (True, False)], rows
         assert [r["test_gymnasium"] for r in rows] == [309.0, 301.0, 304.0], rows
+
+        # A table lands whole in OUT/table.md (OUT made), and the first `shown` lines are printed.
+        out = os.path.join(t, "tables", "x")
+        with contextlib.redirect_stdout(io.StringIO()) as printed:
+            table_io.write_table(out, ["| a |", "|---|", "| 1 |"], shown=2)
+        assert open(os.path.join(out, "table.md"), encoding="utf-8").read() == "| a |\n|---|\n| 1 |\n"
+        assert printed.getvalue() == "| a |\n|---|\n", printed.getvalue()
     print("tables: ok")
 
 
