@@ -160,10 +160,13 @@ pub fn print_run(run: &PlannedRun, r: &SweepRun, resumed: bool, json: bool) {
     }
 }
 
+/// The file in a run's folder that holds its finished result (and the settings it ran with).
+pub const RESULT_FILE: &str = "result.json";
+
 /// The finished run stored in `dir` (its `result.json`), if there is one; an unreadable file is
 /// an error naming it.
 pub fn read_result(dir: &Path) -> Result<Option<SweepRun>, String> {
-    let file = dir.join("result.json");
+    let file = dir.join(RESULT_FILE);
     match fs::read_to_string(&file) {
         Ok(text) => {
             serde_json::from_str::<Stored>(&text).map(|s| Some(s.run)).map_err(|e| format!("{}: {e}", file.display()))
@@ -218,7 +221,7 @@ pub enum RunState {
 
 /// The stored result of `run` in `dir`, if it finished there with the same settings.
 fn finished(run: &PlannedRun, dir: &Path) -> Option<SweepRun> {
-    let text = fs::read_to_string(dir.join("result.json")).ok()?;
+    let text = fs::read_to_string(dir.join(RESULT_FILE)).ok()?;
     serde_json::from_str::<Stored>(&text).ok().filter(|s| s.is_of(run)).map(|s| s.run)
 }
 
@@ -244,7 +247,7 @@ fn run_in(run: &PlannedRun, dir: &Path, threads: usize) -> Result<(SweepRun, boo
     if let Some(stored) = finished(run, dir) {
         return Ok((stored, true));
     }
-    let result_file = dir.join("result.json");
+    let result_file = dir.join(RESULT_FILE);
     fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let checkpoint = dir.join(checkpointing::FILE);
     let opts = RunOptions {

@@ -243,7 +243,7 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
         let finished = |j: &Job| batch::state(&j.planned(&batch), &j.dir) == batch::RunState::Finished;
         if wanted(&e) || jobs.iter().all(finished) {
             kept.push((e, jobs, batch));
-        } else if jobs.iter().any(|j| j.dir.join("result.json").exists()) {
+        } else if jobs.iter().any(|j| j.dir.join(batch::RESULT_FILE).exists()) {
             eprintln!(
                 "report: {} is left out: its stored runs are not all of the current settings (`--only {}` runs them again)",
                 e.name, e.part
