@@ -15,22 +15,16 @@
 // then one A2C run, and with the study's λ sweep (six runs) training in the page's turns and all at once
 // (?parallel=6), with the env steps per second of all runs together beside each.
 // Usage (with the page served): node scripts/bench_browser.mjs http://127.0.0.1:8080/ [seconds] [--json] [--plot]
-import { chromium } from 'playwright-core';
-import fs from 'node:fs';
-import os from 'node:os';
-import path from 'node:path';
+import { WEBGPU_FLAGS, dropProfile, launch, newProfile } from './chromium.mjs';
 
 const argv = process.argv.slice(2).filter((a) => !a.startsWith('--'));
 const json = process.argv.includes('--json');
 const [url = 'http://127.0.0.1:8080/', seconds = '20'] = argv;
-const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
-  '--disable-sync', '--disable-quic', '--enable-unsafe-webgpu', '--enable-features=Vulkan', '--use-vulkan=swiftshader', '--use-angle=swiftshader'];
 // RENDERER=canvas2d (or webgl2) forces the viewer's renderer: with a software GPU (SwiftShader)
 // the viewer's drawing competes with the worker for this machine's two cores.
 const renderer = process.env.RENDERER ? `&renderer=${process.env.RENDERER}` : '';
-const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-bench-'));
-const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args });
-await ctx.addInitScript(() => localStorage.setItem('walkerLab.tour', 'done')); // the tour stays closed
+const dir = newProfile('bench');
+const ctx = await launch(dir, { flags: WEBGPU_FLAGS });
 const page = ctx.pages()[0] ?? (await ctx.newPage());
 if (process.argv.includes('--milestones')) {
   const [algo = 'ppo', limit = '1800'] = argv.slice(1);
@@ -54,7 +48,7 @@ if (process.argv.includes('--milestones')) {
   }
   if (found.length < marks.length) console.log(`browser ${algo} tuned: mean > ${marks[found.length]} not reached within ${limit} s`);
   await ctx.close();
-  fs.rmSync(dir, { recursive: true, force: true });
+  dropProfile(dir);
   process.exit(0);
 }
 if (process.argv.includes('--solve')) {
@@ -81,7 +75,7 @@ if (process.argv.includes('--solve')) {
     await page.waitForFunction(() => window.walkerLab.runs === 0);
   }
   await ctx.close();
-  fs.rmSync(dir, { recursive: true, force: true });
+  dropProfile(dir);
   process.exit(0);
 }
 if (process.argv.includes('--first-frame')) {
@@ -98,7 +92,7 @@ if (process.argv.includes('--first-frame')) {
   if (json) console.log(JSON.stringify({ bench: 'browser_first_frame', renderer: renderer_, ms, all: times }));
   else console.log(`browser first frame (${renderer_}): ${ms.toFixed(0)} ms after navigation (best of ${times.map((t) => t.toFixed(0)).join(', ')})`);
   await ctx.close();
-  fs.rmSync(dir, { recursive: true, force: true });
+  dropProfile(dir);
   process.exit(0);
 }
 if (process.argv.includes('--fps')) {
@@ -153,7 +147,7 @@ if (process.argv.includes('--fps')) {
     await page.click('#stop');
   }
   await ctx.close();
-  fs.rmSync(dir, { recursive: true, force: true });
+  dropProfile(dir);
   process.exit(0);
 }
 if (process.argv.includes('--plot')) {
@@ -192,7 +186,7 @@ if (process.argv.includes('--plot')) {
     for (const m of ['steps', 'episodes', 'iterations']) console.log(`  redraw, x = ${m.padEnd(10)}: median ${r[m].median.toFixed(1)} ms, worst ${r[m].max.toFixed(1)} ms (30 redraws after a warm-up)`);
   }
   await ctx.close();
-  fs.rmSync(dir, { recursive: true, force: true });
+  dropProfile(dir);
   process.exit(0);
 }
 const ALGOS = (process.env.ALGOS ?? 'q-learning,a2c,ppo').split(',');
@@ -213,4 +207,4 @@ for (const algo of ALGOS) {
   }
 }
 await ctx.close();
-fs.rmSync(dir, { recursive: true, force: true });
+dropProfile(dir);

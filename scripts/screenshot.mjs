@@ -3,17 +3,11 @@
 // the λ lens on the selected run, the study's findings, the shipped walker playing. Usage (with the page served, e.g.
 // by scripts/serve.sh):
 //   node scripts/screenshot.mjs http://127.0.0.1:8080/ docs/screenshot.png [seconds]
-import { chromium } from 'playwright-core';
-import fs from 'node:fs';
-import os from 'node:os';
-import path from 'node:path';
+import { dropProfile, launch, newProfile } from './chromium.mjs';
 
 const [url = 'http://127.0.0.1:8080/', out = 'docs/screenshot.png', seconds = '40'] = process.argv.slice(2);
-const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
-  '--disable-sync', '--disable-quic'];
-const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-shot-'));
-const ctx = await chromium.launchPersistentContext(dir, { executablePath: '/usr/bin/chromium', args, viewport: { width: 1400, height: 900 } });
-await ctx.addInitScript(() => localStorage.setItem('walkerLab.tour', 'done')); // the tour stays closed
+const dir = newProfile('shot');
+const ctx = await launch(dir, { viewport: { width: 1400, height: 900 } });
 const page = ctx.pages()[0] ?? (await ctx.newPage());
 await page.goto(`${url}?algo=ppo&preset=paper&seed=1`);
 await page.waitForTimeout(1000);
@@ -21,5 +15,5 @@ await page.click('#sweep');
 await page.waitForTimeout(Number(seconds) * 1000);
 await page.screenshot({ path: out, fullPage: true });
 await ctx.close();
-fs.rmSync(dir, { recursive: true, force: true });
+dropProfile(dir);
 console.log(`wrote ${out}`);

@@ -8,11 +8,8 @@
 // also soaks the saving. Not part of CI, which runs `--minutes 2`: no crash, no page error, and
 // flat wasm memory (the page heap is reported; a leak shows only over the long run).
 // Usage (with the page served): node scripts/soak_browser.mjs http://127.0.0.1:8080/ [--minutes 30] [--json]
-import { chromium } from 'playwright-core';
+import { dropProfile, launch, newProfile } from './chromium.mjs';
 import assert from 'node:assert/strict';
-import fs from 'node:fs';
-import os from 'node:os';
-import path from 'node:path';
 
 const argv = process.argv.slice(2);
 const flag = (name, fallback) => {
@@ -27,11 +24,8 @@ const every = minutes >= 10 ? 60 : minutes * 6; // seconds between samples
 const warmup = Math.min(5, minutes / 3) * 60; // seconds
 const LIMIT = 0.1;
 
-const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
-  '--disable-sync', '--disable-quic', '--enable-precise-memory-info', '--js-flags=--expose-gc'];
-const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-soak-'));
-const ctx = await chromium.launchPersistentContext(dir, { executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args });
-await ctx.addInitScript(() => localStorage.setItem('walkerLab.tour', 'done')); // the tour stays closed
+const dir = newProfile('soak');
+const ctx = await launch(dir, { flags: ['--enable-precise-memory-info', '--js-flags=--expose-gc'] });
 const page = ctx.pages()[0] ?? (await ctx.newPage());
 const errors = [];
 page.on('pageerror', (e) => errors.push(String(e)));
@@ -102,5 +96,5 @@ try {
   for (const g of held) assert.ok(g.growth < LIMIT, `${g.figure} grew ${(100 * g.growth).toFixed(1)}% after the warm-up`);
 } finally {
   await ctx.close();
-  fs.rmSync(dir, { recursive: true, force: true });
+  dropProfile(dir);
 }

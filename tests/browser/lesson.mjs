@@ -7,30 +7,16 @@
 // run has its ghost, at most `slots` train at once and every run keeps progressing.
 // Every check runs and the failures are listed at the end.
 // Usage: node tests/browser/lesson.mjs http://127.0.0.1:PORT/
-import { chromium } from 'playwright-core';
-import fs from 'node:fs';
-import os from 'node:os';
-import path from 'node:path';
+import { dropProfile, launch, newProfile } from '../../scripts/chromium.mjs';
+import { checks } from './checks.mjs';
 
 const url = process.argv[2] ?? 'http://127.0.0.1:8080/';
-const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
-  '--disable-sync', '--disable-quic'];
-const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-lesson-'));
-const ctx = await chromium.launchPersistentContext(dir, { executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args, viewport: { width: 1280, height: 900 } });
+const dir = newProfile('lesson');
+const ctx = await launch(dir, { tour: true, viewport: { width: 1280, height: 900 } });
 const page = ctx.pages()[0] ?? (await ctx.newPage());
 const errors = [];
 page.on('pageerror', (e) => errors.push(String(e)));
-const failures = [];
-async function check(name, fn) {
-  try {
-    const said = await fn();
-    console.log(`lesson: ok: ${name}${said ? ` (${said})` : ''}`);
-  } catch (e) {
-    failures.push(name);
-    console.log(`lesson: FAILED: ${name}: ${e.message ?? e}`);
-  }
-}
-const fail = (message) => { throw new Error(message); };
+const { check, fail, finish } = checks('lesson');
 const lab = (fn, arg) => page.evaluate(fn, arg);
 const ready = () => page.waitForFunction(() => window.walkerLab && document.getElementById('view-status').textContent.startsWith('watching'), null, { timeout: 60000 });
 /** How many pixels of `canvasId` are within 12 of the CSS colour `hex`. */
@@ -184,10 +170,6 @@ try {
   await check('no page errors', () => { if (errors.length) fail(errors.join('; ')); });
 } finally {
   await ctx.close();
-  fs.rmSync(dir, { recursive: true, force: true });
+  dropProfile(dir);
 }
-if (failures.length) {
-  console.log(`lesson: ${failures.length} check(s) failed: ${failures.join('; ')}`);
-  process.exit(1);
-}
-console.log('lesson: all checks passed');
+finish();

@@ -8,35 +8,18 @@
 // PNG" downloads a PNG (magic bytes, drawn at 2×) and "SVG" an SVG that parses and names every
 // run. Every check runs and the failures are listed together at the end.
 // Usage: node tests/browser/look.mjs http://127.0.0.1:PORT/
-import { chromium } from 'playwright-core';
+import { dropProfile, launch, newProfile } from '../../scripts/chromium.mjs';
+import { checks } from './checks.mjs';
 import fs from 'node:fs';
-import os from 'node:os';
-import path from 'node:path';
 
 const url = process.argv[2] ?? 'http://127.0.0.1:8080/';
-// The launch flags of tests/browser/playground.mjs (from ../shared/TOOLCHAIN.md), its WebGL2 path.
-const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
-  '--disable-sync', '--disable-quic'];
-const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-look-'));
-const ctx = await chromium.launchPersistentContext(dir, {
-  executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args, viewport: { width: 1280, height: 720 }, acceptDownloads: true,
-});
-await ctx.addInitScript(() => localStorage.setItem('walkerLab.tour', 'done')); // the tour stays closed
+// The page's WebGL2 path, as tests/browser/playground.mjs's first run.
+const dir = newProfile('look');
+const ctx = await launch(dir, { viewport: { width: 1280, height: 720 }, acceptDownloads: true });
 const page = ctx.pages()[0] ?? (await ctx.newPage());
 const errors = [];
 page.on('pageerror', (e) => errors.push(String(e)));
-const failures = [];
-/** Runs one check; a failure is printed and kept, and the next check still runs. */
-async function check(name, fn) {
-  try {
-    const said = await fn();
-    console.log(`look: ok: ${name}${said ? ` (${said})` : ''}`);
-  } catch (e) {
-    failures.push(name);
-    console.log(`look: FAILED: ${name}: ${e.message ?? e}`);
-  }
-}
-const fail = (message) => { throw new Error(message); };
+const { check, fail, finish } = checks('look');
 /** Waits for two animation frames, so a change is drawn on the chart. */
 const frames = () => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
 
@@ -194,10 +177,6 @@ try {
   await check('no page errors', () => { if (errors.length) fail(errors.join('; ')); });
 } finally {
   await ctx.close();
-  fs.rmSync(dir, { recursive: true, force: true });
+  dropProfile(dir);
 }
-if (failures.length) {
-  console.log(`look: ${failures.length} check(s) failed: ${failures.join('; ')}`);
-  process.exit(1);
-}
-console.log('look: all checks passed');
+finish();

@@ -9,25 +9,18 @@
 // adapter and wgpu falls back to WebGL2 on SwiftShader) and `webgpu` (WebGPU on SwiftShader's
 // Vulkan); the page must report the path it drew with.
 // Usage: node tests/browser/playground.mjs http://127.0.0.1:PORT/ [webgl2|webgpu]
-import { chromium } from 'playwright-core';
+import { WEBGPU_FLAGS, dropProfile, launch, newProfile } from '../../scripts/chromium.mjs';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
-import os from 'node:os';
-import path from 'node:path';
 
 const url = process.argv[2] ?? 'http://127.0.0.1:8080/';
 const gpu = process.argv[3] ?? 'webgl2';
 const expected = { webgl2: 'WebGL2', webgpu: 'WebGPU' }[gpu];
 assert.ok(expected, `GPU path must be webgl2 or webgpu, got ${gpu}`);
-// Flags from ../shared/TOOLCHAIN.md; no --disable-gpu, which would leave no GPU path at all.
-const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
-  '--disable-sync', '--disable-quic'];
-if (gpu === 'webgpu') args.push('--enable-unsafe-webgpu', '--enable-features=Vulkan', '--use-vulkan=swiftshader', '--use-angle=swiftshader');
-const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-chromium-'));
-// The guided tour is tests/browser/lesson.mjs's; here it stays closed (as after a first visit).
-const noTour = (c) => c.addInitScript(() => localStorage.setItem('walkerLab.tour', 'done'));
-const launch = async () => { const c = await chromium.launchPersistentContext(dir, { executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args, viewport: { width: 1600, height: 900 } }); await noTour(c); return c; };
-let ctx = await launch();
+const dir = newProfile('chromium');
+// The same profile each time: a relaunch below is a browser restart, with the page's storage kept.
+const start = () => launch(dir, { flags: gpu === 'webgpu' ? WEBGPU_FLAGS : [], viewport: { width: 1600, height: 900 } });
+let ctx = await start();
 let page = ctx.pages()[0] ?? (await ctx.newPage());
 const errors = [];
 page.on('pageerror', (e) => errors.push(String(e)));
@@ -284,7 +277,7 @@ try {
   });
   const id = await page.evaluate(() => window.walkerLab.table[0].id);
   await ctx.close();
-  ctx = await launch();
+  ctx = await start();
   page = ctx.pages()[0] ?? (await ctx.newPage());
   page.on('pageerror', (e) => errors.push(String(e)));
   await page.goto(url);
@@ -300,5 +293,5 @@ try {
   console.log('browser tests ok');
 } finally {
   await ctx.close();
-  fs.rmSync(dir, { recursive: true, force: true });
+  dropProfile(dir);
 }

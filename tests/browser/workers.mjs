@@ -5,25 +5,19 @@
 // one reload and the run again shares its envs; by default a run asks for the cores less one; with `?isolate=0` the run trains on one worker
 // and its row says why.
 // Usage: node tests/browser/workers.mjs ISOLATING_URL PLAIN_URL
-import { chromium } from 'playwright-core';
+import { dropProfile, launch, newProfile } from '../../scripts/chromium.mjs';
 import assert from 'node:assert/strict';
-import fs from 'node:fs';
-import os from 'node:os';
-import path from 'node:path';
 
 const [isolating, plain] = [process.argv[2] ?? 'http://127.0.0.1:8080/', process.argv[3]];
 assert.ok(plain, 'usage: workers.mjs ISOLATING_URL PLAIN_URL');
-const args = ['--headless', '--no-sandbox', '--no-first-run', '--disable-background-networking', '--disable-component-update',
-  '--disable-sync', '--disable-quic'];
 const step = (s) => console.log(`workers: ${s}`);
 const RUN = 'algo=a2c&preset=tuned&seed=11&run=1';
 const EPISODES = 24;
 
 /** Opens `url` in a fresh browser profile; returns its page, the page's state once `ready` holds, and a closer. */
 async function open(url, ready) {
-  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'walker-lab-workers-'));
-  const ctx = await chromium.launchPersistentContext(dir, { executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium', args });
-  await ctx.addInitScript(() => localStorage.setItem('walkerLab.tour', 'done'));
+  const dir = newProfile('workers');
+  const ctx = await launch(dir);
   const page = ctx.pages()[0] ?? (await ctx.newPage());
   const errors = [];
   page.on('pageerror', (e) => errors.push(String(e)));
@@ -43,7 +37,7 @@ async function open(url, ready) {
     csv: walkerLab.csv,
     cell: document.querySelector('#stats tbody tr td:nth-child(5)')?.textContent ?? '',
   }));
-  return { state, errors, close: async () => { await ctx.close(); fs.rmSync(dir, { recursive: true, force: true }); } };
+  return { state, errors, close: async () => { await ctx.close(); dropProfile(dir); } };
 }
 
 const trained = (n) => window.walkerLab?.table[0]?.workers !== undefined && walkerLab.csv.split('\n').length > n;
