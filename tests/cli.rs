@@ -106,11 +106,12 @@ fn train_writes_its_outputs_and_eval_reads_the_policy() {
 }
 
 /// A policy that scores ≥ 300 on a few episodes is not yet solved: Gymnasium's rule needs the
-/// mean over at least 100. The report's tuned PPO run shipped a best policy that is solved on
-/// the held-out seeds 0..100 (mean 315.1, docs/REPORT.md), so both halves of the rule show.
+/// mean over at least 100. The fixture is the best policy of the report's tuned PPO run, seed 1,
+/// of 2026-12-18 (tests/fixtures/README.md), solved on seeds 0..100 (mean 315.1), so both
+/// halves of the rule show.
 #[test]
 fn a_policy_is_solved_only_by_its_mean_over_at_least_100_episodes() {
-    let policy = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/report/runs/ppo-tuned/lambda=0.95/seed1/best-policy.json");
+    let policy = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/ppo-tuned-seed1-policy.json");
     let last_json = |o: &Output| -> serde_json::Value {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         serde_json::from_str(String::from_utf8_lossy(&o.stdout).lines().last().unwrap()).unwrap()

@@ -1,8 +1,8 @@
 //! Gymnasium's contact-flag semantics, replayed on the polyline (`PhysicsSettings::
-//! box2d_contact_flags`): with PPO seed 1's walker driving (whose feet cross
-//! segment junctions while down), the flag never claims a contact the
-//! shin does not have, and it reads 0 on part of the steps the shin stands on the ground, as
-//! Box2D's per-segment Begin/End events leave it; without the option it is the touching state.
+//! box2d_contact_flags`): with PPO seed 1's walker driving (tests/fixtures/ppo-tuned-seed1-policy.json,
+//! whose feet cross segment junctions while down), the flag never claims a contact the shin does
+//! not have, and it reads 0 on part of the steps the shin stands on the ground, as Box2D's
+//! per-segment Begin/End events leave it; without the option it is the touching state.
 #![cfg(not(target_arch = "wasm32"))]
 
 use walker_lab::algo::policy_file::PolicyFile;
@@ -11,7 +11,7 @@ use walker_lab::env::{BipedalWalker, EnvConfig, PhysicsSettings};
 fn shares(box2d_contact_flags: bool) -> (u32, u32, u32) {
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/docs/report/runs/ppo-tuned/lambda=0.95/seed1/best-policy.json"
+        "/tests/fixtures/ppo-tuned-seed1-policy.json"
     ))
     .unwrap();
     let policy = PolicyFile::from_json(&text).unwrap().policy().unwrap();
