@@ -29,9 +29,9 @@ WL = os.path.join(ROOT, "target", "release", "walker-lab")
 # Two gaits that fall in Box2D, two that carry over, one PPO gait that falls (docs/PHYSICS.md).
 POLICIES = [
     ("a2c-227 (falls)", "docs/solve/both/a2c-tuned-both-227/best-policy.json"),
-    ("a2c-fresh-102 (falls)", "docs/report/runs/a2c-tuned-fresh/lambda=0.9/seed102/best-policy.json"),
-    ("ppo-fresh-104 (falls)", "docs/report/runs/ppo-tuned-fresh/lambda=0.95/seed104/best-policy.json"),
-    ("a2c-fresh-101 (carries over)", "docs/report/runs/a2c-tuned-fresh/lambda=0.9/seed101/best-policy.json"),
+    ("a2c-fresh-102 (falls)", "docs/report/runs-2026-12-18/a2c-tuned-fresh/lambda=0.9/seed102/best-policy.json"),
+    ("ppo-fresh-104 (falls)", "docs/report/runs-2026-12-18/ppo-tuned-fresh/lambda=0.95/seed104/best-policy.json"),
+    ("a2c-fresh-101 (carries over)", "docs/report/runs-2026-12-18/a2c-tuned-fresh/lambda=0.9/seed101/best-policy.json"),
     ("a2c-216 (carries over)", "docs/solve/chunked/a2c-tuned-216/best-policy.json"),
 ]
 SLOP = '"limit_slop":0.0349'

@@ -214,6 +214,36 @@ fn report_quick_runs_the_whole_pipeline_and_resumes() {
     assert!(o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(err.matches("(already done)").count(), planned, "{err}");
+    // A Gymnasium score cached beside a best policy is read with no venv in reach (run from a
+    // directory without one), and the scores not taken yet are named as missing, with the fix.
+    let run = runs.join("ppo-tuned-fresh").join("lambda=0.95").join("seed101");
+    let result: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("result.json")).unwrap()).unwrap();
+    let policy = std::fs::read(run.join("best-policy.json")).unwrap();
+    let cache = serde_json::json!({
+        "policy": walker_lab::hash::Fnv1a::hex_of(&policy),
+        "episodes": result["eval_episodes"],
+        "first_seed": result["test_first_seed"],
+        "hardcore": false,
+        "env": "BipedalWalker-v3",
+        "env_per_episode": true,
+        "result": {"episodes": result["eval_episodes"], "mean": 123.4, "std": 5.6, "share_300": 0.0,
+                   "share_fell": 0.25, "mean_length": 777.0}
+    });
+    std::fs::write(run.join("gymnasium.json"), cache.to_string()).unwrap();
+    // Another run's score not taken yet (or taken above, if this machine has the venv: dropped).
+    let _ = std::fs::remove_file(runs.join("a2c-tuned-fresh").join("lambda=0.9").join("seed101").join("gymnasium.json"));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_walker-lab"))
+        .args(args)
+        .current_dir(&doc)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("Gymnasium scores not taken yet are skipped") && err.contains("scripts/gymnasium.sh"), "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains("| 123.4 ± 5.6, 0%, 25%, 777 |"), "the cached score is not in REPORT.md:\n{text}");
+    assert!(text.contains("Gymnasium scores not taken yet are missing"), "{text}");
     // A part not asked for whose stored runs are of other settings (as after a preset changes)
     // is left out and named, and not run again behind `--only`: its file stays as it was.
     let stale = runs.join("ppo-tuned-hardcore").join("lambda=0.95").join("seed1").join("result.json");

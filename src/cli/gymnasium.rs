@@ -56,9 +56,10 @@ pub fn unavailable() -> Option<String> {
     None
 }
 
-/// The policy at `policy` scored on Gymnasium's seeds first_seed..first_seed + episodes, from
-/// `cache` if it holds that score of this very file.
-pub fn score(policy: &Path, first_seed: u64, episodes: u64, hardcore: bool, cache: &Path) -> Result<GymScore, String> {
+/// The score of the policy at `policy` on Gymnasium's seeds first_seed..first_seed + episodes
+/// that `cache` holds, if it holds one of this very file taken that way. Needs no venv: a report
+/// renders from committed scores on a machine without Python.
+pub fn cached(policy: &Path, first_seed: u64, episodes: u64, hardcore: bool, cache: &Path) -> Result<Option<GymScore>, String> {
     let text = std::fs::read(policy).map_err(|e| format!("{}: {e}", policy.display()))?;
     let key = Fnv1a::hex_of(&text);
     let fresh = |c: &Cached| {
@@ -69,11 +70,19 @@ pub fn score(policy: &Path, first_seed: u64, episodes: u64, hardcore: bool, cach
             && c.result.mean_length.is_some()
             && c.env_per_episode
     };
-    if let Some(c) = std::fs::read_to_string(cache).ok().and_then(|t| serde_json::from_str::<Cached>(&t).ok()) {
-        if fresh(&c) {
-            return Ok(c.result);
-        }
+    let c = std::fs::read_to_string(cache).ok().and_then(|t| serde_json::from_str::<Cached>(&t).ok());
+    Ok(c.filter(fresh).map(|c| c.result))
+}
+
+/// The policy at `policy` scored on Gymnasium's seeds first_seed..first_seed + episodes, from
+/// `cache` if it holds that score of this very file ([`cached`]); else played in the venv's
+/// Gymnasium and written to `cache`.
+pub fn score(policy: &Path, first_seed: u64, episodes: u64, hardcore: bool, cache: &Path) -> Result<GymScore, String> {
+    if let Some(s) = cached(policy, first_seed, episodes, hardcore, cache)? {
+        return Ok(s);
     }
+    let text = std::fs::read(policy).map_err(|e| format!("{}: {e}", policy.display()))?;
+    let key = Fnv1a::hex_of(&text);
     let out =
         command(policy, first_seed, episodes, hardcore, 1).output().map_err(|e| format!("{PYTHON} {SCRIPT}: {e}"))?;
     if !out.status.success() {

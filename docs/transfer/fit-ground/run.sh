@@ -6,37 +6,37 @@ set -euo pipefail
 out=${1:-target/fit-ground}
 python3 scripts/transfer_fit.py --out "$out" --first-seed 1000 --episodes 50 \
   --policies \
-    a2c-f-101=docs/report/runs/a2c-tuned-fresh/lambda=0.9/seed101/best-policy.json \
-    a2c-f-102=docs/report/runs/a2c-tuned-fresh/lambda=0.9/seed102/best-policy.json \
-    a2c-f-103=docs/report/runs/a2c-tuned-fresh/lambda=0.9/seed103/best-policy.json \
-    a2c-f-104=docs/report/runs/a2c-tuned-fresh/lambda=0.9/seed104/best-policy.json \
-    a2c-f-105=docs/report/runs/a2c-tuned-fresh/lambda=0.9/seed105/best-policy.json \
-    a2c-f2s-106=docs/report/runs/a2c-tuned-fresh2-solvers/lambda=0.9/seed106/best-policy.json \
-    a2c-f2s-107=docs/report/runs/a2c-tuned-fresh2-solvers/lambda=0.9/seed107/best-policy.json \
-    a2c-f2s-108=docs/report/runs/a2c-tuned-fresh2-solvers/lambda=0.9/seed108/best-policy.json \
-    a2c-f2s-109=docs/report/runs/a2c-tuned-fresh2-solvers/lambda=0.9/seed109/best-policy.json \
-    a2c-f2s-110=docs/report/runs/a2c-tuned-fresh2-solvers/lambda=0.9/seed110/best-policy.json \
-    a2c-f2-106=docs/report/runs/a2c-tuned-fresh2/lambda=0.9/seed106/best-policy.json \
-    a2c-f2-107=docs/report/runs/a2c-tuned-fresh2/lambda=0.9/seed107/best-policy.json \
-    a2c-f2-108=docs/report/runs/a2c-tuned-fresh2/lambda=0.9/seed108/best-policy.json \
-    a2c-f2-109=docs/report/runs/a2c-tuned-fresh2/lambda=0.9/seed109/best-policy.json \
-    a2c-f2-110=docs/report/runs/a2c-tuned-fresh2/lambda=0.9/seed110/best-policy.json \
-    a2c-1=docs/report/runs/a2c-tuned/lambda=0.9/seed1/best-policy.json \
-    a2c-2=docs/report/runs/a2c-tuned/lambda=0.9/seed2/best-policy.json \
-    a2c-3=docs/report/runs/a2c-tuned/lambda=0.9/seed3/best-policy.json \
-    ppo-fs-101=docs/report/runs/ppo-tuned-fresh-solvers/lambda=0.95/seed101/best-policy.json \
-    ppo-fs-102=docs/report/runs/ppo-tuned-fresh-solvers/lambda=0.95/seed102/best-policy.json \
-    ppo-fs-103=docs/report/runs/ppo-tuned-fresh-solvers/lambda=0.95/seed103/best-policy.json \
-    ppo-fs-104=docs/report/runs/ppo-tuned-fresh-solvers/lambda=0.95/seed104/best-policy.json \
-    ppo-fs-105=docs/report/runs/ppo-tuned-fresh-solvers/lambda=0.95/seed105/best-policy.json \
-    ppo-f-101=docs/report/runs/ppo-tuned-fresh/lambda=0.95/seed101/best-policy.json \
-    ppo-f-102=docs/report/runs/ppo-tuned-fresh/lambda=0.95/seed102/best-policy.json \
-    ppo-f-103=docs/report/runs/ppo-tuned-fresh/lambda=0.95/seed103/best-policy.json \
-    ppo-f-104=docs/report/runs/ppo-tuned-fresh/lambda=0.95/seed104/best-policy.json \
-    ppo-f-105=docs/report/runs/ppo-tuned-fresh/lambda=0.95/seed105/best-policy.json \
-    ppo-1=docs/report/runs/ppo-tuned/lambda=0.95/seed1/best-policy.json \
-    ppo-2=docs/report/runs/ppo-tuned/lambda=0.95/seed2/best-policy.json \
-    ppo-3=docs/report/runs/ppo-tuned/lambda=0.95/seed3/best-policy.json \
+    a2c-f-101=docs/report/runs-2026-12-18/a2c-tuned-fresh/lambda=0.9/seed101/best-policy.json \
+    a2c-f-102=docs/report/runs-2026-12-18/a2c-tuned-fresh/lambda=0.9/seed102/best-policy.json \
+    a2c-f-103=docs/report/runs-2026-12-18/a2c-tuned-fresh/lambda=0.9/seed103/best-policy.json \
+    a2c-f-104=docs/report/runs-2026-12-18/a2c-tuned-fresh/lambda=0.9/seed104/best-policy.json \
+    a2c-f-105=docs/report/runs-2026-12-18/a2c-tuned-fresh/lambda=0.9/seed105/best-policy.json \
+    a2c-f2s-106=docs/report/runs-2026-12-18/a2c-tuned-fresh2-solvers/lambda=0.9/seed106/best-policy.json \
+    a2c-f2s-107=docs/report/runs-2026-12-18/a2c-tuned-fresh2-solvers/lambda=0.9/seed107/best-policy.json \
+    a2c-f2s-108=docs/report/runs-2026-12-18/a2c-tuned-fresh2-solvers/lambda=0.9/seed108/best-policy.json \
+    a2c-f2s-109=docs/report/runs-2026-12-18/a2c-tuned-fresh2-solvers/lambda=0.9/seed109/best-policy.json \
+    a2c-f2s-110=docs/report/runs-2026-12-18/a2c-tuned-fresh2-solvers/lambda=0.9/seed110/best-policy.json \
+    a2c-f2-106=docs/report/runs-2026-12-18/a2c-tuned-fresh2/lambda=0.9/seed106/best-policy.json \
+    a2c-f2-107=docs/report/runs-2026-12-18/a2c-tuned-fresh2/lambda=0.9/seed107/best-policy.json \
+    a2c-f2-108=docs/report/runs-2026-12-18/a2c-tuned-fresh2/lambda=0.9/seed108/best-policy.json \
+    a2c-f2-109=docs/report/runs-2026-12-18/a2c-tuned-fresh2/lambda=0.9/seed109/best-policy.json \
+    a2c-f2-110=docs/report/runs-2026-12-18/a2c-tuned-fresh2/lambda=0.9/seed110/best-policy.json \
+    a2c-1=docs/report/runs-2026-12-18/a2c-tuned/lambda=0.9/seed1/best-policy.json \
+    a2c-2=docs/report/runs-2026-12-18/a2c-tuned/lambda=0.9/seed2/best-policy.json \
+    a2c-3=docs/report/runs-2026-12-18/a2c-tuned/lambda=0.9/seed3/best-policy.json \
+    ppo-fs-101=docs/report/runs-2026-12-18/ppo-tuned-fresh-solvers/lambda=0.95/seed101/best-policy.json \
+    ppo-fs-102=docs/report/runs-2026-12-18/ppo-tuned-fresh-solvers/lambda=0.95/seed102/best-policy.json \
+    ppo-fs-103=docs/report/runs-2026-12-18/ppo-tuned-fresh-solvers/lambda=0.95/seed103/best-policy.json \
+    ppo-fs-104=docs/report/runs-2026-12-18/ppo-tuned-fresh-solvers/lambda=0.95/seed104/best-policy.json \
+    ppo-fs-105=docs/report/runs-2026-12-18/ppo-tuned-fresh-solvers/lambda=0.95/seed105/best-policy.json \
+    ppo-f-101=docs/report/runs-2026-12-18/ppo-tuned-fresh/lambda=0.95/seed101/best-policy.json \
+    ppo-f-102=docs/report/runs-2026-12-18/ppo-tuned-fresh/lambda=0.95/seed102/best-policy.json \
+    ppo-f-103=docs/report/runs-2026-12-18/ppo-tuned-fresh/lambda=0.95/seed103/best-policy.json \
+    ppo-f-104=docs/report/runs-2026-12-18/ppo-tuned-fresh/lambda=0.95/seed104/best-policy.json \
+    ppo-f-105=docs/report/runs-2026-12-18/ppo-tuned-fresh/lambda=0.95/seed105/best-policy.json \
+    ppo-1=docs/report/runs-2026-12-18/ppo-tuned/lambda=0.95/seed1/best-policy.json \
+    ppo-2=docs/report/runs-2026-12-18/ppo-tuned/lambda=0.95/seed2/best-policy.json \
+    ppo-3=docs/report/runs-2026-12-18/ppo-tuned/lambda=0.95/seed3/best-policy.json \
   --variants \
     'default={}' \
     'hz30={"contact_hz":30}' \

@@ -251,7 +251,7 @@ fn tuned_presets(w: &mut String, doc: &Report) {
              seeds 0–{}. Solved = mean ≥ 300 over 100 held-out episodes. The best policy is also \
              scored on the same seeds in Gymnasium's own Box2D env (`scripts/gymnasium_eval.py`){}.\n",
             doc.eval_episodes - 1,
-            doc.gym_missing.map_or(String::new(), |why| format!(": not here, {why}"))
+            doc.gym_missing.map_or(String::new(), |why| format!(" (those not taken yet are missing: {why})"))
         );
         let _ = writeln!(
             w,

@@ -265,10 +265,9 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
         a.runs.display()
     );
     let mut done: Vec<(Experiment, Vec<SweepRun>)> = Vec::new();
-    let gym_missing = gymnasium::unavailable();
-    if let Some(why) = &gym_missing {
-        eprintln!("report: the Gymnasium column is skipped: {why}");
-    }
+    // Cached scores are read without the venv; only a score not taken yet needs it.
+    let no_venv = gymnasium::unavailable();
+    let mut gym_missing: Option<String> = None;
     let mut gym = GymScores::new();
     for (e, jobs) in &plan {
         eprintln!("{}: {} runs", e.name, jobs.len());
@@ -279,14 +278,28 @@ pub fn report(a: ReportArgs) -> Result<(), String> {
         let dir = figures.join(e.name);
         fs::create_dir_all(&dir).map_err(|err| format!("{}: {err}", dir.display()))?;
         write_outputs(&dir, e.algo, e.preset.name(), e.param, &e.values, &runs, eval_episodes)?;
-        if gym_missing.is_none() && batch.policies {
+        if batch.policies {
             for job in &jobs {
                 let (policy, cache) = gymnasium::best_policy_paths(&job.dir);
-                if policy.exists() {
-                    eprintln!("{}: seed {}: scoring its best policy in Gymnasium's env", e.name, job.seed);
-                    let s = gymnasium::score(&policy, e.test_first_seed, eval_episodes, e.hardcore, &cache)?;
-                    gym.insert((e.name, job.value.to_bits(), job.seed), s);
+                if !policy.exists() {
+                    continue;
                 }
+                let (first, hardcore) = (e.test_first_seed, e.hardcore);
+                let s = match (gymnasium::cached(&policy, first, eval_episodes, hardcore, &cache)?, &no_venv) {
+                    (Some(s), _) => s,
+                    (None, Some(why)) => {
+                        if gym_missing.is_none() {
+                            eprintln!("report: Gymnasium scores not taken yet are skipped: {why}");
+                        }
+                        gym_missing = Some(why.clone());
+                        continue;
+                    }
+                    (None, None) => {
+                        eprintln!("{}: seed {}: scoring its best policy in Gymnasium's env", e.name, job.seed);
+                        gymnasium::score(&policy, first, eval_episodes, hardcore, &cache)?
+                    }
+                };
+                gym.insert((e.name, job.value.to_bits(), job.seed), s);
             }
         }
         done.push((e, runs));

@@ -66,13 +66,15 @@ pub(super) fn findings(w: &mut String, doc: &Report) {
         let port_ok = |r: &SweepRun| r.summary.best.as_ref().is_some_and(|b| b.solved);
         let _ = writeln!(
             w,
-            "- **Fresh seeds, {}.** On the untouched test block, {} of {} seeds' chosen policies solve our \
-             port, {} solve Gymnasium's Box2D env and {} solve both.",
+            "- **Fresh seeds {}–{}, {}.** On the untouched test block, the chosen policy solves our \
+             port on {} of {n} seeds, Gymnasium's Box2D env on {} and both on {}.",
+            e.first_seed,
+            e.first_seed + e.seeds - 1,
             fresh::label(e),
             count(runs, port_ok),
-            runs.len(),
             count(runs, gym_ok),
-            count(runs, |r| port_ok(r) && gym_ok(r))
+            count(runs, |r| port_ok(r) && gym_ok(r)),
+            n = runs.len()
         );
     }
 }

@@ -27,7 +27,7 @@ pub(super) fn section(w: &mut String, doc: &Report) {
          seconds (collection and updates, one core) and, apart, the periodic evaluations' \
          seconds up to then.",
         serde_json::to_string(&walker_lab::env::Randomization::across_solvers().solvers).expect("json"),
-        doc.gym_missing.map_or(String::new(), |why| format!(" (Gymnasium: not here, {why})"))
+        doc.gym_missing.map_or(String::new(), |why| format!(" (Gymnasium scores not taken yet are missing: {why})"))
     );
     // One block per (training seeds, test block), in the order they were run.
     let mut blocks: Vec<(u64, u64)> = fresh.iter().map(|(e, _)| (e.first_seed, e.test_first_seed)).collect();
@@ -47,14 +47,14 @@ pub(super) fn section(w: &mut String, doc: &Report) {
 const BLOCK_NOTES: [&str; 2] = [
     "The first block: both tuned presets as they are, and tuned PPO across solvers, the setting \
      under which PPO's gait transferred in the screen.",
-    "The second block, run after the first: there A2C's gaits carried over to Box2D (2 of 5) and \
-     PPO's did not (0 of 5), and in the A2C screen (seeds 23 and 24, development block; \
-     `docs/PHYSICS.md`) training across solvers lifted both seeds' Gymnasium scores to about 300 \
-     (303.0 and 296.9, against 292.8 and 99.1 as it is). So tuned A2C across solvers, with the \
-     plain preset on the same seeds as the control, on seeds never used and a second test block \
-     that nothing, the first block's results included, has looked at. Its runs shared the two \
-     cores with builds and tests while they trained, so their training seconds are up to twice \
-     what the machine gives alone: for the time to solve, read the env steps.",
+    "The second block, chosen after the first block's runs of 2026-12-18 (the tuned presets as \
+     they were then; those runs are kept in `docs/report/runs-2026-12-18`): there A2C's gaits \
+     carried over to Box2D (2 of 5) and PPO's did not (0 of 5), and in the A2C screen (seeds 23 \
+     and 24, development block; `docs/PHYSICS.md`) training across solvers lifted both seeds' \
+     Gymnasium scores to about 300 (303.0 and 296.9, against 292.8 and 99.1 as it is). So tuned \
+     A2C across solvers, with the plain preset on the same seeds as the control, on seeds never \
+     used and a second test block that nothing, the first block's results included, has looked \
+     at.",
 ];
 
 fn block(w: &mut String, doc: &Report, index: usize, fresh: &[&(Experiment, Vec<crate::cli::batch::SweepRun>)]) {
