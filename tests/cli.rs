@@ -232,15 +232,15 @@ fn report_quick_runs_the_whole_pipeline_and_resumes() {
     });
     std::fs::write(run.join("gymnasium.json"), cache.to_string()).unwrap();
     // Another run's score not taken yet (or taken above, if this machine has the venv: dropped).
-    let _ = std::fs::remove_file(runs.join("a2c-tuned-fresh").join("lambda=0.9").join("seed101").join("gymnasium.json"));
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_walker-lab"))
-        .args(args)
-        .current_dir(&doc)
-        .output()
-        .unwrap();
+    let _ =
+        std::fs::remove_file(runs.join("a2c-tuned-fresh").join("lambda=0.9").join("seed101").join("gymnasium.json"));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_walker-lab")).args(args).current_dir(&doc).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
-    assert!(err.contains("Gymnasium scores not taken yet are skipped") && err.contains("scripts/gymnasium.sh"), "{err}");
+    assert!(
+        err.contains("Gymnasium scores not taken yet are skipped") && err.contains("scripts/gymnasium.sh"),
+        "{err}"
+    );
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.contains("| 123.4 ± 5.6, 0%, 25%, 777 |"), "the cached score is not in REPORT.md:\n{text}");
     assert!(text.contains("Gymnasium scores not taken yet are missing"), "{text}");

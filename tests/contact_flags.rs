@@ -9,11 +9,9 @@ use walker_lab::algo::policy_file::PolicyFile;
 use walker_lab::env::{BipedalWalker, EnvConfig, PhysicsSettings};
 
 fn shares(box2d_contact_flags: bool) -> (u32, u32, u32) {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/fixtures/ppo-tuned-seed1-policy.json"
-    ))
-    .unwrap();
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/ppo-tuned-seed1-policy.json"))
+            .unwrap();
     let policy = PolicyFile::from_json(&text).unwrap().policy().unwrap();
     let physics = PhysicsSettings { box2d_contact_flags, ..PhysicsSettings::default() };
     let mut env = BipedalWalker::new(EnvConfig { physics, ..EnvConfig::default() });

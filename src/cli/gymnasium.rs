@@ -59,7 +59,13 @@ pub fn unavailable() -> Option<String> {
 /// The score of the policy at `policy` on Gymnasium's seeds first_seed..first_seed + episodes
 /// that `cache` holds, if it holds one of this very file taken that way. Needs no venv: a report
 /// renders from committed scores on a machine without Python.
-pub fn cached(policy: &Path, first_seed: u64, episodes: u64, hardcore: bool, cache: &Path) -> Result<Option<GymScore>, String> {
+pub fn cached(
+    policy: &Path,
+    first_seed: u64,
+    episodes: u64,
+    hardcore: bool,
+    cache: &Path,
+) -> Result<Option<GymScore>, String> {
     let text = std::fs::read(policy).map_err(|e| format!("{}: {e}", policy.display()))?;
     let key = Fnv1a::hex_of(&text);
     let fresh = |c: &Cached| {
