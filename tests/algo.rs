@@ -663,10 +663,10 @@ fn the_shipped_walker_loads_and_walks() {
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/www/pretrained/walker.json"))
         .expect("the shipped policy file");
     let file = walker_lab::algo::policy_file::PolicyFile::from_json(&text).expect("a valid policy file");
-    // A2C `tuned`, fresh seed 101's best policy: it solves both our port and Gymnasium's env on
-    // the test block (docs/REPORT.md, *The honest re-run*).
-    assert_eq!(file.algo, walker_lab::algo::Algo::A2c);
-    assert_eq!(file.seed, 101);
+    // PPO `tuned` trained across two solvers, fresh seed 102's best policy: it solves both our
+    // port and Gymnasium's env on the test blocks, chosen by docs/pretrained/rule.txt.
+    assert_eq!(file.algo, walker_lab::algo::Algo::Ppo);
+    assert_eq!(file.seed, 102);
     let policy = file.policy().expect("a policy");
     let mut env = walker_lab::env::BipedalWalker::new(walker_lab::env::EnvConfig::default());
     let reports = walker_lab::algo::evaluate(&policy, &mut env, 0..5).expect("evaluation");

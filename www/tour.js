@@ -5,7 +5,7 @@
 const KEY = 'walkerLab.tour';
 
 const STEPS = [
-  ['view', 'A trained walker', 'This walker learned here: A2C, trained on a fresh seed, solves BipedalWalker-v3 in our Rust port and in Gymnasium\'s own Box2D env. Watch it, then press Start to grow your own.'],
+  ['view', 'A trained walker', 'This walker learned here: PPO, trained on a fresh seed across two physics solvers, solves BipedalWalker-v3 in our Rust port and in Gymnasium\'s own Box2D env. Watch it, then press Start to grow your own.'],
   ['start', 'Start a run', 'Start trains a fresh agent in a Web Worker while you watch. Its curve appears on the chart; click its row in the table to watch its walker, in its colour. Hover any field to see what it does.'],
   ['sweep', 'The study\'s λ sweep', 'The question of the study: how does GAE\'s λ change learning? This starts one agent per λ the study used. The dotted curves behind them are what the full study measured for the same settings.'],
   ['lens-box', 'The λ lens', 'Why λ matters: the advantages the selected run learns from, on its latest rollout. Drag λ: small λ trusts the critic, λ near 1 adds up the real rewards and their noise.'],
