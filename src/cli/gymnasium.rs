@@ -66,6 +66,17 @@ pub fn cached(
     hardcore: bool,
     cache: &Path,
 ) -> Result<Option<GymScore>, String> {
+    lookup(policy, first_seed, episodes, hardcore, cache).map(|(_, score)| score)
+}
+
+/// The policy file's checksum (the cache's key) and [`cached`]'s answer, from one read of it.
+fn lookup(
+    policy: &Path,
+    first_seed: u64,
+    episodes: u64,
+    hardcore: bool,
+    cache: &Path,
+) -> Result<(String, Option<GymScore>), String> {
     let text = std::fs::read(policy).map_err(|e| format!("{}: {e}", policy.display()))?;
     let key = Fnv1a::hex_of(&text);
     let fresh = |c: &Cached| {
@@ -77,18 +88,18 @@ pub fn cached(
             && c.env_per_episode
     };
     let c = std::fs::read_to_string(cache).ok().and_then(|t| serde_json::from_str::<Cached>(&t).ok());
-    Ok(c.filter(fresh).map(|c| c.result))
+    let score = c.filter(fresh).map(|c| c.result);
+    Ok((key, score))
 }
 
 /// The policy at `policy` scored on Gymnasium's seeds first_seed..first_seed + episodes, from
 /// `cache` if it holds that score of this very file ([`cached`]); else played in the venv's
 /// Gymnasium and written to `cache`.
 pub fn score(policy: &Path, first_seed: u64, episodes: u64, hardcore: bool, cache: &Path) -> Result<GymScore, String> {
-    if let Some(s) = cached(policy, first_seed, episodes, hardcore, cache)? {
+    let (key, cached) = lookup(policy, first_seed, episodes, hardcore, cache)?;
+    if let Some(s) = cached {
         return Ok(s);
     }
-    let text = std::fs::read(policy).map_err(|e| format!("{}: {e}", policy.display()))?;
-    let key = Fnv1a::hex_of(&text);
     let out =
         command(policy, first_seed, episodes, hardcore, 1).output().map_err(|e| format!("{PYTHON} {SCRIPT}: {e}"))?;
     if !out.status.success() {
