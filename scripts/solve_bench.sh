@@ -9,7 +9,7 @@
 #                               [--out target/solve] [--set JSON --name NAME]
 #                               [--physics JSON --name NAME] [--held-out-first-seed 2000000]
 #                               [--solved-in both] [--stop-margin POINTS --name NAME] [--eval-stop likely --name NAME] [--no-sb3]
-#                               [--bin PATH] SEED...
+#                               [--stop-streak N --name NAME] [--bin PATH] SEED...
 # --set changes the preset (as `wl train --set`; --name labels its runs' directories), for the
 # preset search (docs/LEARNING.md, *Less compute per solve*), which scores on the selection seeds
 # (--held-out-first-seed 1000000) and leaves the test block alone.
@@ -22,10 +22,12 @@
 # tree that changes under it. --stop-margin asks each stop for that many points above 300 (as
 # `wl train --stop-margin`) and also needs --name. --eval-stop likely lets evaluations and checks
 # give up once a solving mean is unlikely (`wl train --eval-stop`) and also needs --name.
+# --stop-streak N stops a run only after N evaluations in a row met the stop's rule (as `wl train
+# --stop-streak`) and also needs --name.
 # A seed whose run finished is not run again (delete its directory to re-run it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-algo=a2c preset=tuned every=200 threads=$(nproc) out=target/solve seeds=() set="" physics="" name="" held=2000000 nosb3="" bin="" solvedin=port margin="" evalstop=""
+algo=a2c preset=tuned every=200 threads=$(nproc) out=target/solve seeds=() set="" physics="" name="" held=2000000 nosb3="" bin="" solvedin=port margin="" evalstop="" streak=""
 while (($#)); do
   case "$1" in
     --algo) algo=$2; shift 2 ;;
@@ -41,19 +43,21 @@ while (($#)); do
     --solved-in) solvedin=$2; shift 2 ;;
     --stop-margin) margin=$2; shift 2 ;;
     --eval-stop) evalstop=$2; shift 2 ;;
+    --stop-streak) streak=$2; shift 2 ;;
     --bin) bin=$2; shift 2 ;;
     -*) echo "solve_bench: unknown flag $1" >&2; exit 2 ;;
     *) [[ "$1" =~ ^[0-9]+$ ]] || { echo "solve_bench: a seed must be a whole number, got $1" >&2; exit 2; }
        seeds+=("$1"); shift ;;
   esac
 done
-((${#seeds[@]})) || { echo "usage: bash scripts/solve_bench.sh [--algo A] [--preset P] [--eval-every N] [--threads N] [--out DIR] [--set JSON --name NAME] [--held-out-first-seed S] [--solved-in both] [--stop-margin POINTS --name NAME] [--eval-stop likely --name NAME] [--no-sb3] [--bin PATH] SEED..." >&2; exit 2; }
+((${#seeds[@]})) || { echo "usage: bash scripts/solve_bench.sh [--algo A] [--preset P] [--eval-every N] [--threads N] [--out DIR] [--set JSON --name NAME] [--held-out-first-seed S] [--solved-in both] [--stop-margin POINTS --name NAME] [--eval-stop likely --name NAME] [--stop-streak N --name NAME] [--no-sb3] [--bin PATH] SEED..." >&2; exit 2; }
 [[ "$solvedin" == port || "$solvedin" == both ]] || { echo "solve_bench: --solved-in takes port or both, got $solvedin" >&2; exit 2; }
 [[ "$held" =~ ^[0-9]+$ ]] || { echo "solve_bench: --held-out-first-seed must be a whole number, got $held" >&2; exit 2; }
 [[ -z "$set" || -n "$name" ]] || { echo "solve_bench: --set needs --name (its runs' directories are named by it)" >&2; exit 2; }
 [[ -z "$physics" || -n "$name" ]] || { echo "solve_bench: --physics needs --name (its runs' directories are named by it)" >&2; exit 2; }
 [[ -z "$margin" || -n "$name" ]] || { echo "solve_bench: --stop-margin needs --name (its runs' directories are named by it)" >&2; exit 2; }
 [[ -z "$evalstop" || -n "$name" ]] || { echo "solve_bench: --eval-stop needs --name (its runs' directories are named by it)" >&2; exit 2; }
+[[ -z "$streak" || -n "$name" ]] || { echo "solve_bench: --stop-streak needs --name (its runs' directories are named by it)" >&2; exit 2; }
 [[ -z "$name" || "$name" =~ ^[A-Za-z0-9._-]+$ ]] || { echo "solve_bench: --name takes letters, digits, '.', '_' and '-', got $name" >&2; exit 2; }
 tag="$algo-$preset${name:+-$name}"
 if [[ $solvedin == both ]]; then
@@ -74,7 +78,7 @@ for seed in "${seeds[@]}"; do
   rm -rf "$dir"
   echo "seed $seed: training until solved ($algo $preset, evaluation every $every iterations, $threads threads)" >&2
   "$wl" train --algo "$algo" --preset "$preset" --seed "$seed" --eval-every "$every" --eval-episodes 100 \
-    --until-solved --solved-in "$solvedin" --test-first-seed "$held" --threads "$threads" ${set:+--set "$set"} ${physics:+--physics "$physics"} ${margin:+--stop-margin "$margin"} ${evalstop:+--eval-stop "$evalstop"} --out "$dir" > "$dir.log" 2>&1 \
+    --until-solved --solved-in "$solvedin" --test-first-seed "$held" --threads "$threads" ${set:+--set "$set"} ${physics:+--physics "$physics"} ${margin:+--stop-margin "$margin"} ${evalstop:+--eval-stop "$evalstop"} ${streak:+--stop-streak "$streak"} --out "$dir" > "$dir.log" 2>&1 \
     || { echo "seed $seed failed: see $dir.log" >&2; exit 1; }
 done
 gym=""
@@ -95,6 +99,7 @@ changed=$set
 if [[ -n "$physics" ]]; then changed="${changed:+$changed, }trained under $physics"; fi
 if [[ -n "$margin" ]]; then changed="${changed:+$changed, }stopping $margin points above 300"; fi
 if [[ -n "$evalstop" ]]; then changed="${changed:+$changed, }evaluations giving up by the $evalstop rule"; fi
+if [[ -n "$streak" ]]; then changed="${changed:+$changed, }stopping after $streak solving evaluations in a row"; fi
 python3 - "$algo" "$preset" "$threads" "$sb3" "$held" "$changed" "$solvedin" "$margin" "${dirs[@]}" <<'EOF'
 import json, os, statistics, sys
 sys.path.insert(0, "scripts")

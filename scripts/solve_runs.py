@@ -1,7 +1,7 @@
 """What a time-to-solve run reached, read from the folder `scripts/solve_bench.sh` gave it, by one
 rule: `solve_bench.sh`'s table reads its runs with `read_run`, and this script pools runs.
 
-    python3 scripts/solve_runs.py DIR...
+    python3 scripts/solve_runs.py [--first-stop] DIR...
 
 Every run folder directly under each DIR (one with a `summary.json`) counts once; a seed found in
 two folders is refused, so a pool is of distinct seeds. It prints how many runs stopped on a
@@ -11,6 +11,11 @@ the median and range of those runs' wall-clock and env steps, where that wall-cl
 our port's evaluations, Gymnasium's checks) and how many trained to their stop within 120 s, and
 where every run ended (held in time, held late, stopped on a policy that then missed a test
 block, or never stopped, by what its best policy scored). No Python packages are needed.
+
+With --first-stop, a run made with `wl train --stop-streak N` counts where the rule without a
+streak would have stopped inside it: at its first solving check in Gymnasium's env, whose policy
+`scripts/first_stop.sh` scored on the test blocks (up to there the run trained the same bits). A
+run without a streak is its own first stop.
 """
 
 import glob
@@ -27,10 +32,19 @@ from table_io import quiet_pipe
 BUDGET_SECONDS = 120.0
 
 
-def read_run(d, margin=False):
+def streak_of(d):
+    """The run's `--stop-streak` (1 without one), from its run.json."""
+    rp = os.path.join(d, "run.json")
+    return json.load(open(rp)).get("options", {}).get("stop_streak", 1) if os.path.exists(rp) else 1
+
+
+def read_run(d, margin=False, first_stop=False):
     """The run in folder `d`: its summary, the wall-clock to the policy that met the stopping rule
     (None if it never stopped), and its test blocks (our port's `best.eval`, Gymnasium's
-    `gymnasium.json`) with whether each solved."""
+    `gymnasium.json`) with whether each solved. With `first_stop`, a streak run is read at its
+    first solving check instead (`read_first_stop`)."""
+    if first_stop and streak_of(d) > 1:
+        return read_first_stop(d)
     s = json.load(open(os.path.join(d, "summary.json")))
     best = (s.get("best") or {}).get("eval") or {}
     gp = os.path.join(d, "gymnasium.json")
@@ -41,9 +55,40 @@ def read_run(d, margin=False):
     wall = (checks[-1]["wall_seconds"] if checks[-1]["solved"] else None) if checks else s.get("first_eval_300_wall_seconds")
     if margin:
         wall = s.get("margin_met_wall_seconds")
+    # With --stop-streak above 1, the evaluation or check that completed the streak (a solving
+    # check before it was not a stop).
+    if streak_of(d) > 1:
+        wall = s.get("streak_met_wall_seconds")
     # `wl train` writes the one rule's verdict (`algo::solved`: a mean >= 300 over >= 100 episodes).
     ours_ok = bool((s.get("best") or {}).get("solved"))
     return {"summary": s, "wall": wall, "ours": best, "ours_ok": ours_ok, "gym": g, "gym_ok": bool(g and gymnasium_solved(g, gp))}
+
+
+def read_first_stop(d):
+    """Where the rule without a streak would have stopped inside the streak run in `d`: its first
+    solving check (wall-clock, env steps, training seconds and the checks up to it), that policy's
+    test blocks from first-stop-port.json and first-stop-gymnasium.json (`scripts/first_stop.sh`).
+    A run in which no check solved never stopped by either rule, and trained the same bits to the
+    end: it is read as it is."""
+    s = json.load(open(os.path.join(d, "summary.json")))
+    checks = s.get("gymnasium_checks") or []
+    k = next((i for i, c in enumerate(checks) if c["solved"]), None)
+    if k is None:
+        return read_run(d)
+    c = checks[k]
+    paths = [os.path.join(d, f"first-stop-{env}.json") for env in ("port", "gymnasium")]
+    for p in paths:
+        if not os.path.exists(p) or os.path.getsize(p) == 0:
+            sys.exit(f"{p} is missing; score the first stop with bash scripts/first_stop.sh {d}")
+    port, g = (json.load(open(p)) for p in paths)
+    ours = port["result"]
+    point = next(e for e in s["evaluations"] if e["iteration"] == c["iteration"])
+    first = dict(s, env_steps=c["global_step"], train_seconds=point["train_seconds"], gymnasium_checks=checks[:k + 1],
+                 stopped_solved=True)
+    # `wl eval --json`'s result, judged by the one rule (`algo::solved`: a mean >= 300 over >= 100 episodes).
+    ours_ok = ours["episodes"] >= 100 and ours["mean"] >= 300.0
+    return {"summary": first, "wall": c["wall_seconds"], "ours": ours, "ours_ok": ours_ok, "gym": g,
+            "gym_ok": gymnasium_solved(g, paths[1])}
 
 
 def gymnasium_solved(doc, path):
@@ -84,7 +129,7 @@ OUTCOMES = [
 ]
 
 
-def pool(dirs):
+def pool(dirs, first_stop=False):
     runs, where = [], {}
     for top in dirs:
         if not os.path.isdir(top):
@@ -93,7 +138,7 @@ def pool(dirs):
         if not found:
             sys.exit(f"solve_runs: {top} has no run folders (none with a summary.json)")
         for d in found:
-            r = read_run(d)
+            r = read_run(d, first_stop=first_stop)
             seed = r["summary"]["seed"]
             if seed in where:
                 sys.exit(f"solve_runs: seed {seed} is in both {where[seed]} and {d}; pool distinct seeds")
@@ -104,9 +149,12 @@ def pool(dirs):
 
 def main():
     quiet_pipe()
-    if len(sys.argv) < 2 or sys.argv[1].startswith("-"):
-        sys.exit("usage: python3 scripts/solve_runs.py DIR...")
-    runs = pool(sys.argv[1:])
+    args = sys.argv[1:]
+    first_stop = "--first-stop" in args
+    args = [a for a in args if a != "--first-stop"]
+    if not args or any(a.startswith("-") for a in args):
+        sys.exit("usage: python3 scripts/solve_runs.py [--first-stop] DIR...")
+    runs = pool(args, first_stop)
     n = len(runs)
     held = [r for r in runs if r["wall"] is not None and r["ours_ok"] and r["gym_ok"]]
     quick = [r for r in held if r["wall"] <= BUDGET_SECONDS]

@@ -55,6 +55,8 @@ step "scripts/solve_runs.py (the README's pooled time-to-solve figures) on run f
 python3 tests/scripts/solve_runs_test.py
 step "the table scripts over stored runs read each test block's verdict from its file (tests/scripts/tables_test.py)"
 python3 tests/scripts/tables_test.py
+step "scripts/streak_table.py and solve_runs.py's streak: a --stop-streak run stops where its streak completed (tests/scripts/streak_table_test.py)"
+python3 tests/scripts/streak_table_test.py
 step "cargo clippy --all-targets -- -D warnings"
 cargo clippy --all-targets -- -D warnings
 step "cargo test"

@@ -102,6 +102,36 @@ fn an_eval_stop_needs_until_solved_and_a_rule_it_knows() {
 }
 
 #[test]
+fn a_stop_streak_needs_until_solved_is_refused_out_of_range_naming_the_value_and_is_kept() {
+    let out = tmp("streak");
+    let err = refused(&["train", "--algo", "a2c", "--steps", "100", "--stop-streak", "2"], &out);
+    assert!(err.contains("--until-solved"), "{err}");
+    for bad in ["0", "21", "-1", "two", "1.5"] {
+        let flag = format!("--stop-streak={bad}");
+        let err = refused(&[&RACING[..], &[flag.as_str()]].concat(), &out);
+        assert!(err.contains("--stop-streak") && err.contains(bad), "{bad}: {err}");
+    }
+    assert!(!out.exists(), "a refused run writes nothing");
+    // The streak is part of the run: its checkpoint and run.json keep it; a run with the default
+    // writes neither (so checkpoints of runs before the flag still resume).
+    let args = ["train", "--algo", "a2c", "--envs", "2", "--steps", "200", "--eval-every", "60", "--until-solved"];
+    let o = wl(&[&args[..], &["--stop-streak", "3", "--out", out.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("checkpoint.json")).unwrap();
+    assert!(text.contains("\"stop_streak\":3"), "the checkpoint records the streak");
+    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["options"]["stop_streak"].as_u64(), Some(3), "{run}");
+    let s = summary(&out);
+    assert!(s.get("stopped_solved").is_none() && s.get("streak_met_wall_seconds").is_none(), "{s}");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = wl(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run = std::fs::read_to_string(out.join("run.json")).unwrap();
+    assert!(!run.contains("stop_streak"), "{run}");
+    let _ = std::fs::remove_dir_all(out);
+}
+
+#[test]
 fn a_run_that_never_solves_trains_its_whole_budget() {
     let out = tmp("budget");
     let args = ["train", "--algo", "a2c", "--envs", "2", "--steps", "2000", "--eval-every", "60", "--until-solved"];
@@ -182,5 +212,16 @@ fn tuned_a2c_stops_at_its_first_solving_evaluation() {
     assert!(bound.iter().zip(&quick).all(|(b, q)| q <= b), "{bound:?} {quick:?}");
     assert_eq!(l["best"]["eval"]["mean"], s["best"]["eval"]["mean"], "the same solving policy");
     let _ = std::fs::remove_dir_all(likely);
+    // With a streak of two the same run stops no sooner, only after two solving evaluations in
+    // a row, and its policy is the second's.
+    let (streak, k) = again(&["--stop-streak", "2"], "solve-streak");
+    let evals = k["evaluations"].as_array().unwrap();
+    assert!(k["env_steps"].as_u64().unwrap() >= steps, "not before the first solving evaluation");
+    if k["stopped_solved"] == true {
+        let last: Vec<f64> = evals[evals.len() - 2..].iter().map(|e| e["mean"].as_f64().unwrap()).collect();
+        assert!(last.iter().all(|&m| m >= 300.0) && k["streak_met_wall_seconds"].as_f64().is_some(), "{k}");
+        assert_eq!(k["best"]["at"]["iteration"], evals.last().unwrap()["iteration"], "the second's policy");
+    }
+    let _ = std::fs::remove_dir_all(streak);
     let _ = std::fs::remove_dir_all(out);
 }

@@ -41,6 +41,14 @@ pub fn stop_margin(text: &str) -> Result<f64, String> {
     }
 }
 
+/// `--stop-streak`: evaluations in a row, from 1 to 20.
+pub fn stop_streak(text: &str) -> Result<u64, String> {
+    match text.parse::<u64>() {
+        Ok(n) if (1..=20).contains(&n) => Ok(n),
+        _ => Err(format!("a number of evaluations in a row, from 1 to 20, got {text}")),
+    }
+}
+
 /// `--threads`: a whole number of at least 1 (clap names the value refused).
 pub fn at_least_one(text: &str) -> Result<usize, String> {
     match text.parse::<usize>() {

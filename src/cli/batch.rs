@@ -264,6 +264,7 @@ fn run_in(run: &PlannedRun, dir: &Path, threads: usize) -> Result<(SweepRun, boo
         until_solved: false,
         stop_margin: 0.0,
         eval_stop: EvalStop::Bound,
+        stop_streak: 1,
         gymnasium_check: None,
         checkpoint: Some(Checkpointing {
             path: checkpoint.clone(),

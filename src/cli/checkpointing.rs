@@ -69,6 +69,17 @@ pub struct StoredOptions {
     /// `--eval-stop` (`bound`, and absent, without one).
     #[serde(default, skip_serializing_if = "is_bound")]
     pub eval_stop: EvalStop,
+    /// `--stop-streak` (1, and absent, without one).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub stop_streak: u64,
+}
+
+fn one() -> u64 {
+    1
+}
+
+fn is_one(n: &u64) -> bool {
+    *n == 1
 }
 
 fn is_bound(rule: &EvalStop) -> bool {
@@ -92,6 +103,7 @@ impl RunOptions {
             solved_in_both: self.gymnasium_check.is_some(),
             stop_margin: self.stop_margin,
             eval_stop: self.eval_stop,
+            stop_streak: self.stop_streak,
         }
     }
 
@@ -386,6 +398,7 @@ mod tests {
             solved_in_both: false,
             stop_margin: 0.0,
             eval_stop: EvalStop::Bound,
+            stop_streak: 1,
         });
         p.curve = vec![(0, Some(1.0), Some(1.0))];
         let mut json = serde_json::to_value(&p).unwrap();

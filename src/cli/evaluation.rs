@@ -53,8 +53,15 @@ impl RunSummary {
     /// Whether the run has met `--until-solved`'s rule: a periodic evaluation solved on the
     /// selection seeds, and with `both` the check in Gymnasium's env that followed one.
     /// With a `margin` above 0, only an evaluation (and check) that solved with the margin to
-    /// spare counts.
-    pub fn solved_for_stop(&self, both: bool, margin: f64) -> bool {
+    /// spare counts; with a streak above 1, that many of them in a row.
+    pub fn solved_for_stop(&self, opts: &RunOptions) -> bool {
+        self.stop_met(opts.gymnasium_check.is_some(), opts.stop_margin, opts.stop_streak)
+    }
+
+    fn stop_met(&self, both: bool, margin: f64, streak: u64) -> bool {
+        if streak > 1 {
+            return self.streak_met_wall_seconds.is_some();
+        }
         match (margin > 0.0, both) {
             (true, _) => self.margin_met_wall_seconds.is_some(),
             (false, false) => self.first_iteration_eval_300.is_some(),
@@ -62,8 +69,25 @@ impl RunSummary {
         }
     }
 
+    /// After a periodic evaluation: whether it (and its check) met the stop's rule for one
+    /// evaluation, at what wall-clock (`met`), which starts or extends the streak of those in
+    /// a row or ends it; a `margin` above 0 records its first, a `streak` above 1 the one that
+    /// completed it.
+    pub(super) fn record_stop_rule(&mut self, met: Option<f64>, margin: f64, streak: u64) {
+        if margin > 0.0 && self.margin_met_wall_seconds.is_none() {
+            self.margin_met_wall_seconds = met;
+        }
+        self.stop_streak = if met.is_some() { self.stop_streak + 1 } else { 0 };
+        if streak > 1 && self.stop_streak >= streak && self.streak_met_wall_seconds.is_none() {
+            self.streak_met_wall_seconds = met;
+        }
+    }
+
     /// Wall-clock seconds from the start to the policy that met `--until-solved`'s rule.
     pub fn solved_wall_seconds(&self) -> Option<f64> {
+        if self.streak_met_wall_seconds.is_some() {
+            return self.streak_met_wall_seconds;
+        }
         if self.margin_met_wall_seconds.is_some() {
             return self.margin_met_wall_seconds;
         }
@@ -137,21 +161,26 @@ pub(super) fn periodic_evaluation(
     // run's policy whatever its mean here.
     let spares = |mean: f64| mean >= algo::solved::SOLVED_RETURN + opts.stop_margin;
     let mut solved_both = false;
+    // Whether this evaluation (and its check) met the stop's rule for one evaluation, and when.
+    let mut met = None;
     if let (true, Some(dir)) = (solved(&s) && spares(s.mean), &opts.gymnasium_check) {
         let check = gymnasium_check(opts, trainer, dir, &point, clock, bar)?;
         summary.eval_seconds += check.seconds;
         solved_both = check.solved;
-        if opts.stop_margin > 0.0 && check.solved && spares(check.mean) {
-            summary.margin_met_wall_seconds = Some(check.wall_seconds);
+        if check.solved && spares(check.mean) {
+            met = Some(check.wall_seconds);
         }
         summary.gymnasium_checks.push(check);
-    } else if opts.stop_margin > 0.0 && opts.gymnasium_check.is_none() && solved(&s) && spares(s.mean) {
-        summary.margin_met_wall_seconds = Some(clock());
+    } else if opts.gymnasium_check.is_none() && solved(&s) && spares(s.mean) {
+        met = Some(clock());
     }
+    summary.record_stop_rule(met, opts.stop_margin, opts.stop_streak);
+    // The evaluation that completes a streak is the one the run stops at, and its policy the run's.
+    let completes_streak = opts.stop_streak > 1 && summary.stop_streak >= opts.stop_streak;
     // The best policy so far: one evaluated on every episode beats one whose evaluation stopped
     // early (a mean over the episodes that showed it could not solve), then the higher mean.
     let rank = |p: &EvalPoint| (p.stopped_after.is_none(), p.mean);
-    if solved_both || summary.best.as_ref().is_none_or(|b| rank(&point) > rank(&b.at)) {
+    if solved_both || completes_streak || summary.best.as_ref().is_none_or(|b| rank(&point) > rank(&b.at)) {
         *best = Some(PolicyFile::from_trainer(trainer, None, &opts.env, opts.seed)?);
         summary.best = Some(BestPolicy { at: point.clone(), eval: None, solved: false });
     }
@@ -244,4 +273,54 @@ fn held_out(policy: &Policy, opts: &RunOptions) -> Result<Summary, String> {
     let first = opts.test_first_seed;
     let end = first.checked_add(opts.eval_episodes).ok_or("the test seeds overflow u64")?;
     Ok(Summary::of(&evaluate_parallel(policy, &opts.env.nominal(), first..end, opts.threads)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run's stop after evaluations that met (`Some(wall-clock)`) or missed the rule for one.
+    fn after(met: &[Option<f64>], margin: f64, streak: u64) -> RunSummary {
+        let mut s = RunSummary::default();
+        for &m in met {
+            s.record_stop_rule(m, margin, streak);
+        }
+        s
+    }
+
+    #[test]
+    fn a_streak_of_two_stops_only_after_two_evaluations_in_a_row_and_at_the_second() {
+        let s = after(&[Some(10.0), None, Some(30.0)], 0.0, 2);
+        assert_eq!((s.stop_streak, s.stop_met(false, 0.0, 2)), (1, false), "a miss between them starts it again");
+        let s = after(&[Some(10.0), None, Some(30.0), Some(40.0)], 0.0, 2);
+        assert!(s.stop_met(false, 0.0, 2));
+        assert_eq!(s.solved_wall_seconds(), Some(40.0), "the stop's wall-clock is the one that completed the streak");
+        // Three in a row need three.
+        let s = after(&[Some(10.0), Some(20.0), None, Some(30.0), Some(40.0)], 0.0, 3);
+        assert!(!s.stop_met(false, 0.0, 3));
+        assert!(after(&[Some(10.0), Some(20.0), Some(30.0)], 0.0, 3).stop_met(false, 0.0, 3));
+    }
+
+    #[test]
+    fn a_margin_with_a_streak_counts_only_evaluations_that_met_it_and_records_the_first() {
+        // `met` is already the margin's verdict; the margin's own field keeps its first.
+        let s = after(&[Some(10.0), Some(20.0)], 2.0, 2);
+        assert_eq!((s.margin_met_wall_seconds, s.streak_met_wall_seconds), (Some(10.0), Some(20.0)));
+        assert!(s.stop_met(false, 2.0, 2));
+        assert_eq!(s.solved_wall_seconds(), Some(20.0), "the streak decides when the run stopped");
+        let s = after(&[Some(10.0)], 2.0, 2);
+        assert!(!s.stop_met(false, 2.0, 2), "one evaluation with the margin is not yet a streak of two");
+    }
+
+    #[test]
+    fn a_streak_of_one_is_the_rule_as_before() {
+        let s = after(&[None, Some(20.0)], 0.0, 1);
+        assert_eq!((s.stop_streak, s.streak_met_wall_seconds), (1, None), "no streak field without a streak");
+        // Without a check the first solving evaluation decides, as before (its own fields).
+        let mut s = RunSummary { first_iteration_eval_300: Some(7), ..RunSummary::default() };
+        assert!(s.stop_met(false, 0.0, 1));
+        assert!(!s.stop_met(true, 0.0, 1), "with --solved-in both a check must have solved");
+        s.record_stop_rule(None, 0.0, 1);
+        assert_eq!(s.stop_streak, 0);
+    }
 }

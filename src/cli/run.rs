@@ -24,6 +24,10 @@ pub fn solved(s: &Summary) -> bool {
 
 pub use walker_lab::algo::solved::{SELECTION_SEEDS, TEST_SEEDS};
 
+fn is_zero(n: &u64) -> bool {
+    *n == 0
+}
+
 /// How a run ends.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -85,6 +89,15 @@ pub struct RunSummary {
     /// or the check after it, that solved with the margin to spare, the one the run stopped at.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub margin_met_wall_seconds: Option<f64>,
+    /// With `--until-solved`: the periodic evaluations in a row, up to the latest, that met the
+    /// stop's rule for one evaluation (solved, with the margin, and with `--solved-in both` its
+    /// check too).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub stop_streak: u64,
+    /// With a stop streak above 1 (`--stop-streak`): the wall-clock seconds at the evaluation,
+    /// or the check after it, that completed the streak, the one the run stopped at.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub streak_met_wall_seconds: Option<f64>,
     /// Wall-clock seconds spent in periodic evaluations, apart from `train_seconds`.
     #[serde(default)]
     pub eval_seconds: f64,
@@ -142,6 +155,9 @@ pub struct RunOptions {
     pub stop_margin: f64,
     /// With `until_solved`: when its evaluations and checks give up (`train --eval-stop`).
     pub eval_stop: EvalStop,
+    /// With `until_solved`: evaluations in a row that must meet the stop's rule (`train
+    /// --stop-streak`; 1: the first stops).
+    pub stop_streak: u64,
 }
 
 /// What `run` hands back: the trainer at the end, what it measured (every episode, the curve
@@ -191,7 +207,7 @@ fn run_on_threads(
     summary.seed = opts.seed;
     let mut last_checkpoint = (trainer.iteration(), Instant::now());
     loop {
-        let solved_now = opts.until_solved && summary.solved_for_stop(opts.gymnasium_check.is_some(), opts.stop_margin);
+        let solved_now = opts.until_solved && summary.solved_for_stop(opts);
         let done = solved_now
             || match budget {
                 Budget::Iterations(n) => trainer.iteration() >= n,
@@ -259,7 +275,7 @@ fn run_on_threads(
                 if summary.first_iteration_eval_300.is_some() && summary.first_eval_300_wall_seconds.is_none() {
                     summary.first_eval_300_wall_seconds = Some(clock());
                 }
-                if opts.until_solved && summary.solved_for_stop(opts.gymnasium_check.is_some(), opts.stop_margin) {
+                if opts.until_solved && summary.solved_for_stop(opts) {
                     break; // the rest of the slice's iterations were trained after the solving policy
                 }
             }

@@ -92,6 +92,14 @@ pub struct TrainArgs {
     /// short one that would just have solved. "Solved" itself is unchanged.
     #[arg(long, default_value = "bound", value_parser = EvalStop::parse, requires = "until_solved", conflicts_with = "resume")]
     pub eval_stop: EvalStop,
+    /// With --until-solved: periodic evaluations in a row that must each meet the stop's rule
+    /// (solved, with --stop-margin's points to spare, and with `--solved-in both` its check in
+    /// Gymnasium's env too) before the run stops; the run's policy is the last one's. 1, the
+    /// default, stops at the first. A stop on the first can catch a gait at the moment its
+    /// curve crosses 300, which then falls on the test block (docs/solve/README.md, *Two
+    /// solving evaluations in a row*). "Solved" itself is unchanged.
+    #[arg(long, default_value_t = 1, value_parser = super::args::stop_streak, requires = "until_solved", conflicts_with = "resume")]
+    pub stop_streak: u64,
     /// Threads for training and evaluation (default: every core). Any number gives the same
     /// run, bit for bit.
     #[arg(long, default_value_t = super::parallel::threads(), value_parser = super::args::at_least_one)]
@@ -191,6 +199,7 @@ fn fresh(a: &TrainArgs) -> Result<Start, String> {
         gymnasium_check: (a.solved_in == SolvedIn::Both).then(|| dir.clone()),
         stop_margin: a.stop_margin,
         eval_stop: a.eval_stop,
+        stop_streak: a.stop_streak,
     };
     // What the run is: its config, env and seed, and how it evaluates and stops (the options its
     // checkpoint keeps, so the two cannot disagree).
@@ -221,6 +230,7 @@ fn resumed(a: &TrainArgs, dir: &Path) -> Result<Start, String> {
         gymnasium_check: o.solved_in_both.then(|| dir.to_path_buf()),
         stop_margin: o.stop_margin,
         eval_stop: o.eval_stop,
+        stop_streak: o.stop_streak,
     };
     let files = RunFiles::resume(dir, &progress.files)?;
     eprintln!(
@@ -308,8 +318,12 @@ fn print_run_summary(s: &RunSummary) {
     // The best policy of a run that stopped solved is the solving one.
     if let (true, Some(b), Some(wall)) = (s.stopped_solved, &s.best, s.solved_wall_seconds()) {
         let both = if s.gymnasium_checks.is_empty() { "" } else { " (on our port and in Gymnasium's env)" };
+        let when = match s.stop_streak {
+            0 | 1 => "at the first solving evaluation".to_string(),
+            n => format!("after {n} solving evaluations in a row"),
+        };
         println!(
-            "  solved{both}: stopped at the first solving evaluation, {wall:.1} s of wall-clock after the start ({} env steps, {:.1} s training, {:.1} s periodic evaluation); test evaluation {:.1} s more",
+            "  solved{both}: stopped {when}, {wall:.1} s of wall-clock after the start ({} env steps, {:.1} s training, {:.1} s periodic evaluation); test evaluation {:.1} s more",
             b.at.global_step, b.at.train_seconds, s.eval_seconds, s.test_eval_seconds
         );
     }
