@@ -174,7 +174,9 @@ pub(super) fn periodic_evaluation(
     } else if opts.gymnasium_check.is_none() && solved(&s) && spares(s.mean) {
         met = Some(clock());
     }
-    summary.record_stop_rule(met, opts.stop_margin, opts.stop_streak);
+    if opts.until_solved {
+        summary.record_stop_rule(met, opts.stop_margin, opts.stop_streak);
+    }
     // The evaluation that completes a streak is the one the run stops at, and its policy the run's.
     let completes_streak = opts.stop_streak > 1 && summary.stop_streak >= opts.stop_streak;
     // The best policy so far: one evaluated on every episode beats one whose evaluation stopped
