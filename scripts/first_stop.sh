@@ -24,12 +24,12 @@ done
 bash scripts/gymnasium.sh -c '' # the venv Gymnasium's env plays in, made if missing
 for d in "${dirs[@]}"; do
   [[ -f "$d/summary.json" ]] || { echo "first_stop: $d has no summary.json (not a finished run)" >&2; exit 2; }
-  policy=$(python3 -c 'import json,sys; c=[c for c in json.load(open(sys.argv[1]+"/summary.json")).get("gymnasium_checks",[]) if c["solved"]]; print(c[0]["policy"] if c else "")' "$d")
+  policy=$(python3 -c 'import sys; sys.path.insert(0, "scripts"); from solve_runs import first_stop_policy; print(first_stop_policy(sys.argv[1]))' "$d")
   if [[ -z "$policy" ]]; then echo "$d: no check solved; today's rule would not have stopped either" >&2; continue; fi
-  [[ -f "$d/$policy" ]] || { echo "first_stop: $d/$policy, the first solving check's policy, is missing" >&2; exit 2; }
+  [[ -f "$policy" ]] || { echo "first_stop: $policy, the first solving check's policy, is missing" >&2; exit 2; }
   if [[ -s "$d/first-stop-port.json" && -s "$d/first-stop-gymnasium.json" ]]; then continue; fi
-  "$bin" eval --policy "$d/$policy" --first-seed "$first" --episodes 100 --json | tail -1 > "$d/first-stop-port.json.tmp"
-  bash scripts/gymnasium.sh scripts/gymnasium_eval.py --policy "$d/$policy" --first-seed "$first" --episodes 100 \
+  "$bin" eval --policy "$policy" --first-seed "$first" --episodes 100 --json | tail -1 > "$d/first-stop-port.json.tmp"
+  bash scripts/gymnasium.sh scripts/gymnasium_eval.py --policy "$policy" --first-seed "$first" --episodes 100 \
     --workers "$(nproc)" --json | tail -1 > "$d/first-stop-gymnasium.json.tmp"
   mv "$d/first-stop-port.json.tmp" "$d/first-stop-port.json"
   mv "$d/first-stop-gymnasium.json.tmp" "$d/first-stop-gymnasium.json"

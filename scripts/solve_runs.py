@@ -43,7 +43,8 @@ def read_run(d, margin=False, first_stop=False):
     (None if it never stopped), and its test blocks (our port's `best.eval`, Gymnasium's
     `gymnasium.json`) with whether each solved. With `first_stop`, a streak run is read at its
     first solving check instead (`read_first_stop`)."""
-    if first_stop and streak_of(d) > 1:
+    streak = streak_of(d)
+    if first_stop and streak > 1:
         return read_first_stop(d)
     s = json.load(open(os.path.join(d, "summary.json")))
     best = (s.get("best") or {}).get("eval") or {}
@@ -57,11 +58,29 @@ def read_run(d, margin=False, first_stop=False):
         wall = s.get("margin_met_wall_seconds")
     # With --stop-streak above 1, the evaluation or check that completed the streak (a solving
     # check before it was not a stop).
-    if streak_of(d) > 1:
+    if streak > 1:
         wall = s.get("streak_met_wall_seconds")
     # `wl train` writes the one rule's verdict (`algo::solved`: a mean >= 300 over >= 100 episodes).
     ours_ok = bool((s.get("best") or {}).get("solved"))
     return {"summary": s, "wall": wall, "ours": best, "ours_ok": ours_ok, "gym": g, "gym_ok": bool(g and gymnasium_solved(g, gp))}
+
+
+def first_solving_check(s):
+    """Summary `s`'s first check in Gymnasium's env that solved, with its place among the checks:
+    (k, check), or None. Without a streak the run stopped there; with one, the rule without a
+    streak would have."""
+    return next(((k, c) for k, c in enumerate(s.get("gymnasium_checks") or []) if c["solved"]), None)
+
+
+def first_stop_policy(d):
+    """The policy file the rule without a streak stopped with in run `d` (its first solving
+    check's, `gymnasium-check-ITER.json`; a run without a streak kept it as its best policy,
+    and a run stored without its check files has only that), or "" if no check solved."""
+    first = first_solving_check(json.load(open(os.path.join(d, "summary.json"))))
+    if first is None:
+        return ""
+    check = os.path.join(d, first[1]["policy"])
+    return check if os.path.exists(check) or streak_of(d) > 1 else os.path.join(d, "best-policy.json")
 
 
 def read_first_stop(d):
@@ -71,11 +90,11 @@ def read_first_stop(d):
     A run in which no check solved never stopped by either rule, and trained the same bits to the
     end: it is read as it is."""
     s = json.load(open(os.path.join(d, "summary.json")))
-    checks = s.get("gymnasium_checks") or []
-    k = next((i for i, c in enumerate(checks) if c["solved"]), None)
-    if k is None:
+    first = first_solving_check(s)
+    if first is None:
         return read_run(d)
-    c = checks[k]
+    k, c = first
+    checks = s["gymnasium_checks"]
     paths = [os.path.join(d, f"first-stop-{env}.json") for env in ("port", "gymnasium")]
     for p in paths:
         if not os.path.exists(p) or os.path.getsize(p) == 0:

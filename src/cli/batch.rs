@@ -11,10 +11,11 @@ use walker_lab::algo::policy_file::PolicyFile;
 use walker_lab::algo::{AlgoConfig, EvalStop, Preset};
 use walker_lab::env::EnvConfig;
 
-use super::checkpointing::{self, Checkpointing, RunFiles};
+use super::checkpointing::{self, Checkpointing};
 use super::parallel::run_queue;
 use super::plan::PlannedRun;
 use super::run::{finish, Budget, RunOptions, RunSummary};
+use super::run_files::RunFiles;
 
 /// One finished run of a sweep.
 #[derive(Clone, Debug, Serialize, Deserialize)]

@@ -19,6 +19,7 @@ pub mod plot;
 pub mod print;
 pub mod report;
 pub mod run;
+pub mod run_files;
 pub mod run_job;
 pub mod state_replay;
 pub mod sweep;

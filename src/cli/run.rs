@@ -11,11 +11,12 @@ use walker_lab::algo::{self, AlgoConfig, EpisodeRecord, EvalStop, Preset, QTable
 use walker_lab::env::episodes::Summary;
 use walker_lab::env::EnvConfig;
 
-use super::checkpointing::{self, Checkpointing, CurvePoint, Progress, RunFiles};
+use super::checkpointing::{self, Checkpointing, CurvePoint, Progress};
 use super::evaluation::periodic_evaluation;
 pub use super::evaluation::{finish, BestPolicy, EvalPoint};
 use super::gymnasium::GymCheck;
 use super::print::progress_bar;
+use super::run_files::RunFiles;
 
 /// Whether an evaluation solves BipedalWalker-v3 (the core's rule, `algo::solved`).
 pub fn solved(s: &Summary) -> bool {

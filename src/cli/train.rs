@@ -11,9 +11,10 @@ use walker_lab::algo::policy_file::PolicyFile;
 use walker_lab::algo::{AlgoConfig, EpisodeRecord, EvalStop, Preset, SOLVED_EPISODES};
 
 use super::args::{RunArgs, SeedArg};
-use super::checkpointing::{self, Checkpointing, CurvePoint, Progress, RunFiles};
+use super::checkpointing::{self, Checkpointing, CurvePoint, Progress};
 use super::plot::{line_chart, moving_average, Series};
 use super::run::{default_budget, finish, run, Budget, RunOptions, RunOutput, RunSummary};
+use super::run_files::RunFiles;
 
 #[derive(Args)]
 #[command(group(clap::ArgGroup::new("algorithm").required(true).args(["algo", "resume"])))]

@@ -9,13 +9,11 @@ out=${1:-docs/solve/confirm/scores.jsonl}
 touch "$out"
 for d in docs/solve/ppo64/ppo64/*/ docs/solve/ppo64/more/*/ docs/solve/streak/runs/*/; do
   d=${d%/}
-  # The policy the rule without a streak stopped with: the first solving check's (for a run
-  # without a streak, that is its best policy); none if no check solved.
-  policy=$(python3 -c 'import json,sys; c=[c for c in json.load(open(sys.argv[1]+"/summary.json")).get("gymnasium_checks",[]) if c["solved"]]; print(c[0]["policy"] if c else "")' "$d")
-  [[ -n "$policy" ]] || continue
+  # The policy the rule without a streak stopped with (solve_runs.first_stop_policy); none if no
+  # check solved.
+  file=$(python3 -c 'import sys; sys.path.insert(0, "scripts"); from solve_runs import first_stop_policy; print(first_stop_policy(sys.argv[1]))' "$d")
+  [[ -n "$file" ]] || continue
   grep -q "\"run\":\"$d\"" "$out" && continue
-  file=$d/$policy
-  [[ -f "$file" ]] || file=$d/best-policy.json # runs without a streak keep it as their best policy
   port=$(./target/release/walker-lab eval --policy "$file" --first-seed 1000100 --episodes 100 --json | tail -1)
   gym=$(target/gymnasium-venv/bin/python scripts/gymnasium_eval.py --policy "$file" --first-seed 1000100 \
     --episodes 100 --workers 2 --json | tail -1)

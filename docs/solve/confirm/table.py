@@ -9,7 +9,7 @@ import os
 import sys
 
 sys.path.insert(0, "scripts")
-from solve_runs import read_run  # noqa: E402  (the one rule for what a stop held)
+from solve_runs import first_solving_check, read_run  # noqa: E402  (the one rule for what a stop held)
 
 
 def main():
@@ -22,7 +22,7 @@ def main():
         d = row["run"]
         r = read_run(d, first_stop=True)
         s = json.load(open(os.path.join(d, "summary.json")))
-        check = next(c for c in s["gymnasium_checks"] if c["solved"])
+        _, check = first_solving_check(s)
         point = next(e for e in s["evaluations"] if e["iteration"] == check["iteration"])
         # A run without a streak kept the checked policy as its best: the same iteration.
         if os.path.basename(row["policy"]) == "best-policy.json":
