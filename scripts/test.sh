@@ -57,6 +57,8 @@ step "the table scripts over stored runs read each test block's verdict from its
 python3 tests/scripts/tables_test.py
 step "scripts/streak_table.py and solve_runs.py's streak: a --stop-streak run stops where its streak completed (tests/scripts/streak_table_test.py)"
 python3 tests/scripts/streak_table_test.py
+step "scripts/pair_table.py: two arms on the same seeds, their counts and discordant pairs (tests/scripts/pair_table_test.py)"
+python3 tests/scripts/pair_table_test.py
 step "cargo clippy --all-targets -- -D warnings"
 cargo clippy --all-targets -- -D warnings
 step "cargo test"
