@@ -13,12 +13,9 @@ packages are needed.
 import math
 import sys
 
-from solve_runs import BUDGET_SECONDS, pool, wilson
+from solve_runs import BUDGET_SECONDS, held, pool, wilson
+from streak_table import cell
 from table_io import quiet_pipe
-
-
-def held(r):
-    return r["wall"] is not None and r["ours_ok"] and r["gym_ok"]
 
 
 def quick(r):
@@ -35,17 +32,12 @@ def mcnemar(b, c):
 
 
 def cells(r):
-    s = r["summary"]
-    if r["wall"] is None:
-        return "no stop", "–"
-    mark = "**" if held(r) else ""
     gym = r["gym"]["result"]["mean"] if r["gym"] else float("nan")
-    return f"{s['env_steps']:,}, {r['wall']:.1f} s", f"{mark}{r['ours'].get('mean', float('nan')):.1f} / {gym:.1f}{mark}"
+    return cell(r["wall"], r["summary"]["env_steps"], r["ours"].get("mean", float("nan")), gym, held(r))
 
 
 def by_seed(top):
-    runs = {r["summary"]["seed"]: r for r in pool([top])}
-    return runs
+    return {r["summary"]["seed"]: r for r in pool([top])}
 
 
 def main():

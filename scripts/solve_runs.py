@@ -120,6 +120,11 @@ def gymnasium_solved(doc, path):
     return doc["solved"]
 
 
+def held(r):
+    """Whether run `r` (as `read_run` reads it) stopped on a policy that then held both test blocks."""
+    return r["wall"] is not None and r["ours_ok"] and r["gym_ok"]
+
+
 def wilson(k, n, z=1.96):
     """The 95% Wilson score interval of k successes in n, in percent."""
     p, d = k / n, 1 + z * z / n
@@ -175,20 +180,20 @@ def main():
         sys.exit("usage: python3 scripts/solve_runs.py [--first-stop] DIR...")
     runs = pool(args, first_stop)
     n = len(runs)
-    held = [r for r in runs if r["wall"] is not None and r["ours_ok"] and r["gym_ok"]]
-    quick = [r for r in held if r["wall"] <= BUDGET_SECONDS]
-    for label, group in [("stopped and held both test blocks", held), (f"of those, within {BUDGET_SECONDS:.0f} s", quick)]:
+    held_runs = [r for r in runs if held(r)]
+    quick = [r for r in held_runs if r["wall"] <= BUDGET_SECONDS]
+    for label, group in [("stopped and held both test blocks", held_runs), (f"of those, within {BUDGET_SECONDS:.0f} s", quick)]:
         lo, hi = wilson(len(group), n)
         print(f"{label}: {len(group)} of {n} seeds ({100 * len(group) / n:.0f}%, Wilson 95% {lo:.0f}-{hi:.0f}%)")
-    if held:
-        walls = [r["wall"] for r in held]
-        steps = [r["summary"]["env_steps"] for r in held]
+    if held_runs:
+        walls = [r["wall"] for r in held_runs]
+        steps = [r["summary"]["env_steps"] for r in held_runs]
         print(f"wall-clock to the solving policy: median {statistics.median(walls):.1f} s ({min(walls):.1f}-{max(walls):.1f}); "
               f"env steps: median {statistics.median(steps):,.0f} ({min(steps):,}-{max(steps):,})")
         # Where their wall-clock went: training (`train_seconds`, to the stop), the checks in
         # Gymnasium's env (each check's own seconds), and the rest, our port's periodic evaluations.
-        train = [r["summary"]["train_seconds"] for r in held]
-        gym = [sum(c["seconds"] for c in r["summary"]["gymnasium_checks"]) for r in held]
+        train = [r["summary"]["train_seconds"] for r in held_runs]
+        gym = [sum(c["seconds"] for c in r["summary"]["gymnasium_checks"]) for r in held_runs]
         port = [w - a - g for w, a, g in zip(walls, train, gym)]
         share = lambda xs: 100 * sum(xs) / sum(walls)  # noqa: E731
         print(f"of that wall-clock: training median {statistics.median(train):.1f} s ({share(train):.0f}% of the sum), "

@@ -12,7 +12,7 @@ held within 120 s. No Python packages are needed.
 
 import sys
 
-from solve_runs import BUDGET_SECONDS, read_first_stop, read_run, wilson
+from solve_runs import BUDGET_SECONDS, held, read_first_stop, read_run, wilson
 from table_io import quiet_pipe
 
 
@@ -37,9 +37,8 @@ def main():
         s = r["summary"]
         f = read_first_stop(d)
         today = (f["wall"], f["summary"]["env_steps"], f["ours"].get("mean"),
-                 f["gym"]["result"]["mean"] if f["gym"] else float("nan"), f["wall"] is not None and f["ours_ok"] and f["gym_ok"])
-        held = r["wall"] is not None and r["ours_ok"] and r["gym_ok"]
-        streak = (r["wall"], s["env_steps"], r["ours"].get("mean"), r["gym"]["result"]["mean"] if r["gym"] else float("nan"), held)
+                 f["gym"]["result"]["mean"] if f["gym"] else float("nan"), held(f))
+        streak = (r["wall"], s["env_steps"], r["ours"].get("mean"), r["gym"]["result"]["mean"] if r["gym"] else float("nan"), held(r))
         quick = {}
         for name, (wall, _, _, _, ok) in (("today", today), ("streak", streak)):
             counts[name][0] += ok
@@ -50,9 +49,9 @@ def main():
         print(f"| {s['seed']} | " + " | ".join(cell(*today)) + " | " + " | ".join(cell(*streak)) + " |")
     n = len(dirs)
     for name, label in (("today", "today's rule (the first solving check)"), ("streak", "the streak")):
-        held, quick = counts[name]
-        (a, b), (c, e) = wilson(held, n), wilson(quick, n)
-        print(f"{label}: held both test blocks on {held} of {n} ({a:.0f}-{b:.0f}%), within {BUDGET_SECONDS:.0f} s on {quick} ({c:.0f}-{e:.0f}%)")
+        n_held, quick = counts[name]
+        (a, b), (c, e) = wilson(n_held, n), wilson(quick, n)
+        print(f"{label}: held both test blocks on {n_held} of {n} ({a:.0f}-{b:.0f}%), within {BUDGET_SECONDS:.0f} s on {quick} ({c:.0f}-{e:.0f}%)")
     print(f"held within {BUDGET_SECONDS:.0f} s by one rule only: today's {only['today'] or 'none'}, the streak's {only['streak'] or 'none'}")
 
 
