@@ -1,12 +1,15 @@
 """Two arms of a time-to-solve test side by side, seed by seed: the runs `scripts/solve_bench.sh`
 left in ARM_DIR and in CONTROL_DIR, each read by `solve_runs.read_run` (the one reading of a run).
 
-    python3 scripts/pair_table.py ARM_DIR CONTROL_DIR [--arm NAME] [--control NAME]
+    python3 scripts/pair_table.py ARM_DIR[,ARM_DIR...] CONTROL_DIR[,CONTROL_DIR...] [--arm NAME] [--control NAME]
 
-Both folders must hold the same seeds, one run folder each (one with a `summary.json`). Prints a
+A comma-separated list pools several folders into one arm (blocks of seeds run on different
+days), as `solve_runs.pool` pools them. The two arms must hold the same seeds, one run folder each
+(one with a `summary.json`). Prints a
 markdown table (bold: the stop held both test blocks), then for each arm how many stops held both
 test blocks and how many within 120 s, with 95% Wilson intervals, and the seeds on which only one
-arm held within 120 s with the exact two-sided McNemar p of those discordant pairs. No Python
+arm held within 120 s with the exact two-sided McNemar p of those discordant pairs, and the same
+for the seeds on which only one arm held both test blocks at all. No Python
 packages are needed.
 """
 
@@ -36,8 +39,8 @@ def cells(r):
     return cell(r["wall"], r["summary"]["env_steps"], r["ours"].get("mean", float("nan")), gym, held(r))
 
 
-def by_seed(top):
-    return {r["summary"]["seed"]: r for r in pool([top])}
+def by_seed(tops):
+    return {r["summary"]["seed"]: r for r in pool(tops.split(","))}
 
 
 def main():
@@ -55,7 +58,7 @@ def main():
         else:
             args.append(a)
     if len(args) != 2:
-        sys.exit("usage: python3 scripts/pair_table.py ARM_DIR CONTROL_DIR [--arm NAME] [--control NAME]")
+        sys.exit("usage: python3 scripts/pair_table.py ARM_DIR[,ARM_DIR...] CONTROL_DIR[,CONTROL_DIR...] [--arm NAME] [--control NAME]")
     arm, control = (by_seed(d) for d in args)
     if set(arm) != set(control):
         only = sorted(set(arm) ^ set(control))
@@ -76,6 +79,10 @@ def main():
     only_a = [s for s in seeds if quick(arm[s]) and not quick(control[s])]
     only_c = [s for s in seeds if quick(control[s]) and not quick(arm[s])]
     print(f"held within {BUDGET_SECONDS:.0f} s by one arm only: {a_name} {only_a or 'none'}, {c_name} {only_c or 'none'} "
+          f"(exact McNemar p = {mcnemar(len(only_a), len(only_c)):.2f})")
+    only_a = [s for s in seeds if held(arm[s]) and not held(control[s])]
+    only_c = [s for s in seeds if held(control[s]) and not held(arm[s])]
+    print(f"held both test blocks by one arm only: {a_name} {only_a or 'none'}, {c_name} {only_c or 'none'} "
           f"(exact McNemar p = {mcnemar(len(only_a), len(only_c)):.2f})")
 
 

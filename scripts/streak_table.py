@@ -23,6 +23,21 @@ def cell(wall, steps, ours, gym, held):
     return f"{steps:,}, {wall:.1f} s", f"{mark}{ours:.1f} / {gym:.1f}{mark}"
 
 
+def later_checks(summary):
+    """How the checks in Gymnasium's env after the first solving one scored against it: "below"
+    (all of them), "above" (all), "both", or None when there was no solving check or none after it."""
+    checks = summary.get("gymnasium_checks") or []
+    first = next((k for k, c in enumerate(checks) if c["solved"]), None)
+    if first is None or first + 1 == len(checks):
+        return None
+    later = [c["mean"] for c in checks[first + 1:]]
+    if all(m < checks[first]["mean"] for m in later):
+        return "below"
+    if all(m > checks[first]["mean"] for m in later):
+        return "above"
+    return "both"
+
+
 def main():
     quiet_pipe()
     dirs = sys.argv[1:]
@@ -32,6 +47,7 @@ def main():
     print("|---|---|---|---|---|")
     counts = {"today": [0, 0], "streak": [0, 0]}
     only = {"today": [], "streak": []}
+    after = {"below": [], "above": [], "both": []}
     for d in dirs:
         r = read_run(d)
         s = r["summary"]
@@ -44,6 +60,9 @@ def main():
             counts[name][0] += ok
             quick[name] = ok and wall <= BUDGET_SECONDS
             counts[name][1] += quick[name]
+        way = later_checks(s)
+        if way:
+            after[way].append(s["seed"])
         if quick["today"] != quick["streak"]:
             only["today" if quick["today"] else "streak"].append(s["seed"])
         print(f"| {s['seed']} | " + " | ".join(cell(*today)) + " | " + " | ".join(cell(*streak)) + " |")
@@ -53,6 +72,8 @@ def main():
         (a, b), (c, e) = wilson(n_held, n), wilson(quick, n)
         print(f"{label}: held both test blocks on {n_held} of {n} ({a:.0f}-{b:.0f}%), within {BUDGET_SECONDS:.0f} s on {quick} ({c:.0f}-{e:.0f}%)")
     print(f"held within {BUDGET_SECONDS:.0f} s by one rule only: today's {only['today'] or 'none'}, the streak's {only['streak'] or 'none'}")
+    print("later checks in Gymnasium's env against the first solving one: "
+          + "; ".join(f"all {w} it on {len(v)} {v}" if w != "both" else f"some each way on {len(v)} {v}" for w, v in after.items()))
 
 
 if __name__ == "__main__":

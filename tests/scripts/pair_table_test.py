@@ -40,10 +40,24 @@ def main():
         assert lines[5].startswith("fast anneal: held both test blocks on 1 of 3 (") and ", within 120 s on 1 (" in lines[5], lines
         assert lines[6].startswith("preset: held both test blocks on 3 of 3 (") and ", within 120 s on 2 (" in lines[6], lines
         assert lines[7] == "held within 120 s by one arm only: fast anneal [1], preset [2, 3] (exact McNemar p = 1.00)", lines
+        # Seed 1 held both blocks in both arms (the arm's past 120 s no matter), 2 and 3 only in the preset.
+        assert lines[8] == "held both test blocks by one arm only: fast anneal none, preset [2, 3] (exact McNemar p = 0.50)", lines
+        # A second block in other folders pools in by a comma-separated list.
+        arm2, control2 = os.path.join(t, "arm2"), os.path.join(t, "control2")
+        make_run(arm2, 4, 50.0, 308.0, 306.0)
+        make_run(control2, 4, 100.0, 298.0, 301.0)
+        o = table(f"{arm},{arm2}", f"{control},{control2}")
+        assert o.returncode == 0, o.stderr
+        lines = o.stdout.splitlines()
+        assert lines[6].startswith("the arm: held both test blocks on 2 of 4 ("), lines
+        assert lines[8] == "held within 120 s by one arm only: the arm [1, 4], the control [2, 3] (exact McNemar p = 1.00)", lines
         # Arms on different seeds are refused, naming the seeds in one only.
         make_run(control, 4, 60.0, 306.0, 305.0)
         o = table(arm, control)
         assert o.returncode != 0 and "different seeds (4 in one only)" in o.stderr, o.stderr
+        # The same seed in two pooled folders is refused too.
+        o = table(f"{arm},{arm2}", f"{control},{control2}")
+        assert o.returncode != 0 and "seed 4 is in both" in o.stderr, o.stderr
         o = table(arm)
         assert o.returncode != 0 and "usage" in o.stderr, o.stderr
         o = table(arm, control, "--bogus")

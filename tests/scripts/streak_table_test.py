@@ -11,20 +11,21 @@ import tempfile
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 import solve_runs  # noqa: E402
+import streak_table  # noqa: E402
 
 
 def make_run(top, seed, checks, streak_wall, ours_mean, gym_mean, first=None):
     """A folder as `solve_bench.sh --stop-streak 2 --solved-in both` leaves it. `checks`: the
-    checks' (wall-clock, solved); `streak_wall`: when the streak completed (None: never);
+    checks' (wall-clock, solved, mean); `streak_wall`: when the streak completed (None: never);
     `first`: the first stop's test-block means (our port, Gymnasium), as first_stop.sh scores them."""
     d = os.path.join(top, f"ppo-tuned-streak2-both-{seed}")
     os.makedirs(d)
     json.dump({"options": {"stop_streak": 2}}, open(os.path.join(d, "run.json"), "w"))
     summary = {"seed": seed, "env_steps": 2_000_000, "train_seconds": 50.0,
-               "gymnasium_checks": [{"wall_seconds": w, "seconds": 5.0, "solved": ok, "global_step": 100_000 * (i + 1),
-                                     "iteration": i} for i, (w, ok) in enumerate(checks)],
+               "gymnasium_checks": [{"wall_seconds": w, "seconds": 5.0, "solved": ok, "mean": m, "global_step": 100_000 * (i + 1),
+                                     "iteration": i} for i, (w, ok, m) in enumerate(checks)],
                # Each check follows an evaluation of the same iteration; training took a third of its wall-clock.
-               "evaluations": [{"iteration": i, "train_seconds": w / 3} for i, (w, _) in enumerate(checks)],
+               "evaluations": [{"iteration": i, "train_seconds": w / 3} for i, (w, _, _) in enumerate(checks)],
                "env_steps_per_second": 40_000.0,
                "best": {"eval": {"episodes": 100, "mean": ours_mean}, "solved": ours_mean >= 300}}
     if streak_wall is not None:
@@ -47,12 +48,12 @@ def table(*dirs):
 def main():
     with tempfile.TemporaryDirectory() as t:
         # 1: today's stop at 60 s missed Gymnasium's block; the streak's, at 90 s, held.
-        a = make_run(t, 1, [(60.0, True), (90.0, True)], 90.0, 310.0, 305.0, first=(305.0, 295.0))
+        a = make_run(t, 1, [(60.0, True, 303.0), (90.0, True, 306.0)], 90.0, 310.0, 305.0, first=(305.0, 295.0))
         # 2: both held; today's at 50 s, the streak's at 130 s, past the budget.
-        b = make_run(t, 2, [(50.0, True), (70.0, False), (110.0, True), (130.0, True)], 130.0, 312.0, 311.0,
+        b = make_run(t, 2, [(50.0, True, 304.0), (70.0, False, 290.0), (110.0, True, 308.0), (130.0, True, 311.0)], 130.0, 312.0, 311.0,
                      first=(306.0, 304.0))
         # 3: its last check solved but the budget ended before a second: no stop.
-        c = make_run(t, 3, [(40.0, False), (140.0, True)], None, 301.0, 301.0, first=(299.0, 301.0))
+        c = make_run(t, 3, [(40.0, False, 280.0), (140.0, True, 301.0)], None, 301.0, 301.0, first=(299.0, 301.0))
         assert [solve_runs.read_run(d)["wall"] for d in (a, b, c)] == [90.0, 130.0, None]
         o = table(a, b, c)
         assert o.returncode == 0, o.stderr
@@ -63,6 +64,12 @@ def main():
         assert ", within 120 s on 1 (" in lines[5], lines
         assert lines[6].startswith("the streak: held both test blocks on 2 of 3") and ", within 120 s on 1 (" in lines[6], lines
         assert lines[7] == "held within 120 s by one rule only: today's [2], the streak's [1]", lines
+        # Seed 1's one later check scored above its first solving one, seed 2's some each way; seed 3 had none after it.
+        assert lines[8] == ("later checks in Gymnasium's env against the first solving one: all below it on 0 []; "
+                            "all above it on 1 [1]; some each way on 1 [2]"), lines
+        assert streak_table.later_checks({"gymnasium_checks": [{"solved": False, "mean": 350.0}, {"solved": True, "mean": 305.0},
+                                                               {"solved": False, "mean": 299.0}]}) == "below"
+        assert streak_table.later_checks({"gymnasium_checks": []}) is None
         # solve_runs --first-stop pools the first stops, of which only seed 2's held both blocks...
         o = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "solve_runs.py"), "--first-stop", t],
                            capture_output=True, text=True)

@@ -1,7 +1,8 @@
 """The polish screen's table (docs/solve/polish/rule.txt) from docs/solve/polish/scores.jsonl:
 for each stopped run, the stop's policy, `continue` and `anneal` on the development seeds
 1000-1099, each as our port's and Gymnasium's means with the share fallen, and the lower of the two
-means; then the rule's counts. `python3 docs/solve/polish/table.py [SCORES]`; no packages needed."""
+means; then the rule's counts, and how far the lower mean moves between any two of the three
+policies (100 iterations apart). `python3 docs/solve/polish/table.py [SCORES]`; no packages needed."""
 
 import json
 import os
@@ -39,6 +40,10 @@ def main():
     over_cont = sum(low[s]["anneal"] > low[s]["continue"] for s in seeds)
     print(f"anneal above stop on the lower mean: {over_stop} of {n} (median gain {statistics.median(gain):+.1f}); "
           f"above continue: {over_cont} of {n}")
+    for a, b in (("stop", "continue"), ("stop", "anneal"), ("continue", "anneal")):
+        moved = [abs(low[s][b] - low[s][a]) for s in seeds]
+        top = max(seeds, key=lambda s: abs(low[s][b] - low[s][a]))
+        print(f"lower mean moved from {a} to {b}: median {statistics.median(moved):.1f} points, most {max(moved):.1f} (seed {top})")
     worth = over_stop * 3 >= 2 * n and statistics.median(gain) >= 3 and over_cont * 2 > n
     print(f"by the rule: {'worth building' if worth else 'not built'}")
 
