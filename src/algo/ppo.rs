@@ -10,7 +10,7 @@
 //! truncation bootstraps from V(s_T) (`bootstrap_truncation`).
 //!
 //! `tuned` starts from what is known to work for this env (CleanRL / RL Zoo): 16 envs × 256
-//! steps, observation and reward normalisation, λ 0.95, clip 0.18, lr 3e-4 annealed to 0,
+//! steps, observation and reward normalisation, clip 0.18, lr 3e-4 annealed to 0,
 //! orthogonal init, per-minibatch advantage normalisation, gradient norm 0.5, 64-64 tanh
 //! networks. Three changes from those settings make it solve (`docs/LEARNING.md`, *Solving*):
 //! γ 0.99 instead of 0.999, a tanh on the mean (bounded actions, so the torque cost has a
@@ -18,7 +18,10 @@
 //! tuned A2C (the changes together, not one by one): the shared hip cost (`Settings::tuned`) and
 //! 4 epochs of minibatch 256 instead of 10. On 30 fresh seeds it held both test blocks, in our
 //! port and in Gymnasium's env, on 20 and within 120 s on 18 (`docs/solve/README.md`, *PPO with
-//! 64-64 networks, 4 epochs and the hip cost*). Until
+//! 64-64 networks, 4 epochs and the hip cost*). GAE λ is 0.98, not the recipe's 0.95, since
+//! 2026-12-25: on forty fresh seeds run beside 0.95 it held both test blocks within 120 s on 24
+//! against 17 (`docs/solve/README.md`, *GAE λ 0.98: a second block*; `{"lambda":0.95}` gives
+//! the old preset back). Until
 //! 2026-12-24 the preset had 128-128 networks, 10 epochs and no cost: it solved our port on 4 of
 //! 5 fresh seeds and Gymnasium's env on none; `{"epochs":10,"actor":{"hidden":[128,128]},
 //! "critic":{"hidden":[128,128]},"hip_limit_penalty":null}` gives it back.
@@ -99,7 +102,7 @@ impl PpoConfig {
 
     /// Our preset for learning to walk (see the module docs).
     pub fn tuned() -> Self {
-        let shared = Settings { tanh_mean: true, ..Settings::tuned(64, 0.95, 3e-4, 256) };
+        let shared = Settings { tanh_mean: true, ..Settings::tuned(64, 0.98, 3e-4, 256) };
         Self::from_parts(shared, PpoOwn { epochs: 4, minibatch_size: 256, clip: 0.18, norm_adv_per_minibatch: true })
     }
 }
