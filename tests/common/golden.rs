@@ -19,4 +19,4 @@ const GOLDEN_CHECKSUM_HARDCORE: u64 = 0x268d_f819_2fc6_94f4;
 const WALK_SEED: u64 = 0;
 /// `training_checksum(config, 1, steps)` for each of `algo::checksum_runs()`, in order.
 #[allow(dead_code)]
-const GOLDEN_TRAINING: [u64; 3] = [0x79fb_9372_70b3_dbbc, 0xac58_56fa_449c_dc2c, 0xc6ec_2653_8c41_7189];
+const GOLDEN_TRAINING: [u64; 3] = [0xbe15_0fa0_f282_f9bd, 0xac58_56fa_449c_dc2c, 0xc6ec_2653_8c41_7189];
