@@ -20,7 +20,7 @@
 //! port and in Gymnasium's env, on 20 and within 120 s on 18 (`docs/solve/README.md`, *PPO with
 //! 64-64 networks, 4 epochs and the hip cost*). GAE λ is 0.98, not the recipe's 0.95, since
 //! 2026-12-25: on forty fresh seeds run beside 0.95 it held both test blocks within 120 s on 24
-//! against 17 (`docs/solve/README.md`, *GAE λ 0.98: a second block*; `{"lambda":0.95}` gives
+//! against 17 (`docs/solve/README.md`, *GAE λ 0.98, a second block*; `{"lambda":0.95}` gives
 //! the old preset back). Until
 //! 2026-12-24 the preset had 128-128 networks, 10 epochs and no cost: it solved our port on 4 of
 //! 5 fresh seeds and Gymnasium's env on none; `{"epochs":10,"actor":{"hidden":[128,128]},

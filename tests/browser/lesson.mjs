@@ -79,12 +79,13 @@ try {
     return seeds.join(', then ');
   });
 
-  // One tuned PPO run (λ 0.95, which the study's data has).
+  // One tuned PPO run at the preset's λ, which the study's data has (the report's PPO tuned runs).
   await page.click('#start');
   await page.waitForFunction(() => window.walkerLab.lens.iteration !== null, null, { timeout: 120000 });
 
   await check('the λ lens changes when λ is dragged', async () => {
     const before = await lab(() => walkerLab.lens.pixels());
+    const from = await page.inputValue('#lens-lambda');
     await page.locator('#lens-lambda').fill('0.2');
     const after = await lab(() => walkerLab.lens.pixels());
     if ((await lab(() => walkerLab.lens.lambda)) !== 0.2) fail(`the slider is at ${await lab(() => walkerLab.lens.lambda)}`);
@@ -92,7 +93,7 @@ try {
     if (before[1] === after[1]) fail('the plot over λ did not change (its λ marker)');
     const label = await page.textContent('#lens-value');
     if (label !== '0.20') fail(`the slider's value says ${label}`);
-    return `iteration ${await lab(() => walkerLab.lens.iteration) + 1}'s rollout, λ 0.95 → 0.2`;
+    return `iteration ${await lab(() => walkerLab.lens.iteration) + 1}'s rollout, λ ${from} → 0.2`;
   });
 
   await check('the λ lens changes when the run learns', async () => {
