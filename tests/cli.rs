@@ -6,6 +6,15 @@ mod common;
 use common::cli::{tmp, wl};
 use std::process::Output;
 
+/// The report's folder for PPO `tuned`'s runs: `lambda=` the preset's λ, as `wl report` writes it.
+fn ppo_tuned_lambda_dir() -> String {
+    use walker_lab::algo::{Algo, AlgoConfig, Preset};
+    match AlgoConfig::preset(Algo::Ppo, Preset::Tuned) {
+        AlgoConfig::Ppo(c) => format!("lambda={}", c.lambda.to_string().parse::<f64>().expect("a number")),
+        other => panic!("PPO's preset is {other:?}"),
+    }
+}
+
 fn refused(args: &[&str], needle: &str) {
     let o = wl(args);
     let err = String::from_utf8_lossy(&o.stderr);
@@ -216,7 +225,7 @@ fn report_quick_runs_the_whole_pipeline_and_resumes() {
     assert_eq!(err.matches("(already done)").count(), planned, "{err}");
     // A Gymnasium score cached beside a best policy is read with no venv in reach (run from a
     // directory without one), and the scores not taken yet are named as missing, with the fix.
-    let run = runs.join("ppo-tuned-fresh").join("lambda=0.95").join("seed101");
+    let run = runs.join("ppo-tuned-fresh").join(ppo_tuned_lambda_dir()).join("seed101");
     let result: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("result.json")).unwrap()).unwrap();
     let policy = std::fs::read(run.join("best-policy.json")).unwrap();
@@ -246,7 +255,7 @@ fn report_quick_runs_the_whole_pipeline_and_resumes() {
     assert!(text.contains("Gymnasium scores not taken yet are missing"), "{text}");
     // A part not asked for whose stored runs are of other settings (as after a preset changes)
     // is left out and named, and not run again behind `--only`: its file stays as it was.
-    let stale = runs.join("ppo-tuned-hardcore").join("lambda=0.95").join("seed1").join("result.json");
+    let stale = runs.join("ppo-tuned-hardcore").join(ppo_tuned_lambda_dir()).join("seed1").join("result.json");
     let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&stale).unwrap()).unwrap();
     let config = v["config"].as_str().unwrap().to_string();
     v["config"] = serde_json::json!(config.replace("\"epochs\":4", "\"epochs\":5"));
