@@ -76,14 +76,11 @@ def main():
         (lo, hi), (qlo, qhi) = wilson(h, n), wilson(q, n)
         print(f"{name}: held both test blocks on {h} of {n} ({lo:.0f}-{hi:.0f}%), "
               f"within {BUDGET_SECONDS:.0f} s on {q} ({qlo:.0f}-{qhi:.0f}%)")
-    only_a = [s for s in seeds if quick(arm[s]) and not quick(control[s])]
-    only_c = [s for s in seeds if quick(control[s]) and not quick(arm[s])]
-    print(f"held within {BUDGET_SECONDS:.0f} s by one arm only: {a_name} {only_a or 'none'}, {c_name} {only_c or 'none'} "
-          f"(exact McNemar p = {mcnemar(len(only_a), len(only_c)):.2f})")
-    only_a = [s for s in seeds if held(arm[s]) and not held(control[s])]
-    only_c = [s for s in seeds if held(control[s]) and not held(arm[s])]
-    print(f"held both test blocks by one arm only: {a_name} {only_a or 'none'}, {c_name} {only_c or 'none'} "
-          f"(exact McNemar p = {mcnemar(len(only_a), len(only_c)):.2f})")
+    for what, ok in ((f"held within {BUDGET_SECONDS:.0f} s", quick), ("held both test blocks", held)):
+        only_a = [s for s in seeds if ok(arm[s]) and not ok(control[s])]
+        only_c = [s for s in seeds if ok(control[s]) and not ok(arm[s])]
+        print(f"{what} by one arm only: {a_name} {only_a or 'none'}, {c_name} {only_c or 'none'} "
+              f"(exact McNemar p = {mcnemar(len(only_a), len(only_c)):.2f})")
 
 
 if __name__ == "__main__":
